@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because PCL's VTK config needs MPI::MPI_C (see FACTS.md).
+project(hurdle VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(HURDLE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HURDLE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+set(HURDLE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+
+add_compile_options(-Wall -Wextra)
+if(HURDLE_SANITIZE)
+  add_compile_options(-fsanitize=${HURDLE_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${HURDLE_SANITIZE})
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(geometry)
+add_subdirectory(tools)
+
+if(HURDLE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,267 @@
+#pragma once
+
+/// @file
+/// Exact shortest distances between SSVs and between their cores.
+///
+/// All six unordered pairs of core types (point, segment, triangle) are solved in closed form;
+/// degenerate cores (zero-length segments, collinear triangles) are handled exactly. The kernels
+/// allocate nothing and are inline where they are small, because the collision environment runs
+/// them thousands of times per 2 ms control cycle.
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "geometry/ssv.hpp"
+
+namespace hurdle::geometry {
+
+/// Closest points between two cores and their squared distance.
+struct CorePoints {
+  Eigen::Vector3d p_A;      ///< on core A
+  Eigen::Vector3d p_B;      ///< on core B
+  double distance_squared;  ///< |p_B - p_A|^2 [m^2]
+};
+
+/// The shortest distance between two SSVs A and B with its witnesses, all in the frame the two
+/// SSVs are expressed in.
+struct SsvDistance {
+  /// Signed distance [m]: core distance - r_A - r_B; negative when the volumes overlap.
+  double distance;
+  /// Distance of the cores [m], >= 0.
+  double core_distance;
+  Eigen::Vector3d p_core_A;  ///< witness point on A's core
+  Eigen::Vector3d p_core_B;  ///< witness point on B's core
+  /// p_core_A - r_A n_BA: on A's surface (the deepest point of A in B when overlapping).
+  Eigen::Vector3d p_surface_A;
+  /// p_core_B + r_B n_BA: on B's surface.
+  Eigen::Vector3d p_surface_B;
+  /// Unit separation direction, pointing from B to A: the gradient of `distance` with respect
+  /// to a point moving with A (and minus the gradient for a point moving with B). With
+  /// separated cores it is (p_core_A - p_core_B) / core_distance. When the cores touch or cross
+  /// (core distance below kTouchingDistance) it is a deterministic, finite direction from the
+  /// cores' shape: the normal of a triangle core, the common normal of two crossing segments, or
+  /// a perpendicular of a segment, oriented from B's centroid towards A's; +z for two coincident
+  /// points.
+  Eigen::Vector3d n_BA;
+};
+
+/// Below this core distance [m] the direction (p_core_A - p_core_B) is not used for n_BA.
+inline constexpr double kTouchingDistance = 1e-12;
+
+namespace core {
+
+namespace detail {
+inline double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
+// Squared segment lengths below this [m^2] count as points (length 1e-15 m).
+inline constexpr double kPointLengthSquared = 1e-30;
+// sin^2 of the angle below which two segments are treated as parallel. The cross-product form
+// of the line parameters below keeps them accurate down to about this angle.
+inline constexpr double kParallelSin2 = 1e-24;
+// sin^2 of the smallest angle at a triangle corner below which it counts as degenerate
+// (collinear or collapsed): its plane is then not used, only its edges.
+inline constexpr double kDegenerateSin2 = 1e-20;
+}  // namespace detail
+
+/// Closest point to p on the segment ab (a point if a == b).
+inline Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double t = (p - a).dot(ab);
+  if (t <= 0.0) return a;
+  const double len2 = ab.squaredNorm();
+  if (t >= len2) return b;
+  return a + ab * (t / len2);
+}
+
+/// True if the triangle abc has no usable plane (collinear or coincident vertices).
+inline bool is_degenerate_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                   const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a;
+  const Eigen::Vector3d ac = c - a;
+  return ab.cross(ac).squaredNorm() <=
+         detail::kDegenerateSin2 * ab.squaredNorm() * ac.squaredNorm();
+}
+
+/// Closest point to p on the triangle abc (Voronoi-region walk; degenerate triangles reduce to
+/// their edges).
+inline Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                 const Eigen::Vector3d& b,
+                                                 const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a;
+  const Eigen::Vector3d ac = c - a;
+  if (ab.cross(ac).squaredNorm() <=
+      detail::kDegenerateSin2 * ab.squaredNorm() * ac.squaredNorm()) {
+    // A segment or a point: the nearest of its three edges.
+    const Eigen::Vector3d q0 = closest_point_on_segment(p, a, b);
+    const Eigen::Vector3d q1 = closest_point_on_segment(p, b, c);
+    const Eigen::Vector3d q2 = closest_point_on_segment(p, c, a);
+    const double d0 = (p - q0).squaredNorm();
+    const double d1 = (p - q1).squaredNorm();
+    const double d2 = (p - q2).squaredNorm();
+    if (d0 <= d1 && d0 <= d2) return q0;
+    return d1 <= d2 ? q1 : q2;
+  }
+  const Eigen::Vector3d ap = p - a;
+  const double d1 = ab.dot(ap);
+  const double d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp);
+  const double d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + ab * (d1 / (d1 - d3));
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp);
+  const double d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  }
+  const double inv = 1.0 / (va + vb + vc);
+  return a + ab * (vb * inv) + ac * (vc * inv);
+}
+
+/// Point-point.
+inline CorePoints point_point(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return {a, b, (b - a).squaredNorm()};
+}
+
+/// Point p (A) against the segment b0 b1 (B).
+inline CorePoints point_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& b0,
+                                const Eigen::Vector3d& b1) {
+  const Eigen::Vector3d q = closest_point_on_segment(p, b0, b1);
+  return {p, q, (q - p).squaredNorm()};
+}
+
+/// Point p (A) against the triangle b0 b1 b2 (B).
+inline CorePoints point_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& b0,
+                                 const Eigen::Vector3d& b1, const Eigen::Vector3d& b2) {
+  const Eigen::Vector3d q = closest_point_on_triangle(p, b0, b1, b2);
+  return {p, q, (q - p).squaredNorm()};
+}
+
+/// Segment a0 a1 (A) against segment b0 b1 (B). Exact for parallel, crossing and degenerate
+/// segments.
+inline CorePoints segment_segment(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                                  const Eigen::Vector3d& b0, const Eigen::Vector3d& b1) {
+  using detail::clamp01;
+  const Eigen::Vector3d d1 = a1 - a0;
+  const Eigen::Vector3d d2 = b1 - b0;
+  const Eigen::Vector3d r = a0 - b0;
+  const double a = d1.squaredNorm();
+  const double e = d2.squaredNorm();
+  const double f = d2.dot(r);
+  double s = 0.0;
+  double t = 0.0;
+  if (a <= detail::kPointLengthSquared) {
+    if (e > detail::kPointLengthSquared) t = clamp01(f / e);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= detail::kPointLengthSquared) {
+      s = clamp01(-c / a);
+    } else {
+      const double b = d1.dot(d2);
+      const Eigen::Vector3d n = d1.cross(d2);
+      const double denom = n.squaredNorm();
+      // Line parameter of A's closest point, b f - c e written through Lagrange's identity as
+      // n . (d2 x r): free of the cancellation that a e - b^2 suffers for near-parallel lines.
+      // Parallel lines: any s is optimal on the lines; s = 0 and the clamping below is exact.
+      if (denom > detail::kParallelSin2 * a * e) s = clamp01(n.dot(d2.cross(r)) / denom);
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = clamp01(-c / a);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = clamp01((b - c) / a);
+      }
+    }
+  }
+  const Eigen::Vector3d p = a0 + d1 * s;
+  const Eigen::Vector3d q = b0 + d2 * t;
+  return {p, q, (q - p).squaredNorm()};
+}
+
+/// Segment a0 a1 (A) against the triangle b0 b1 b2 (B).
+CorePoints segment_triangle(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                            const Eigen::Vector3d& b0, const Eigen::Vector3d& b1,
+                            const Eigen::Vector3d& b2);
+
+/// Triangle a0 a1 a2 (A) against the triangle b0 b1 b2 (B).
+CorePoints triangle_triangle(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                             const Eigen::Vector3d& a2, const Eigen::Vector3d& b0,
+                             const Eigen::Vector3d& b1, const Eigen::Vector3d& b2);
+
+/// Closest points between the cores of two SSVs, any types.
+inline CorePoints closest_points(const Ssv& a, const Ssv& b);
+
+}  // namespace core
+
+namespace detail {
+/// n_BA for touching or crossing cores (see SsvDistance::n_BA). Out of line: a rare path.
+Eigen::Vector3d touching_direction(const Ssv& a, const Ssv& b);
+}  // namespace detail
+
+/// Turns closest core points into the SSV distance with surface witnesses and direction.
+inline SsvDistance make_ssv_distance(const CorePoints& cp, const Ssv& a, const Ssv& b) {
+  SsvDistance out;
+  // From the witnesses themselves (not cp.distance_squared, which some kernels compute by
+  // another route), so that |p_core_A - p_core_B| == core_distance and |n_BA| == 1 exactly.
+  const Eigen::Vector3d d_BA = cp.p_A - cp.p_B;
+  out.core_distance = d_BA.norm();
+  out.distance = out.core_distance - a.radius() - b.radius();
+  out.p_core_A = cp.p_A;
+  out.p_core_B = cp.p_B;
+  if (out.core_distance > kTouchingDistance) {
+    out.n_BA = d_BA / out.core_distance;
+  } else {
+    out.n_BA = detail::touching_direction(a, b);
+  }
+  out.p_surface_A = cp.p_A - a.radius() * out.n_BA;
+  out.p_surface_B = cp.p_B + b.radius() * out.n_BA;
+  return out;
+}
+
+/// The shortest distance between two SSVs, all pair types. Symmetric: distance(b, a) has the
+/// same distance, the witnesses swapped and -n_BA (exactly so for pairs of different types).
+inline SsvDistance distance(const Ssv& a, const Ssv& b) {
+  return make_ssv_distance(core::closest_points(a, b), a, b);
+}
+
+namespace core {
+
+inline CorePoints swapped(const CorePoints& cp) { return {cp.p_B, cp.p_A, cp.distance_squared}; }
+
+inline CorePoints closest_points(const Ssv& a, const Ssv& b) {
+  const auto& va = a.vertices();
+  const auto& vb = b.vertices();
+  switch (static_cast<int>(a.type()) * 3 + static_cast<int>(b.type())) {
+    case 0:
+      return point_point(va[0], vb[0]);
+    case 1:
+      return point_segment(va[0], vb[0], vb[1]);
+    case 2:
+      return point_triangle(va[0], vb[0], vb[1], vb[2]);
+    case 3:
+      return swapped(point_segment(vb[0], va[0], va[1]));
+    case 4:
+      return segment_segment(va[0], va[1], vb[0], vb[1]);
+    case 5:
+      return segment_triangle(va[0], va[1], vb[0], vb[1], vb[2]);
+    case 6:
+      return swapped(point_triangle(vb[0], va[0], va[1], va[2]));
+    case 7:
+      return swapped(segment_triangle(vb[0], vb[1], va[0], va[1], va[2]));
+    default:
+      return triangle_triangle(va[0], va[1], va[2], vb[0], vb[1], vb[2]);
+  }
+}
+
+}  // namespace core
+}  // namespace hurdle::geometry

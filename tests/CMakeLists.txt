@@ -1,0 +1,15 @@
+include(GoogleTest)
+find_package(fcl REQUIRED)
+
+add_executable(hurdle_geometry_tests
+  geometry/ssv_test.cpp
+  geometry/distance_test.cpp
+  geometry/distance_brute_force_test.cpp
+  geometry/fcl_peer_test.cpp
+  geometry/collision_environment_test.cpp
+  geometry/bounding_box_test.cpp
+  geometry/tessellation_test.cpp
+)
+target_include_directories(hurdle_geometry_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(hurdle_geometry_tests PRIVATE hurdle::geometry GTest::gtest_main fcl)
+gtest_discover_tests(hurdle_geometry_tests DISCOVERY_TIMEOUT 60)
