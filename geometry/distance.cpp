@@ -54,26 +54,51 @@ inline bool crossing_point(const PlanarTriangle& tri, const Vector3d& p, const V
 CorePoints segment_triangle(const Vector3d& a0, const Vector3d& a1, const Vector3d& b0,
                             const Vector3d& b1, const Vector3d& b2) {
   const PlanarTriangle tri(b0, b1, b2);
+  CorePoints best = segment_segment(a0, a1, b0, b1);
   if (tri.planar) {
     const double s0 = tri.plane_offset(a0);
     const double s1 = tri.plane_offset(a1);
     Vector3d x;
     if (crossing_point(tri, a0, a1, s0, s1, &x)) return {x, x, 0.0};
-    // Both ends project inside: the segment's projection does too (convexity), and the
-    // distance to the plane is linear along it, so the nearer end is the answer.
-    if (tri.projects_inside(a0) && tri.projects_inside(a1)) {
-      if (std::abs(s0) <= std::abs(s1)) return {a0, tri.project(a0, s0), s0 * s0 / tri.nn};
-      return {a1, tri.project(a1, s1), s1 * s1 / tri.nn};
+    const bool in0 = tri.projects_inside(a0);
+    const bool in1 = tri.projects_inside(a1);
+    // Both ends on one side and the nearer one over the triangle: the whole segment is at least
+    // that far from the plane, and the triangle lies in it.
+    if (s0 * s1 >= 0.0) {
+      const bool near0 = std::abs(s0) <= std::abs(s1);
+      if (near0 && in0) return {a0, tri.project(a0, s0), s0 * s0 / tri.nn};
+      if (!near0 && in1) return {a1, tri.project(a1, s1), s1 * s1 / tri.nn};
     }
+    // An end over the triangle is a candidate; an end outside is covered by the edges.
+    if (in0) keep_nearer(best, {a0, tri.project(a0, s0), s0 * s0 / tri.nn});
+    if (in1) keep_nearer(best, {a1, tri.project(a1, s1), s1 * s1 / tri.nn});
   }
-  // Otherwise the minimum lies on the segment's ends or on the triangle's edges.
-  CorePoints best = point_triangle(a0, b0, b1, b2);
-  keep_nearer(best, point_triangle(a1, b0, b1, b2));
-  keep_nearer(best, segment_segment(a0, a1, b0, b1));
+  // The rest of the minimum lies on the triangle's edges.
   keep_nearer(best, segment_segment(a0, a1, b1, b2));
   keep_nearer(best, segment_segment(a0, a1, b2, b0));
   return best;
 }
+
+namespace {
+
+// If all of `v` lie on one side of the planar triangle `tri` (offsets `s`) and the vertex
+// nearest to its plane projects inside it, that vertex-face pair is the answer.
+bool one_sided_vertex_face(const PlanarTriangle& tri, const Vector3d* const v[3],
+                           const double s[3], bool vertex_is_A, CorePoints* out) {
+  const bool one_side = (s[0] >= 0.0 && s[1] >= 0.0 && s[2] >= 0.0) ||
+                        (s[0] <= 0.0 && s[1] <= 0.0 && s[2] <= 0.0);
+  if (!one_side) return false;
+  int k = 0;
+  if (std::abs(s[1]) < std::abs(s[k])) k = 1;
+  if (std::abs(s[2]) < std::abs(s[k])) k = 2;
+  if (!tri.projects_inside(*v[k])) return false;
+  const Vector3d q = tri.project(*v[k], s[k]);
+  const double d2 = s[k] * s[k] / tri.nn;
+  *out = vertex_is_A ? CorePoints{*v[k], q, d2} : CorePoints{q, *v[k], d2};
+  return true;
+}
+
+}  // namespace
 
 CorePoints triangle_triangle(const Vector3d& a0, const Vector3d& a1, const Vector3d& a2,
                              const Vector3d& b0, const Vector3d& b1, const Vector3d& b2) {
@@ -85,16 +110,23 @@ CorePoints triangle_triangle(const Vector3d& a0, const Vector3d& a1, const Vecto
   // Intersection: when two triangles meet (not coplanar), an edge of one pierces the other.
   double sa[3] = {0.0, 0.0, 0.0};  // offsets of A's vertices from B's plane
   double sb[3] = {0.0, 0.0, 0.0};
-  Vector3d x;
+  CorePoints early;
   if (tb.planar) {
     for (int i = 0; i < 3; ++i) sa[i] = tb.plane_offset(*va[i]);
+    if (one_sided_vertex_face(tb, va, sa, true, &early)) return early;
+  }
+  if (ta.planar) {
+    for (int i = 0; i < 3; ++i) sb[i] = ta.plane_offset(*vb[i]);
+    if (one_sided_vertex_face(ta, vb, sb, false, &early)) return early;
+  }
+  Vector3d x;
+  if (tb.planar) {
     for (int i = 0; i < 3; ++i) {
       const int j = (i + 1) % 3;
       if (crossing_point(tb, *va[i], *va[j], sa[i], sa[j], &x)) return {x, x, 0.0};
     }
   }
   if (ta.planar) {
-    for (int i = 0; i < 3; ++i) sb[i] = ta.plane_offset(*vb[i]);
     for (int i = 0; i < 3; ++i) {
       const int j = (i + 1) % 3;
       if (crossing_point(ta, *vb[i], *vb[j], sb[i], sb[j], &x)) return {x, x, 0.0};

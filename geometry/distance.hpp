@@ -53,7 +53,7 @@ inline constexpr double kTouchingDistance = 1e-12;
 namespace core {
 
 namespace detail {
-inline double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
+inline double clamp01(double x) { return std::min(std::max(x, 0.0), 1.0); }
 // Squared segment lengths below this [m^2] count as points (length 1e-15 m).
 inline constexpr double kPointLengthSquared = 1e-30;
 // sin^2 of the angle below which two segments are treated as parallel. The cross-product form
@@ -146,45 +146,43 @@ inline CorePoints point_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d
   return {p, q, (q - p).squaredNorm()};
 }
 
+/// Line parameters (s on A, t on B) of the closest points of segments a0 + s d1 and b0 + t d2,
+/// s, t in [0, 1]; r = a0 - b0. Branch-free (random inputs make clamping branches mispredict).
+///
+/// The unconstrained line solution s0 = (b f - c e) / (a e - b^2) is written through
+/// Lagrange's identity as n . (d2 x r) / |n|^2 with n = d1 x d2, which keeps it accurate for
+/// near-parallel lines where a e - b^2 cancels. Then one step of exact coordinate descent,
+/// t = clamp(argmin_t), s = clamp(argmin_s): this reaches the constrained minimum from s0
+/// (Ericson's clamping argument) and never increases the distance, so parallel lines (s0 = 0)
+/// and degenerate segments (their parameter fixed at 0) are exact too.
+inline Eigen::Vector2d segment_parameters(const Eigen::Vector3d& d1, const Eigen::Vector3d& d2,
+                                          const Eigen::Vector3d& r) {
+  using detail::clamp01;
+  const double a = d1.squaredNorm();
+  const double e = d2.squaredNorm();
+  const double b = d1.dot(d2);
+  const double c = d1.dot(r);
+  const double f = d2.dot(r);
+  const Eigen::Vector3d n = d1.cross(d2);
+  const double denom = n.squaredNorm();
+  const bool skew = denom > detail::kParallelSin2 * a * e;
+  const double inv_e = e > detail::kPointLengthSquared ? 1.0 / e : 0.0;
+  const double inv_a = a > detail::kPointLengthSquared ? 1.0 / a : 0.0;
+  const double s0 = skew ? clamp01(n.dot(d2.cross(r)) / denom) : 0.0;
+  const double t = clamp01((b * s0 + f) * inv_e);
+  const double s = clamp01((b * t - c) * inv_a);
+  return {s, t};
+}
+
 /// Segment a0 a1 (A) against segment b0 b1 (B). Exact for parallel, crossing and degenerate
 /// segments.
 inline CorePoints segment_segment(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
                                   const Eigen::Vector3d& b0, const Eigen::Vector3d& b1) {
-  using detail::clamp01;
   const Eigen::Vector3d d1 = a1 - a0;
   const Eigen::Vector3d d2 = b1 - b0;
-  const Eigen::Vector3d r = a0 - b0;
-  const double a = d1.squaredNorm();
-  const double e = d2.squaredNorm();
-  const double f = d2.dot(r);
-  double s = 0.0;
-  double t = 0.0;
-  if (a <= detail::kPointLengthSquared) {
-    if (e > detail::kPointLengthSquared) t = clamp01(f / e);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= detail::kPointLengthSquared) {
-      s = clamp01(-c / a);
-    } else {
-      const double b = d1.dot(d2);
-      const Eigen::Vector3d n = d1.cross(d2);
-      const double denom = n.squaredNorm();
-      // Line parameter of A's closest point, b f - c e written through Lagrange's identity as
-      // n . (d2 x r): free of the cancellation that a e - b^2 suffers for near-parallel lines.
-      // Parallel lines: any s is optimal on the lines; s = 0 and the clamping below is exact.
-      if (denom > detail::kParallelSin2 * a * e) s = clamp01(n.dot(d2.cross(r)) / denom);
-      t = (b * s + f) / e;
-      if (t < 0.0) {
-        t = 0.0;
-        s = clamp01(-c / a);
-      } else if (t > 1.0) {
-        t = 1.0;
-        s = clamp01((b - c) / a);
-      }
-    }
-  }
-  const Eigen::Vector3d p = a0 + d1 * s;
-  const Eigen::Vector3d q = b0 + d2 * t;
+  const Eigen::Vector2d st = segment_parameters(d1, d2, a0 - b0);
+  const Eigen::Vector3d p = a0 + d1 * st.x();
+  const Eigen::Vector3d q = b0 + d2 * st.y();
   return {p, q, (q - p).squaredNorm()};
 }
 
@@ -219,7 +217,7 @@ inline SsvDistance make_ssv_distance(const CorePoints& cp, const Ssv& a, const S
   out.p_core_A = cp.p_A;
   out.p_core_B = cp.p_B;
   if (out.core_distance > kTouchingDistance) {
-    out.n_BA = d_BA / out.core_distance;
+    out.n_BA = d_BA * (1.0 / out.core_distance);  // one division, not one per lane
   } else {
     out.n_BA = detail::touching_direction(a, b);
   }
