@@ -294,8 +294,8 @@ void CollisionEnvironment::evaluate(std::span<const Eigen::Isometry3d> X_WS,
     }
   }
 
-  if (obstacles_.empty()) return;
-  if (!segments_.empty()) result.bounding_line = bounding_line(result.posed_spheres);
+  if (segments_.empty()) return;
+  result.bounding_line = bounding_line(result.posed_spheres);
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     const Obstacle& obstacle = obstacles_[k];
     const double bbl_gap =

@@ -20,7 +20,7 @@ constexpr int kMaxLevel = 7;
 
 struct UnitSphere {
   TriangleMesh mesh;
-  double chord_deviation;  // 1 - (least distance of a facet from the centre)
+  double chord_deviation;  // 1 - least distance of a facet from the centre
 };
 
 UnitSphere icosahedron() {
@@ -62,12 +62,13 @@ UnitSphere subdivide(const UnitSphere& in) {
   return out;
 }
 
+// 1 - (least distance of a facet from the centre): the sphere's own chord deviation.
 double chord_deviation(const TriangleMesh& m) {
   double least = 1.0;
   for (const auto& [a, b, c] : m.triangles) {
-    const Vector3d q = core::closest_point_on_triangle(Vector3d::Zero(), m.vertices[static_cast<std::size_t>(a)],
-                                                       m.vertices[static_cast<std::size_t>(b)],
-                                                       m.vertices[static_cast<std::size_t>(c)]);
+    const Vector3d q = core::closest_point_on_triangle(
+        Vector3d::Zero(), m.vertices[static_cast<std::size_t>(a)],
+        m.vertices[static_cast<std::size_t>(b)], m.vertices[static_cast<std::size_t>(c)]);
     least = std::min(least, q.norm());
   }
   return 1.0 - least;
@@ -115,31 +116,55 @@ double TriangleMesh::volume() const {
   return six_v / 6.0;
 }
 
+namespace {
+
+// The mesh of `ssv` on the geodesic sphere of `level`, with its exact deviation: facets lie
+// inside the convex SSV, so a facet's largest depth below the surface is r minus the least
+// distance of the facet to the core, which the exact triangle distance gives.
+SsvMesh support_mapped(const Ssv& ssv, int level) {
+  const UnitSphere& sphere = unit_sphere(level);
+  SsvMesh out;
+  out.mesh.triangles = sphere.mesh.triangles;
+  out.mesh.vertices.reserve(sphere.mesh.vertices.size());
+  for (const Vector3d& u : sphere.mesh.vertices) {
+    out.mesh.vertices.push_back(support_vertex(ssv, u) + ssv.radius() * u);
+  }
+  const Ssv core = ssv.with_radius(0.0);
+  out.max_deviation = 0.0;
+  for (const auto& [a, b, c] : out.mesh.triangles) {
+    const Ssv facet = Ssv::triangle(out.mesh.vertices[static_cast<std::size_t>(a)],
+                                    out.mesh.vertices[static_cast<std::size_t>(b)],
+                                    out.mesh.vertices[static_cast<std::size_t>(c)], 0.0);
+    out.max_deviation =
+        std::max(out.max_deviation, ssv.radius() - distance(facet, core).core_distance);
+  }
+  return out;
+}
+
+}  // namespace
+
 SsvMesh tessellate(const Ssv& ssv, double max_deviation) {
   if (!(max_deviation > 0.0) || !std::isfinite(max_deviation)) {
     std::ostringstream s;
     s << "tessellate: max_deviation must be finite and > 0 m, got " << max_deviation;
     throw std::invalid_argument(s.str());
   }
+  // Start at the level whose sphere chord deviation alone meets the request; go finer until the
+  // exact deviation does.
   int level = 0;
-  while (ssv.radius() * unit_sphere(level).chord_deviation > max_deviation) {
-    if (++level > kMaxLevel) {
+  while (level < kMaxLevel && ssv.radius() * unit_sphere(level).chord_deviation > max_deviation) {
+    ++level;
+  }
+  for (;; ++level) {
+    SsvMesh out = support_mapped(ssv, level);
+    if (out.max_deviation <= max_deviation) return out;
+    if (level == kMaxLevel) {
       std::ostringstream s;
-      s << "tessellate: max_deviation " << max_deviation << " m for radius " << ssv.radius()
-        << " m needs more than level " << kMaxLevel << " (best "
-        << ssv.radius() * unit_sphere(kMaxLevel).chord_deviation << " m)";
+      s << "tessellate: max_deviation " << max_deviation << " m for " << describe(ssv)
+        << " needs more than level " << kMaxLevel << " (reached " << out.max_deviation << " m)";
       throw std::invalid_argument(s.str());
     }
   }
-  const UnitSphere& sphere = unit_sphere(level);
-  SsvMesh out;
-  out.max_deviation = ssv.radius() * sphere.chord_deviation;
-  out.mesh.triangles = sphere.mesh.triangles;
-  out.mesh.vertices.reserve(sphere.mesh.vertices.size());
-  for (const Vector3d& u : sphere.mesh.vertices) {
-    out.mesh.vertices.push_back(support_vertex(ssv, u) + ssv.radius() * u);
-  }
-  return out;
 }
 
 void write_ply(const std::filesystem::path& path, const TriangleMesh& mesh) {

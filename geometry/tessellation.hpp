@@ -37,10 +37,11 @@ struct SsvMesh {
 ///
 /// The surface point with outward normal u is s(u) = c(u) + r u, where c(u) is the core's
 /// vertex farthest along u. Mapping a geodesic (icosahedral) subdivision of the unit sphere
-/// through s gives a closed mesh with the sphere's topology whose vertices lie on the surface;
-/// the subdivision level is the smallest whose chord deviation r (1 - cos) is within
-/// `max_deviation`, at most level 7 (327,680 triangles). Throws std::invalid_argument if
-/// `max_deviation` is not positive or cannot be met at level 7.
+/// through s gives a closed mesh with the sphere's topology whose vertices lie on the surface
+/// and whose facets lie inside the SSV (it is convex). The deviation is computed exactly: a
+/// facet's deepest point below the surface is r minus the facet's distance to the core. The
+/// level is the coarsest that meets `max_deviation`, at most 7 (327,680 triangles). Throws
+/// std::invalid_argument if `max_deviation` is not positive or cannot be met at level 7.
 SsvMesh tessellate(const Ssv& ssv, double max_deviation);
 
 /// Writes a mesh as ASCII PLY (vertices and faces). Throws std::runtime_error naming the path

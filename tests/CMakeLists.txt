@@ -11,5 +11,5 @@ add_executable(hurdle_geometry_tests
   geometry/tessellation_test.cpp
 )
 target_include_directories(hurdle_geometry_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(hurdle_geometry_tests PRIVATE hurdle::geometry GTest::gtest_main fcl)
+target_link_libraries(hurdle_geometry_tests PRIVATE hurdle::geometry GTest::gtest_main GTest::gmock fcl)
 gtest_discover_tests(hurdle_geometry_tests DISCOVERY_TIMEOUT 60)
