@@ -9,6 +9,7 @@ add_executable(hurdle_geometry_tests
   geometry/collision_environment_test.cpp
   geometry/bounding_box_test.cpp
   geometry/tessellation_test.cpp
+  geometry/allocation_test.cpp
 )
 target_include_directories(hurdle_geometry_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hurdle_geometry_tests PRIVATE hurdle::geometry GTest::gtest_main GTest::gmock fcl)

@@ -281,7 +281,11 @@ class SummaryReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
-      if (r.run_type != Run::RT_Iteration || r.iterations == 0) continue;
+      // Single runs, or the median of repetitions.
+      const bool usable = r.run_type == Run::RT_Iteration
+                              ? !r.repetitions || r.repetitions <= 1
+                              : r.aggregate_name == "median";
+      if (!usable || r.iterations == 0) continue;
       double per = r.real_accumulated_time * 1e9 / static_cast<double>(r.iterations);
       auto pairs = r.counters.find("pairs");
       if (pairs != r.counters.end() && pairs->second.value > 0) per /= pairs->second.value;
