@@ -206,8 +206,10 @@ LolaLike make_lola_like(bool culling) {
   for (int side = 0; side < 2; ++side) {
     const double y = side == 0 ? 0.24 : -0.24;
     const int base = static_cast<int>(segs.size());
-    segs.push_back({"upper_arm", {L({0, 0, 0}, {0, 0, -0.28}, 0.05)}, {0, y, 1.45}, 9});
-    segs.push_back({"lower_arm", {L({0, 0, 0}, {0.05, 0, -0.26}, 0.045)}, {0, y, 1.17}, base});
+    segs.push_back({"upper_arm", {L({0, 0, 0}, {0, 0, -0.28}, 0.05), P({0, 0, -0.28}, 0.055)},
+                    {0, y, 1.45}, 9});
+    segs.push_back({"lower_arm", {L({0, 0, 0}, {0.05, 0, -0.26}, 0.045), P({0.05, 0, -0.26}, 0.04)},
+                    {0, y, 1.17}, base});
     segs.push_back({"hand", {P({0, 0, 0}, 0.05)}, {0.06, y, 0.88}, base + 1});
   }
   segs.push_back({"head", {P({0, 0, 0.12}, 0.12), L({0.08, 0.05, 0.1}, {0.08, -0.05, 0.1}, 0.04)},
