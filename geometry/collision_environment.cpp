@@ -34,7 +34,8 @@ void set_culled(PairDistance& out, double lower_bound) {
 }  // namespace
 
 BoundingSphere bounding_sphere(std::span<const Ssv> ssvs) {
-  if (ssvs.empty()) throw std::invalid_argument("bounding_sphere: expected at least one SSV, got 0");
+  if (ssvs.empty())
+    throw std::invalid_argument("bounding_sphere: expected at least one SSV, got 0");
   Vector3d lo = Vector3d::Constant(std::numeric_limits<double>::infinity());
   Vector3d hi = -lo;
   for (const Ssv& s : ssvs) {
@@ -46,13 +47,15 @@ BoundingSphere bounding_sphere(std::span<const Ssv> ssvs) {
   const Vector3d c = 0.5 * (lo + hi);
   double r = 0.0;
   for (const Ssv& s : ssvs) {
-    for (int i = 0; i < s.vertex_count(); ++i) r = std::max(r, (s.vertex(i) - c).norm() + s.radius());
+    for (int i = 0; i < s.vertex_count(); ++i)
+      r = std::max(r, (s.vertex(i) - c).norm() + s.radius());
   }
   return {c, r};
 }
 
 Ssv bounding_line(std::span<const BoundingSphere> spheres) {
-  if (spheres.empty()) throw std::invalid_argument("bounding_line: expected at least one sphere, got 0");
+  if (spheres.empty())
+    throw std::invalid_argument("bounding_line: expected at least one sphere, got 0");
   Vector3d mean = Vector3d::Zero();
   for (const auto& s : spheres) mean += s.center;
   mean /= static_cast<double>(spheres.size());
@@ -129,8 +132,10 @@ void CollisionEnvironment::add_self_pair(int segment_a, int segment_b) {
                                 " and " + std::to_string(segment_b));
   }
   if (segment_a == segment_b) {
-    throw std::invalid_argument("CollisionEnvironment::add_self_pair: a segment cannot collide "
-                                "with itself, got " + std::to_string(segment_a) + " twice");
+    throw std::invalid_argument(
+        "CollisionEnvironment::add_self_pair: a segment cannot collide "
+        "with itself, got " +
+        std::to_string(segment_a) + " twice");
   }
   for (const auto& [a, b] : self_pairs_) {
     if ((a == segment_a && b == segment_b) || (a == segment_b && b == segment_a)) {
@@ -145,9 +150,10 @@ void CollisionEnvironment::add_self_pair(int segment_a, int segment_b) {
 void CollisionEnvironment::set_obstacle_segments(std::vector<int> segments) {
   for (int s : segments) {
     if (s < 0 || s >= segment_count()) {
-      throw std::invalid_argument("CollisionEnvironment::set_obstacle_segments: segments must be "
-                                  "in [0, " + std::to_string(segment_count()) + "), got " +
-                                  std::to_string(s));
+      throw std::invalid_argument(
+          "CollisionEnvironment::set_obstacle_segments: segments must be "
+          "in [0, " +
+          std::to_string(segment_count()) + "), got " + std::to_string(s));
     }
   }
   std::sort(segments.begin(), segments.end());
@@ -186,8 +192,8 @@ void CollisionEnvironment::update_obstacle(ObstacleId id, std::vector<Ssv> ssvs_
                             id_text(id));
   }
   if (ssvs_W.empty()) {
-    throw std::invalid_argument("CollisionEnvironment::update_obstacle: obstacle " +
-                                id_text(id) + " needs at least one SSV, got 0");
+    throw std::invalid_argument("CollisionEnvironment::update_obstacle: obstacle " + id_text(id) +
+                                " needs at least one SSV, got 0");
   }
   auto& o = obstacles_[static_cast<std::size_t>(it - obstacles_.begin())];
   o.sphere_W = bounding_sphere(ssvs_W);
@@ -203,7 +209,9 @@ void CollisionEnvironment::remove_obstacle(ObstacleId id) {
   obstacles_.erase(it);
 }
 
-bool CollisionEnvironment::has_obstacle(ObstacleId id) const { return find(id) != obstacles_.end(); }
+bool CollisionEnvironment::has_obstacle(ObstacleId id) const {
+  return find(id) != obstacles_.end();
+}
 
 const std::vector<Ssv>& CollisionEnvironment::obstacle_ssvs(ObstacleId id) const {
   auto it = find(id);
@@ -305,9 +313,8 @@ void CollisionEnvironment::evaluate(std::span<const Eigen::Isometry3d> X_WS,
     if (culled) ++result.obstacles_culled;
     for (int j = 0; j < n_obstacle_segments; ++j) {
       const int s = obstacle_segments_set_ ? obstacle_segments_[static_cast<std::size_t>(j)] : j;
-      PairDistance& out =
-          result.obstacle_pairs[k * static_cast<std::size_t>(n_obstacle_segments) +
-                                static_cast<std::size_t>(j)];
+      PairDistance& out = result.obstacle_pairs[k * static_cast<std::size_t>(n_obstacle_segments) +
+                                                static_cast<std::size_t>(j)];
       out.segment = s;
       out.other = static_cast<int>(k);
       out.obstacle_id = obstacle.id;
@@ -315,8 +322,8 @@ void CollisionEnvironment::evaluate(std::span<const Eigen::Isometry3d> X_WS,
         set_culled(out, bbl_gap);
         continue;
       }
-      const double gap = sphere_gap(result.posed_spheres[static_cast<std::size_t>(s)],
-                                    obstacle.sphere_W);
+      const double gap =
+          sphere_gap(result.posed_spheres[static_cast<std::size_t>(s)], obstacle.sphere_W);
       if (options_.culling && gap > options_.obstacle_activation_distance) {
         set_culled(out, gap);
       } else {

@@ -48,13 +48,14 @@ struct PairDistance {
 /// Result and workspace of CollisionEnvironment::evaluate(). Reuse one across cycles: once it
 /// has the environment's size, evaluate() allocates nothing.
 struct CollisionResult {
-  std::vector<PairDistance> self_pairs;      ///< one per self-collision pair, in the order added
-  std::vector<PairDistance> obstacle_pairs;  ///< obstacle-major: every obstacle segment per obstacle
+  std::vector<PairDistance> self_pairs;  ///< one per self-collision pair, in the order added
+  std::vector<PairDistance>
+      obstacle_pairs;  ///< obstacle-major: every obstacle segment per obstacle
   /// The line-SSV bounding the whole posed robot (BBL), in W.
   Ssv bounding_line;
-  int obstacles_culled = 0;      ///< obstacles farther than the activation distance from the BBL
-  int pairs_evaluated = 0;       ///< collision pairs whose SSVs were evaluated
-  int ssv_pairs_evaluated = 0;   ///< SSV-SSV distance computations done
+  int obstacles_culled = 0;     ///< obstacles farther than the activation distance from the BBL
+  int pairs_evaluated = 0;      ///< collision pairs whose SSVs were evaluated
+  int ssv_pairs_evaluated = 0;  ///< SSV-SSV distance computations done
   /// The evaluated self pair of least distance, or nullptr if none was evaluated.
   const PairDistance* closest_self_pair() const;
   /// The evaluated obstacle pair of least distance, or nullptr if none was evaluated.

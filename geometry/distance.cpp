@@ -83,10 +83,10 @@ namespace {
 
 // If all of `v` lie on one side of the planar triangle `tri` (offsets `s`) and the vertex
 // nearest to its plane projects inside it, that vertex-face pair is the answer.
-bool one_sided_vertex_face(const PlanarTriangle& tri, const Vector3d* const v[3],
-                           const double s[3], bool vertex_is_A, CorePoints* out) {
-  const bool one_side = (s[0] >= 0.0 && s[1] >= 0.0 && s[2] >= 0.0) ||
-                        (s[0] <= 0.0 && s[1] <= 0.0 && s[2] <= 0.0);
+bool one_sided_vertex_face(const PlanarTriangle& tri, const Vector3d* const v[3], const double s[3],
+                           bool vertex_is_A, CorePoints* out) {
+  const bool one_side =
+      (s[0] >= 0.0 && s[1] >= 0.0 && s[2] >= 0.0) || (s[0] <= 0.0 && s[1] <= 0.0 && s[2] <= 0.0);
   if (!one_side) return false;
   int k = 0;
   if (std::abs(s[1]) < std::abs(s[k])) k = 1;

@@ -91,8 +91,7 @@ inline Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const
                                                  const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a;
   const Eigen::Vector3d ac = c - a;
-  if (ab.cross(ac).squaredNorm() <=
-      detail::kDegenerateSin2 * ab.squaredNorm() * ac.squaredNorm()) {
+  if (ab.cross(ac).squaredNorm() <= detail::kDegenerateSin2 * ab.squaredNorm() * ac.squaredNorm()) {
     // A segment or a point: the nearest of its three edges.
     const Eigen::Vector3d q0 = closest_point_on_segment(p, a, b);
     const Eigen::Vector3d q1 = closest_point_on_segment(p, b, c);

@@ -16,8 +16,7 @@ std::string format_vector(const Eigen::Vector3d& v) {
 void check_vertex(const char* factory, int index, const Eigen::Vector3d& v) {
   if (!v.allFinite()) {
     throw std::invalid_argument(std::string("Ssv::") + factory + ": vertex " +
-                                std::to_string(index) + " must be finite, got " +
-                                format_vector(v));
+                                std::to_string(index) + " must be finite, got " + format_vector(v));
   }
 }
 

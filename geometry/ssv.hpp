@@ -30,8 +30,9 @@ const char* to_string(SsvType type);
 class Ssv {
  public:
   /// A point-SSV of radius 0 at the origin.
-  Ssv() : Ssv(SsvType::kPoint, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
-              Eigen::Vector3d::Zero(), 0.0) {}
+  Ssv()
+      : Ssv(SsvType::kPoint, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+            Eigen::Vector3d::Zero(), 0.0) {}
 
   /// A sphere of `radius` [m] around `p`. Throws std::invalid_argument on a non-finite point or
   /// a negative or non-finite radius.

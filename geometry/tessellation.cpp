@@ -26,8 +26,8 @@ struct UnitSphere {
 UnitSphere icosahedron() {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   UnitSphere s;
-  s.mesh.vertices = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  s.mesh.vertices = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& v : s.mesh.vertices) v.normalize();
   s.mesh.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
@@ -44,9 +44,9 @@ UnitSphere subdivide(const UnitSphere& in) {
     const auto key = std::minmax(a, b);
     auto [it, inserted] = midpoints.try_emplace(key, static_cast<int>(out.mesh.vertices.size()));
     if (inserted) {
-      out.mesh.vertices.push_back(
-          (in.mesh.vertices[static_cast<std::size_t>(a)] + in.mesh.vertices[static_cast<std::size_t>(b)])
-              .normalized());
+      out.mesh.vertices.push_back((in.mesh.vertices[static_cast<std::size_t>(a)] +
+                                   in.mesh.vertices[static_cast<std::size_t>(b)])
+                                      .normalized());
     }
     return it->second;
   };
@@ -104,7 +104,8 @@ Vector3d support_vertex(const Ssv& ssv, const Vector3d& u) {
 void TriangleMesh::append(const TriangleMesh& other) {
   const int offset = static_cast<int>(vertices.size());
   vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
-  for (const auto& [a, b, c] : other.triangles) triangles.push_back({a + offset, b + offset, c + offset});
+  for (const auto& [a, b, c] : other.triangles)
+    triangles.push_back({a + offset, b + offset, c + offset});
 }
 
 double TriangleMesh::volume() const {

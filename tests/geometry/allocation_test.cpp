@@ -33,7 +33,8 @@ TEST(Allocation, EvaluateAllocatesNothingOnceSized) {
     for (int j = i + 2; j < 10; ++j) env.add_self_pair(i, j);
   }
   for (int k = 0; k < 5; ++k) {
-    env.add_obstacle(static_cast<ObstacleId>(k), {Ssv::triangle(rnd.in_ball(1), rnd.in_ball(1), rnd.in_ball(1), 0.05)});
+    env.add_obstacle(static_cast<ObstacleId>(k),
+                     {Ssv::triangle(rnd.in_ball(1), rnd.in_ball(1), rnd.in_ball(1), 0.05)});
   }
   std::vector<std::vector<Eigen::Isometry3d>> poses(8);
   for (auto& X : poses) {
@@ -42,7 +43,8 @@ TEST(Allocation, EvaluateAllocatesNothingOnceSized) {
   CollisionResult result;
   env.evaluate(poses[0], result);  // sizes the workspace
   const long before = g_allocations.load();
-  for (int cycle = 0; cycle < 100; ++cycle) env.evaluate(poses[static_cast<std::size_t>(cycle % 8)], result);
+  for (int cycle = 0; cycle < 100; ++cycle)
+    env.evaluate(poses[static_cast<std::size_t>(cycle % 8)], result);
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_GT(result.pairs_evaluated, 0);
   // The counter works: a fresh result allocates.

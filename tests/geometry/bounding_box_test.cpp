@@ -19,7 +19,8 @@ TEST(BoundingBox, AxisAlignedIsExact) {
 TEST(BoundingBox, GravityAlignedRecoversYawOfARotatedCapsule) {
   for (double yaw : {0.0, 0.3, -0.6, 1.2, 2.0}) {
     const Vector3d d(std::cos(yaw), std::sin(yaw), 0);
-    const std::vector<Ssv> s = {Ssv::line(Vector3d(1, 2, 0.5) - 0.4 * d, Vector3d(1, 2, 0.5) + 0.4 * d, 0.05)};
+    const std::vector<Ssv> s = {
+        Ssv::line(Vector3d(1, 2, 0.5) - 0.4 * d, Vector3d(1, 2, 0.5) + 0.4 * d, 0.05)};
     const GravityAlignedBox box = gravity_aligned_box(s);
     // The long side follows the capsule, whichever of the box's axes carries it.
     const Vector3d sorted_xy = Vector3d(std::max(box.size.x(), box.size.y()),

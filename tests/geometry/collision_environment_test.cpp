@@ -6,8 +6,8 @@
 namespace hurdle::geometry {
 namespace {
 
-using ::testing::HasSubstr;
 using Eigen::Vector3d;
+using ::testing::HasSubstr;
 
 std::vector<Ssv> random_ssvs(test::Random& rnd, const Vector3d& c, double size) {
   std::vector<Ssv> out;
@@ -168,7 +168,8 @@ TEST(CollisionEnvironment, CullingMatchesAllPairsOnRandomConfigurations) {
       double best = std::numeric_limits<double>::infinity();
       for (const Ssv& a : full.segment_ssvs(p.segment)) {
         for (const Ssv& b : full.obstacle_ssvs(p.obstacle_id)) {
-          best = std::min(best, distance(a.transformed(X[static_cast<std::size_t>(p.segment)]), b).distance);
+          best = std::min(
+              best, distance(a.transformed(X[static_cast<std::size_t>(p.segment)]), b).distance);
         }
       }
       ASSERT_NEAR(p.closest.distance, best, 1e-12);

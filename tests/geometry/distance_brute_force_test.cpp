@@ -43,7 +43,8 @@ TEST_P(BruteForce, MatchesSampledCoresAndOptimalityCertificate) {
     ASSERT_TRUE(std::isfinite(d.distance) && d.p_core_A.allFinite() && d.p_core_B.allFinite() &&
                 d.p_surface_A.allFinite() && d.p_surface_B.allFinite() && d.n_BA.allFinite());
     ASSERT_NEAR(d.n_BA.norm(), 1.0, 1e-12);
-    ASSERT_NEAR(d.distance, d.core_distance - a.radius() - b.radius(), 1e-15 * (1 + std::abs(d.distance)) + 1e-15);
+    ASSERT_NEAR(d.distance, d.core_distance - a.radius() - b.radius(),
+                1e-15 * (1 + std::abs(d.distance)) + 1e-15);
 
     // Witnesses lie on their cores, and their distance is the core distance.
     ASSERT_LE(test::naive_core_distance(d.p_core_A, a), tol);

@@ -24,16 +24,16 @@ TEST(Distance, SeparatedSpheres) {
 }
 
 TEST(Distance, OverlappingCapsulesAreNegative) {
-  const SsvDistance d = distance(Ssv::line({0, 0, 0}, {1, 0, 0}, 0.3),
-                                 Ssv::line({0.5, 0.4, -1}, {0.5, 0.4, 1}, 0.2));
+  const SsvDistance d =
+      distance(Ssv::line({0, 0, 0}, {1, 0, 0}, 0.3), Ssv::line({0.5, 0.4, -1}, {0.5, 0.4, 1}, 0.2));
   EXPECT_NEAR(d.distance, -0.1, 1e-15);
   expect_vec(d.p_core_A, {0.5, 0, 0});
   expect_vec(d.p_core_B, {0.5, 0.4, 0});
 }
 
 TEST(Distance, CrossingSegments) {
-  const SsvDistance d = distance(Ssv::line({-1, 0, 0}, {1, 0, 0}, 0.1),
-                                 Ssv::line({0, -1, 0}, {0, 1, 0}, 0.2));
+  const SsvDistance d =
+      distance(Ssv::line({-1, 0, 0}, {1, 0, 0}, 0.1), Ssv::line({0, -1, 0}, {0, 1, 0}, 0.2));
   EXPECT_EQ(d.core_distance, 0.0);
   EXPECT_NEAR(d.distance, -0.3, 1e-15);
   expect_vec(d.p_core_A, Vector3d::Zero());
@@ -43,8 +43,8 @@ TEST(Distance, CrossingSegments) {
 }
 
 TEST(Distance, SkewAndParallelSegments) {
-  SsvDistance d = distance(Ssv::line({-1, 0, 0}, {1, 0, 0}, 0),
-                           Ssv::line({0, -1, 1}, {0, 1, 1}, 0));
+  SsvDistance d =
+      distance(Ssv::line({-1, 0, 0}, {1, 0, 0}, 0), Ssv::line({0, -1, 1}, {0, 1, 1}, 0));
   EXPECT_DOUBLE_EQ(d.distance, 1.0);
   expect_vec(d.n_BA, {0, 0, -1});
   // Parallel, overlapping in x: any pair of the overlap; distance is exact.

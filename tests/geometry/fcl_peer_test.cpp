@@ -41,12 +41,14 @@ TEST(FclPeer, SphereSphere) {
   int compared = 0;
   for (int k = 0; k < kCases; ++k) {
     const Ssv a = Ssv::point(rnd.in_ball(5.0), rnd.uniform(0.001, 0.5));
-    const Ssv b = Ssv::point(a.vertex(0) + rnd.unit() * rnd.uniform(0.0, 2.0), rnd.uniform(0.001, 0.5));
+    const Ssv b =
+        Ssv::point(a.vertex(0) + rnd.unit() * rnd.uniform(0.0, 2.0), rnd.uniform(0.001, 0.5));
     const SsvDistance ours = distance(a, b);
     double dist;
     Vector3d p1, p2;
     if (!fcl::detail::sphereSphereDistance(fcl::Sphered(a.radius()), at(a.vertex(0)),
-                                           fcl::Sphered(b.radius()), at(b.vertex(0)), &dist, &p1, &p2)) {
+                                           fcl::Sphered(b.radius()), at(b.vertex(0)), &dist, &p1,
+                                           &p2)) {
       EXPECT_LE(ours.distance, kTol);  // FCL reports no distance when they overlap
       continue;
     }
@@ -89,8 +91,8 @@ TEST(FclPeer, CapsuleCapsule) {
     Vector3d p1, p2;
     fcl::detail::capsuleCapsuleDistance(
         fcl::Capsuled(a.radius(), (a.vertex(1) - a.vertex(0)).norm()), capsule_pose(a),
-        fcl::Capsuled(b.radius(), (b.vertex(1) - b.vertex(0)).norm()), capsule_pose(b), &dist,
-        &p1, &p2);
+        fcl::Capsuled(b.radius(), (b.vertex(1) - b.vertex(0)).norm()), capsule_pose(b), &dist, &p1,
+        &p2);
     // FCL's capsule routine also reports penetration (negative distance).
     ASSERT_NEAR(ours.distance, dist, kTol) << describe(a) << " vs " << describe(b);
     if (ours.core_distance > 1e-6) {

@@ -8,8 +8,8 @@
 namespace hurdle::geometry {
 namespace {
 
-using ::testing::HasSubstr;
 using Eigen::Vector3d;
+using ::testing::HasSubstr;
 
 template <typename F>
 std::string error_of(F&& f) {
@@ -24,20 +24,32 @@ std::string error_of(F&& f) {
 TEST(Ssv, RejectsNonFiniteVerticesNamingTheVertex) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  EXPECT_THAT(error_of([&] { Ssv::point({nan, 0, 0}, 0.1); }),
+  EXPECT_THAT(error_of([&] {
+                Ssv::point({nan, 0, 0}, 0.1);
+              }),
               HasSubstr("Ssv::point: vertex 0 must be finite, got [nan, 0, 0]"));
-  EXPECT_THAT(error_of([&] { Ssv::line({0, 0, 0}, {0, inf, 0}, 0.1); }),
+  EXPECT_THAT(error_of([&] {
+                Ssv::line({0, 0, 0}, {0, inf, 0}, 0.1);
+              }),
               HasSubstr("Ssv::line: vertex 1 must be finite"));
-  EXPECT_THAT(error_of([&] { Ssv::triangle({0, 0, 0}, {1, 0, 0}, {0, 0, -nan}, 0.1); }),
+  EXPECT_THAT(error_of([&] {
+                Ssv::triangle({0, 0, 0}, {1, 0, 0}, {0, 0, -nan}, 0.1);
+              }),
               HasSubstr("Ssv::triangle: vertex 2 must be finite"));
 }
 
 TEST(Ssv, RejectsNegativeOrNonFiniteRadius) {
-  EXPECT_THAT(error_of([] { Ssv::point({0, 0, 0}, -0.01); }),
+  EXPECT_THAT(error_of([] {
+                Ssv::point({0, 0, 0}, -0.01);
+              }),
               HasSubstr("radius must be finite and >= 0 m, got -0.01"));
-  EXPECT_THAT(error_of([] { Ssv::line({0, 0, 0}, {1, 0, 0}, std::nan("")); }),
+  EXPECT_THAT(error_of([] {
+                Ssv::line({0, 0, 0}, {1, 0, 0}, std::nan(""));
+              }),
               HasSubstr("radius must be finite"));
-  EXPECT_THAT(error_of([] { Ssv::point({0, 0, 0}, 1.0).with_radius(-1.0); }),
+  EXPECT_THAT(error_of([] {
+                Ssv::point({0, 0, 0}, 1.0).with_radius(-1.0);
+              }),
               HasSubstr("with_radius: radius must be finite"));
 }
 

@@ -27,7 +27,8 @@ double core_perimeter(const Ssv& s) {
 // surface S = 2 A + pi P r + 4 pi r^2 (P: perimeter; a segment counts twice its length).
 double true_volume(const Ssv& s) {
   const double r = s.radius();
-  return 2 * triangle_area(s) * r + M_PI / 2 * core_perimeter(s) * r * r + 4.0 / 3 * M_PI * r * r * r;
+  return 2 * triangle_area(s) * r + M_PI / 2 * core_perimeter(s) * r * r +
+         4.0 / 3 * M_PI * r * r * r;
 }
 double true_area(const Ssv& s) {
   const double r = s.radius();

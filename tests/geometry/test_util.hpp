@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "geometry/ssv.hpp"
 
@@ -20,7 +20,9 @@ using Eigen::Vector3d;
 class Random {
  public:
   explicit Random(unsigned seed) : rng_(seed) {}
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng_);
+  }
   int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
   bool chance(double p) { return uniform(0.0, 1.0) < p; }
   /// log-uniform in [lo, hi]
@@ -137,7 +139,8 @@ inline void plane_basis(const Vector3d& n, Vector3d* u, Vector3d* v) {
 inline std::pair<Ssv, Ssv> random_pair(Random& rnd, SsvType ta, SsvType tb, std::string* kind) {
   const Vector3d c = rnd.in_ball(10.0);
   const double size_a = rnd.log_uniform(1e-3, 2.0);
-  const double size_b = rnd.chance(0.5) ? size_a * rnd.uniform(0.5, 2.0) : rnd.log_uniform(1e-3, 2.0);
+  const double size_b =
+      rnd.chance(0.5) ? size_a * rnd.uniform(0.5, 2.0) : rnd.log_uniform(1e-3, 2.0);
   const double gap = (size_a + size_b) * rnd.uniform(0.0, 1.5);
   const Ssv a = random_ssv(rnd, ta, c, size_a);
   const double which = rnd.uniform(0, 1);
@@ -154,7 +157,8 @@ inline std::pair<Ssv, Ssv> random_pair(Random& rnd, SsvType ta, SsvType tb, std:
     const Vector3d a0 = a.vertex(0), a1 = a.vertex(1);
     if (ta == SsvType::kLine || core_scale(a) == 0.0) {
       const Vector3d d = a1 - a0;
-      const Vector3d off = rnd.chance(0.3) ? Vector3d(Vector3d::Zero()) : Vector3d(rnd.unit() * rnd.uniform(0, gap));
+      const Vector3d off =
+          rnd.chance(0.3) ? Vector3d(Vector3d::Zero()) : Vector3d(rnd.unit() * rnd.uniform(0, gap));
       const Vector3d b0 = a0 + off + d * rnd.uniform(-1.5, 1.5);
       const Vector3d b1 = b0 + d * rnd.uniform(-2.0, 2.0);
       *kind = off.isZero() ? "collinear" : "parallel";
@@ -170,13 +174,15 @@ inline std::pair<Ssv, Ssv> random_pair(Random& rnd, SsvType ta, SsvType tb, std:
     plane_basis(n, &u, &v);
     const double h = rnd.chance(0.4) ? 0.0 : rnd.uniform(-gap, gap);
     auto in_plane = [&]() {
-      return a.vertex(0) + n * h + u * rnd.uniform(-size_a, size_a) + v * rnd.uniform(-size_a, size_a);
+      return a.vertex(0) + n * h + u * rnd.uniform(-size_a, size_a) +
+             v * rnd.uniform(-size_a, size_a);
     };
     *kind = h == 0.0 ? "coplanar" : "parallel-plane";
     if (tb == SsvType::kLine) {
       if (rnd.chance(0.3)) {
         *kind = "piercing";
-        const Vector3d x = a.vertex(0) + (a.vertex(1) - a.vertex(0)) * 0.3 + (a.vertex(2) - a.vertex(0)) * 0.3;
+        const Vector3d x =
+            a.vertex(0) + (a.vertex(1) - a.vertex(0)) * 0.3 + (a.vertex(2) - a.vertex(0)) * 0.3;
         const Vector3d d = rnd.unit() * size_b;
         return {a, Ssv::line(x - d * rnd.uniform(0.1, 1), x + d * rnd.uniform(0.1, 1), rb)};
       }

@@ -21,11 +21,11 @@
 
 namespace {
 
+using Eigen::Vector3d;
 using hurdle::geometry::CollisionEnvironment;
 using hurdle::geometry::CollisionResult;
 using hurdle::geometry::Ssv;
 using hurdle::geometry::SsvType;
-using Eigen::Vector3d;
 
 constexpr std::size_t kInputs = 1024;  // a power of two: index by mask
 
@@ -139,8 +139,8 @@ void fcl_sphere_sphere(benchmark::State& state) {
   run_fcl(state, SsvType::kPoint, SsvType::kPoint,
           [](const FclShapes& a, const FclShapes& b, std::size_t i, double* d, Vector3d* p1,
              Vector3d* p2) {
-            fcl::detail::sphereSphereDistance(a.spheres[i], a.poses[i], b.spheres[i], b.poses[i],
-                                              d, p1, p2);
+            fcl::detail::sphereSphereDistance(a.spheres[i], a.poses[i], b.spheres[i], b.poses[i], d,
+                                              p1, p2);
           });
 }
 
@@ -148,8 +148,8 @@ void fcl_sphere_capsule(benchmark::State& state) {
   run_fcl(state, SsvType::kPoint, SsvType::kLine,
           [](const FclShapes& a, const FclShapes& b, std::size_t i, double* d, Vector3d* p1,
              Vector3d* p2) {
-            fcl::detail::sphereCapsuleDistance(a.spheres[i], a.poses[i], b.capsules[i],
-                                               b.poses[i], d, p1, p2);
+            fcl::detail::sphereCapsuleDistance(a.spheres[i], a.poses[i], b.capsules[i], b.poses[i],
+                                               d, p1, p2);
           });
 }
 
@@ -189,37 +189,51 @@ LolaLike make_lola_like(bool culling) {
   for (int side = 0; side < 2; ++side) {
     const double y = side == 0 ? 0.09 : -0.09;
     const int base = static_cast<int>(segs.size());
-    segs.push_back({"foot", {L({-0.08, 0.03, 0.03}, {0.12, 0.03, 0.03}, 0.03),
-                             L({-0.08, -0.03, 0.03}, {0.12, -0.03, 0.03}, 0.03)},
-                    {0, y, 0}, base + 2});
+    segs.push_back({"foot",
+                    {L({-0.08, 0.03, 0.03}, {0.12, 0.03, 0.03}, 0.03),
+                     L({-0.08, -0.03, 0.03}, {0.12, -0.03, 0.03}, 0.03)},
+                    {0, y, 0},
+                    base + 2});
     segs.push_back({"toe", {L({0, 0.03, 0.02}, {0, -0.03, 0.02}, 0.025)}, {0.16, y, 0}, base});
-    segs.push_back({"shank", {L({0, 0, 0.1}, {0, 0, 0.4}, 0.055), P({0, 0, 0.45}, 0.06)},
-                    {0, y, 0.0}, base + 3});
-    segs.push_back({"thigh", {L({0, 0, 0.0}, {0, 0, 0.36}, 0.07), P({0.03, 0, 0.2}, 0.08)},
-                    {0, y, 0.5}, 8});
+    segs.push_back({"shank",
+                    {L({0, 0, 0.1}, {0, 0, 0.4}, 0.055), P({0, 0, 0.45}, 0.06)},
+                    {0, y, 0.0},
+                    base + 3});
+    segs.push_back(
+        {"thigh", {L({0, 0, 0.0}, {0, 0, 0.36}, 0.07), P({0.03, 0, 0.2}, 0.08)}, {0, y, 0.5}, 8});
   }
-  segs.push_back({"pelvis", {L({0, 0.1, 0}, {0, -0.1, 0}, 0.1), P({-0.05, 0, 0.05}, 0.1)},
-                  {0, 0, 0.92}, 9});
-  segs.push_back({"torso", {T({0, 0.15, 0.1}, {0, -0.15, 0.1}, {0, 0, 0.5}, 0.12),
-                            L({-0.05, 0.12, 0.45}, {-0.05, -0.12, 0.45}, 0.08)},
-                  {0, 0, 1.0}, -1});
+  segs.push_back(
+      {"pelvis", {L({0, 0.1, 0}, {0, -0.1, 0}, 0.1), P({-0.05, 0, 0.05}, 0.1)}, {0, 0, 0.92}, 9});
+  segs.push_back({"torso",
+                  {T({0, 0.15, 0.1}, {0, -0.15, 0.1}, {0, 0, 0.5}, 0.12),
+                   L({-0.05, 0.12, 0.45}, {-0.05, -0.12, 0.45}, 0.08)},
+                  {0, 0, 1.0},
+                  -1});
   for (int side = 0; side < 2; ++side) {
     const double y = side == 0 ? 0.24 : -0.24;
     const int base = static_cast<int>(segs.size());
-    segs.push_back({"upper_arm", {L({0, 0, 0}, {0, 0, -0.28}, 0.05), P({0, 0, -0.28}, 0.055)},
-                    {0, y, 1.45}, 9});
-    segs.push_back({"lower_arm", {L({0, 0, 0}, {0.05, 0, -0.26}, 0.045), P({0.05, 0, -0.26}, 0.04)},
-                    {0, y, 1.17}, base});
+    segs.push_back({"upper_arm",
+                    {L({0, 0, 0}, {0, 0, -0.28}, 0.05), P({0, 0, -0.28}, 0.055)},
+                    {0, y, 1.45},
+                    9});
+    segs.push_back({"lower_arm",
+                    {L({0, 0, 0}, {0.05, 0, -0.26}, 0.045), P({0.05, 0, -0.26}, 0.04)},
+                    {0, y, 1.17},
+                    base});
     segs.push_back({"hand", {P({0, 0, 0}, 0.05)}, {0.06, y, 0.88}, base + 1});
   }
-  segs.push_back({"head", {P({0, 0, 0.12}, 0.12), L({0.08, 0.05, 0.1}, {0.08, -0.05, 0.1}, 0.04)},
-                  {0, 0, 1.55}, 9});
+  segs.push_back({"head",
+                  {P({0, 0, 0.12}, 0.12), L({0.08, 0.05, 0.1}, {0.08, -0.05, 0.1}, 0.04)},
+                  {0, 0, 1.55},
+                  9});
   for (const auto& s : segs) m.env.add_segment(s.name, s.ssvs);
   const int n = static_cast<int>(segs.size());
   int pairs = 0;
   for (int i = 0; i < n && pairs < 100; ++i) {
     for (int j = i + 1; j < n && pairs < 100; ++j) {
-      if (segs[static_cast<std::size_t>(i)].parent == j || segs[static_cast<std::size_t>(j)].parent == i) continue;
+      if (segs[static_cast<std::size_t>(i)].parent == j ||
+          segs[static_cast<std::size_t>(j)].parent == i)
+        continue;
       m.env.add_self_pair(i, j);
       ++pairs;
     }
@@ -232,7 +246,9 @@ LolaLike make_lola_like(bool culling) {
                              : Vector3d(1.0 + k * 0.25, u(rng), 0.1 + 0.1 * std::abs(u(rng)));
     std::vector<Ssv> o;
     if (k % 3 == 0) o.push_back(L(c + Vector3d(0, -0.15, 0), c + Vector3d(0, 0.15, 0), 0.08));
-    if (k % 3 == 1) o.push_back(T(c + Vector3d(0, -0.06, -0.05), c + Vector3d(0, 0.06, -0.05), c + Vector3d(0, 0, 0.2), 0.04));
+    if (k % 3 == 1)
+      o.push_back(T(c + Vector3d(0, -0.06, -0.05), c + Vector3d(0, 0.06, -0.05),
+                    c + Vector3d(0, 0, 0.2), 0.04));
     if (k % 3 == 2) {
       o.push_back(P(c, 0.1));
       o.push_back(L(c, c + Vector3d(0.2, 0.1, 0), 0.05));
@@ -245,7 +261,8 @@ LolaLike make_lola_like(bool culling) {
       Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
       x.linear() = Eigen::AngleAxisd(0.15 * u(rng), Vector3d(u(rng), u(rng), u(rng)).normalized())
                        .toRotationMatrix();
-      x.translation() = s.p_W + Vector3d(0.2 * v / 16.0, 0, 0) + 0.01 * Vector3d(u(rng), u(rng), u(rng));
+      x.translation() =
+          s.p_W + Vector3d(0.2 * v / 16.0, 0, 0) + 0.01 * Vector3d(u(rng), u(rng), u(rng));
       X.push_back(x);
     }
     m.poses.push_back(std::move(X));
@@ -264,7 +281,8 @@ void run_environment(benchmark::State& state, bool culling) {
     v = (v + 1) & 15;
   }
   int ssvs = 0;
-  for (int s = 0; s < m.env.segment_count(); ++s) ssvs += static_cast<int>(m.env.segment_ssvs(s).size());
+  for (int s = 0; s < m.env.segment_count(); ++s)
+    ssvs += static_cast<int>(m.env.segment_ssvs(s).size());
   state.counters["segments"] = m.env.segment_count();
   state.counters["robot_ssvs"] = ssvs;
   state.counters["self_pairs"] = m.env.self_pair_count();
@@ -284,9 +302,8 @@ class SummaryReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
       // Single runs, or the median of repetitions.
-      const bool usable = r.run_type == Run::RT_Iteration
-                              ? !r.repetitions || r.repetitions <= 1
-                              : r.aggregate_name == "median";
+      const bool usable = r.run_type == Run::RT_Iteration ? !r.repetitions || r.repetitions <= 1
+                                                          : r.aggregate_name == "median";
       if (!usable || r.iterations == 0) continue;
       double per = r.real_accumulated_time * 1e9 / static_cast<double>(r.iterations);
       auto pairs = r.counters.find("pairs");
@@ -307,8 +324,8 @@ void print_summary(const std::map<std::string, double>& ns) {
   };
   std::printf("\nPer pair [ns], hurdle vs. TUM's published SSV costs (broccoli, 2021):\n");
   const std::pair<const char*, double> targets[] = {
-      {"point_point", 2.3},  {"point_line", 4.4},     {"point_triangle", 13.4},
-      {"line_line", 17.0},   {"line_triangle", 42.0}, {"triangle_triangle", 80.0}};
+      {"point_point", 2.3}, {"point_line", 4.4},     {"point_triangle", 13.4},
+      {"line_line", 17.0},  {"line_triangle", 42.0}, {"triangle_triangle", 80.0}};
   for (const auto& [name, target] : targets) {
     const double t = get(name);
     if (t < 0) continue;
@@ -324,15 +341,16 @@ void print_summary(const std::map<std::string, double>& ns) {
     const double a = get(ours), b = get(theirs);
     if (a <= 0 || b <= 0) continue;
     std::printf("  %-18s %7.2f ns   %-20s %7.2f ns   ratio %5.2fx%s\n", ours, a, theirs, b, b / a,
-                std::string(ours) == "line_line" ? (b / a >= 3.0 ? "  (target >= 3x: met)"
-                                                                 : "  (target >= 3x: MISSED)")
-                                                 : "");
+                std::string(ours) == "line_line"
+                    ? (b / a >= 3.0 ? "  (target >= 3x: met)" : "  (target >= 3x: MISSED)")
+                    : "");
   }
   const double culled = get("environment_culled"), all = get("environment_all_pairs");
   if (culled > 0) {
     std::printf("\nLola-sized environment: %.2f us with culling (target < 10 us: %s)", culled / 1e3,
                 culled < 1e4 ? "met" : "MISSED");
-    if (all > 0) std::printf(", %.2f us all pairs, culling speed-up %.1fx", all / 1e3, all / culled);
+    if (all > 0)
+      std::printf(", %.2f us all pairs, culling speed-up %.1fx", all / 1e3, all / culled);
     std::printf("\n");
   }
 }
