@@ -24,6 +24,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(geometry)
+add_subdirectory(datasets)
 add_subdirectory(tools)
 
 if(HURDLE_BUILD_TESTS)

@@ -1,5 +1,6 @@
 include(GoogleTest)
 find_package(fcl REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 
 add_executable(hurdle_geometry_tests
   geometry/ssv_test.cpp
@@ -14,3 +15,14 @@ add_executable(hurdle_geometry_tests
 target_include_directories(hurdle_geometry_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hurdle_geometry_tests PRIVATE hurdle::geometry GTest::gtest_main GTest::gmock fcl)
 gtest_discover_tests(hurdle_geometry_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(hurdle_datasets_tests
+  datasets/scene_test.cpp
+  datasets/embree_scene_test.cpp
+  datasets/io_test.cpp
+)
+target_include_directories(hurdle_datasets_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(hurdle_datasets_tests PRIVATE HURDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(hurdle_datasets_tests PRIVATE hurdle::datasets GTest::gtest_main GTest::gmock
+  opencv_core opencv_imgcodecs)
+gtest_discover_tests(hurdle_datasets_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,378 @@
+#include "datasets/embree_scene.hpp"
+
+#include <embree3/rtcore.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "geometry/distance.hpp"
+
+namespace hurdle::datasets {
+namespace {
+
+using Eigen::Vector3d;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Mesh {
+  int label;  // obstacle id or kFloor
+  std::vector<Vector3d> v;
+  std::vector<std::array<int, 3>> t;
+};
+
+void check_embree(RTCDevice device, const char* what) {
+  const RTCError e = rtcGetDeviceError(device);
+  if (e != RTC_ERROR_NONE) {
+    throw std::runtime_error(std::string("Embree: ") + what + " failed with error " +
+                             std::to_string(static_cast<int>(e)));
+  }
+}
+
+unsigned attach(RTCDevice device, RTCScene scene, const Mesh& m) {
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), m.v.size()));
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(unsigned), m.t.size()));
+  check_embree(device, "allocating geometry buffers");
+  for (std::size_t i = 0; i < m.v.size(); ++i) {
+    for (int k = 0; k < 3; ++k) vb[3 * i + static_cast<std::size_t>(k)] = static_cast<float>(m.v[i][k]);
+  }
+  for (std::size_t i = 0; i < m.t.size(); ++i) {
+    for (int k = 0; k < 3; ++k) ib[3 * i + static_cast<std::size_t>(k)] = static_cast<unsigned>(m.t[i][static_cast<std::size_t>(k)]);
+  }
+  rtcCommitGeometry(g);
+  const unsigned id = rtcAttachGeometry(scene, g);
+  rtcReleaseGeometry(g);
+  return id;
+}
+
+RTCScene new_scene(RTCDevice device) {
+  RTCScene s = rtcNewScene(device);
+  rtcSetSceneFlags(s, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_HIGH);
+  return s;
+}
+
+// Exact ray parameter of the hit on triangle abc in double precision, or `fallback` if the ray
+// runs (nearly) along the triangle's plane.
+double refine(const Vector3d& o, const Vector3d& d, const Mesh& m, unsigned prim, double fallback) {
+  const auto& tri = m.t[prim];
+  const Vector3d& a = m.v[static_cast<std::size_t>(tri[0])];
+  const Vector3d n = (m.v[static_cast<std::size_t>(tri[1])] - a).cross(m.v[static_cast<std::size_t>(tri[2])] - a);
+  const double dn = d.dot(n);
+  if (std::abs(dn) <= 1e-9 * d.norm() * n.norm()) return fallback;
+  const double t = (a - o).dot(n) / dn;
+  return std::abs(t - fallback) <= 1e-3 * (1.0 + fallback) ? t : fallback;
+}
+
+}  // namespace
+
+struct EmbreeScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene all = nullptr;                 // floor + obstacles; geomID indexes `meshes`
+  std::vector<RTCScene> per_obstacle;     // for parity (inside) tests
+  std::vector<Mesh> meshes;               // meshes[0] is the floor
+  int triangles = 0;
+
+  ~Impl() {
+    for (RTCScene s : per_obstacle) rtcReleaseScene(s);
+    if (all) rtcReleaseScene(all);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  const Mesh& mesh(unsigned geom) const { return meshes[geom]; }
+
+  // Closest-point query callback: exact closest point on the triangle, shrinking the radius.
+  struct PointQuery {
+    const Impl* self;
+    Vector3d p;
+    double best = kInf;
+    Vector3d q = Vector3d::Zero();
+    unsigned geom = RTC_INVALID_GEOMETRY_ID;
+  };
+  static bool point_callback(RTCPointQueryFunctionArguments* args) {
+    auto* pq = static_cast<PointQuery*>(args->userPtr);
+    if (args->geomID == 0) return false;  // the floor is not an obstacle
+    const Mesh& m = pq->self->mesh(args->geomID);
+    const auto& tri = m.t[args->primID];
+    const Vector3d q = geometry::core::closest_point_on_triangle(
+        pq->p, m.v[static_cast<std::size_t>(tri[0])], m.v[static_cast<std::size_t>(tri[1])],
+        m.v[static_cast<std::size_t>(tri[2])]);
+    const double d = (q - pq->p).norm();
+    if (d >= pq->best) return false;
+    pq->best = d;
+    pq->q = q;
+    pq->geom = args->geomID;
+    // Round up so that no triangle nearer than d is culled by the float radius.
+    args->query->radius = std::nextafter(static_cast<float>(d), std::numeric_limits<float>::infinity());
+    return true;
+  }
+
+  // SSV query: the query point is the core's centroid and the radius best + extent bounds every
+  // triangle that could be nearer to the core than the best so far.
+  struct SsvQuery {
+    const Impl* self;
+    geometry::Ssv core;
+    double extent;
+    double best = kInf;
+    Vector3d p_core = Vector3d::Zero();
+    Vector3d q = Vector3d::Zero();
+    unsigned geom = RTC_INVALID_GEOMETRY_ID;
+  };
+  static bool ssv_callback(RTCPointQueryFunctionArguments* args) {
+    auto* sq = static_cast<SsvQuery*>(args->userPtr);
+    if (args->geomID == 0) return false;
+    const Mesh& m = sq->self->mesh(args->geomID);
+    const auto& tri = m.t[args->primID];
+    const geometry::SsvDistance d = geometry::distance(
+        sq->core, geometry::Ssv::triangle(m.v[static_cast<std::size_t>(tri[0])], m.v[static_cast<std::size_t>(tri[1])],
+                                          m.v[static_cast<std::size_t>(tri[2])], 0.0));
+    if (d.core_distance >= sq->best) return false;
+    sq->best = d.core_distance;
+    sq->p_core = d.p_core_A;
+    sq->q = d.p_core_B;
+    sq->geom = args->geomID;
+    args->query->radius = std::nextafter(static_cast<float>(sq->best + sq->extent),
+                                         std::numeric_limits<float>::infinity());
+    return true;
+  }
+
+  // Ray parity: is p inside obstacle mesh `geom` (closed)?
+  bool inside(unsigned geom, const Vector3d& p) const {
+    RTCScene s = per_obstacle[geom - 1];
+    const Vector3d d = Vector3d(0.5381, 0.6017, 0.5903).normalized();  // off every axis
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    int crossings = 0;
+    float tnear = 0.0f;
+    for (int guard = 0; guard < 100000; ++guard) {
+      RTCRayHit rh{};
+      rh.ray.org_x = static_cast<float>(p.x());
+      rh.ray.org_y = static_cast<float>(p.y());
+      rh.ray.org_z = static_cast<float>(p.z());
+      rh.ray.dir_x = static_cast<float>(d.x());
+      rh.ray.dir_y = static_cast<float>(d.y());
+      rh.ray.dir_z = static_cast<float>(d.z());
+      rh.ray.tnear = tnear;
+      rh.ray.tfar = std::numeric_limits<float>::infinity();
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(s, &ctx, &rh);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+      ++crossings;
+      tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity()) + 1e-6f;
+    }
+    return crossings % 2 == 1;
+  }
+};
+
+EmbreeScene::EmbreeScene(const Scene& scene, double time) : impl_(std::make_unique<Impl>()) {
+  Impl& im = *impl_;
+  im.device = rtcNewDevice("threads=1");
+  if (!im.device) throw std::runtime_error("Embree: rtcNewDevice failed");
+  im.all = new_scene(im.device);
+  const double h = scene.floor_half_extent;
+  im.meshes.push_back({kFloor, {{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}}, {{0, 1, 2}, {0, 2, 3}}});
+  for (const auto& o : scene.obstacles) {
+    geometry::TriangleMesh m = o.mesh_W(time);
+    if (m.triangles.empty()) {
+      throw std::invalid_argument("EmbreeScene: obstacle " + std::to_string(o.id) + " has an empty mesh");
+    }
+    im.meshes.push_back({o.id, std::move(m.vertices), std::move(m.triangles)});
+  }
+  for (std::size_t i = 0; i < im.meshes.size(); ++i) {
+    attach(im.device, im.all, im.meshes[i]);
+    im.triangles += static_cast<int>(im.meshes[i].t.size());
+    if (i > 0) {
+      RTCScene s = new_scene(im.device);
+      attach(im.device, s, im.meshes[i]);
+      rtcCommitScene(s);
+      im.per_obstacle.push_back(s);
+    }
+  }
+  rtcCommitScene(im.all);
+  check_embree(im.device, "building the scene");
+}
+
+EmbreeScene::~EmbreeScene() = default;
+EmbreeScene::EmbreeScene(EmbreeScene&&) noexcept = default;
+EmbreeScene& EmbreeScene::operator=(EmbreeScene&&) noexcept = default;
+
+int EmbreeScene::triangle_count() const { return impl_->triangles; }
+
+DepthImage EmbreeScene::render(const Intrinsics& K, const Eigen::Isometry3d& X_WC,
+                               std::vector<int>* labels) const {
+  K.validate();
+  DepthImage img(K.width, K.height);
+  if (labels) labels->assign(img.depth_m.size(), kMiss);
+  const Eigen::Matrix3d R = X_WC.linear();
+  const Vector3d o = X_WC.translation();
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  alignas(64) int valid[16];
+  alignas(64) RTCRayHit16 rh;
+  for (int v0 = 0; v0 < K.height; v0 += 4) {
+    for (int u0 = 0; u0 < K.width; u0 += 4) {
+      for (int k = 0; k < 16; ++k) {
+        const int u = u0 + (k & 3), v = v0 + (k >> 2);
+        valid[k] = (u < K.width && v < K.height) ? -1 : 0;
+        // z-depth is the ray parameter: the camera-frame direction has z = 1.
+        const Vector3d d = R * Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        rh.ray.org_x[k] = static_cast<float>(o.x());
+        rh.ray.org_y[k] = static_cast<float>(o.y());
+        rh.ray.org_z[k] = static_cast<float>(o.z());
+        rh.ray.dir_x[k] = static_cast<float>(d.x());
+        rh.ray.dir_y[k] = static_cast<float>(d.y());
+        rh.ray.dir_z[k] = static_cast<float>(d.z());
+        rh.ray.tnear[k] = 0.0f;
+        rh.ray.tfar[k] = std::numeric_limits<float>::infinity();
+        rh.ray.time[k] = 0.0f;
+        rh.ray.mask[k] = 0xFFFFFFFFu;
+        rh.ray.id[k] = 0;
+        rh.ray.flags[k] = 0;
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, impl_->all, &ctx, &rh);
+      for (int k = 0; k < 16; ++k) {
+        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+        const int u = u0 + (k & 3), v = v0 + (k >> 2);
+        const Vector3d d = R * Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        const Mesh& m = impl_->mesh(rh.hit.geomID[k]);
+        const double t = refine(o, d, m, rh.hit.primID[k], rh.ray.tfar[k]);
+        img.at(u, v) = static_cast<float>(t);
+        if (labels) (*labels)[static_cast<std::size_t>(v) * K.width + u] = m.label;
+      }
+    }
+  }
+  return img;
+}
+
+double EmbreeScene::cast(const Vector3d& p_W, const Vector3d& d_W, double max_t, int* label) const {
+  const Vector3d d = d_W.normalized();
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  rh.ray.org_x = static_cast<float>(p_W.x());
+  rh.ray.org_y = static_cast<float>(p_W.y());
+  rh.ray.org_z = static_cast<float>(p_W.z());
+  rh.ray.dir_x = static_cast<float>(d.x());
+  rh.ray.dir_y = static_cast<float>(d.y());
+  rh.ray.dir_z = static_cast<float>(d.z());
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = static_cast<float>(std::min(max_t, 1e30));
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->all, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+    if (label) *label = kMiss;
+    return kInf;
+  }
+  const Mesh& m = impl_->mesh(rh.hit.geomID);
+  if (label) *label = m.label;
+  return refine(p_W, d, m, rh.hit.primID, rh.ray.tfar);
+}
+
+EmbreeScene::Closest EmbreeScene::closest_point(const Vector3d& p_W) const {
+  Closest out;
+  if (impl_->meshes.size() <= 1) {
+    out.distance = kInf;
+    return out;
+  }
+  Impl::PointQuery pq{impl_.get(), p_W};
+  RTCPointQuery q;
+  q.x = static_cast<float>(p_W.x());
+  q.y = static_cast<float>(p_W.y());
+  q.z = static_cast<float>(p_W.z());
+  q.time = 0.0f;
+  q.radius = std::numeric_limits<float>::infinity();
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(impl_->all, &q, &ctx, &Impl::point_callback, &pq);
+  out.p_W = pq.q;
+  out.obstacle_id = impl_->mesh(pq.geom).label;
+  out.distance = impl_->inside(pq.geom, p_W) ? -pq.best : pq.best;
+  return out;
+}
+
+EmbreeScene::Closest EmbreeScene::closest_to_ssv(const geometry::Ssv& ssv_W) const {
+  Closest out;
+  if (impl_->meshes.size() <= 1) {
+    out.distance = kInf;
+    return out;
+  }
+  const Vector3d c = ssv_W.centroid();
+  double extent = 0.0;
+  for (int i = 0; i < ssv_W.vertex_count(); ++i) extent = std::max(extent, (ssv_W.vertex(i) - c).norm());
+  Impl::SsvQuery sq{impl_.get(), ssv_W.with_radius(0.0), extent};
+  RTCPointQuery q;
+  q.x = static_cast<float>(c.x());
+  q.y = static_cast<float>(c.y());
+  q.z = static_cast<float>(c.z());
+  q.time = 0.0f;
+  q.radius = std::numeric_limits<float>::infinity();
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(impl_->all, &q, &ctx, &Impl::ssv_callback, &sq);
+  out.p_W = sq.q;
+  out.obstacle_id = impl_->mesh(sq.geom).label;
+  const bool in = sq.best == 0.0 || impl_->inside(sq.geom, sq.p_core);
+  out.distance = (in ? -sq.best : sq.best) - ssv_W.radius();
+  return out;
+}
+
+EmbreeScene::Closest EmbreeScene::closest_to_mesh(const geometry::TriangleMesh& mesh_W) const {
+  Closest best;
+  best.distance = kInf;
+  for (const auto& [a, b, c] : mesh_W.triangles) {
+    const Closest d = closest_to_ssv(geometry::Ssv::triangle(
+        mesh_W.vertices[static_cast<std::size_t>(a)], mesh_W.vertices[static_cast<std::size_t>(b)],
+        mesh_W.vertices[static_cast<std::size_t>(c)], 0.0));
+    if (d.distance < best.distance) best = d;
+  }
+  return best;
+}
+
+std::vector<Vector3d> EmbreeScene::surface_samples(int id, double per_m2, unsigned seed) const {
+  for (const Mesh& m : impl_->meshes) {
+    if (m.label != id || &m == &impl_->meshes[0]) continue;
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Vector3d> out;
+    for (const auto& t : m.t) {
+      const Vector3d& a = m.v[static_cast<std::size_t>(t[0])];
+      const Vector3d& b = m.v[static_cast<std::size_t>(t[1])];
+      const Vector3d& c = m.v[static_cast<std::size_t>(t[2])];
+      const double area = 0.5 * (b - a).cross(c - a).norm();
+      const int n = std::max(1, static_cast<int>(std::lround(area * per_m2)));
+      for (int i = 0; i < n; ++i) {
+        const double r1 = std::sqrt(u(rng)), r2 = u(rng);
+        out.push_back(a * (1 - r1) + b * (r1 * (1 - r2)) + c * (r1 * r2));
+      }
+    }
+    return out;
+  }
+  throw std::out_of_range("EmbreeScene::surface_samples: no obstacle with id " + std::to_string(id));
+}
+
+std::vector<Vector3d> EmbreeScene::visible(const std::vector<Vector3d>& samples_W, const Intrinsics& K,
+                                           const Eigen::Isometry3d& X_WC, double tolerance) const {
+  const Eigen::Isometry3d X_CW = X_WC.inverse();
+  const Vector3d c = X_WC.translation();
+  std::vector<Vector3d> out;
+  for (const Vector3d& p : samples_W) {
+    const Vector3d p_C = X_CW * p;
+    if (p_C.z() <= 1e-9) continue;
+    const double u = K.fx * p_C.x() / p_C.z() + K.cx;
+    const double v = K.fy * p_C.y() / p_C.z() + K.cy;
+    if (u < -0.5 || v < -0.5 || u >= K.width - 0.5 || v >= K.height - 0.5) continue;
+    const double range = (p - c).norm();
+    if (cast(c, p - c, range + 1.0) >= range - tolerance) out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace hurdle::datasets

@@ -1,0 +1,240 @@
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "datasets/embree_scene.hpp"
+#include "datasets/io.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+namespace hurdle::datasets {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name) : path_(fs::temp_directory_path() / name) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+Dataset small_dataset(int frames) {
+  Dataset d;
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> units(0, 40000);
+  for (int i = 0; i < frames; ++i) {
+    Frame f;
+    f.timestamp = 100.0 + i / 30.0;
+    f.intrinsics.width = 64;
+    f.intrinsics.height = 48;
+    f.intrinsics.cx = 31.5;
+    f.intrinsics.cy = 23.5;
+    f.depth = DepthImage(64, 48);
+    // Depths on the PNG's 1/5000 m grid round trip exactly (as float).
+    for (float& z : f.depth.depth_m) z = static_cast<float>(units(rng) / kTumDepthScale);
+    if (i % 2 == 0) {
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.linear() = Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+      X.translation() = Eigen::Vector3d(0.1 * i, -0.2, 1.75);
+      f.X_WC = X;
+    }
+    d.frames.push_back(f);
+  }
+  d.scene_json = "{\"obstacles\": []}";
+  return d;
+}
+
+TEST(TumIo, WriteThenReadRoundTripsExactly) {
+  TempDir dir("hurdle_tum_roundtrip");
+  const Dataset d = small_dataset(5);
+  write_tum(dir.path(), d);
+  const Dataset r = read_tum(dir.path());
+  ASSERT_EQ(r.frames.size(), d.frames.size());
+  for (std::size_t i = 0; i < d.frames.size(); ++i) {
+    EXPECT_NEAR(r.frames[i].timestamp, d.frames[i].timestamp, 1e-6);
+    EXPECT_EQ(r.frames[i].intrinsics.cx, 31.5);
+    ASSERT_EQ(r.frames[i].depth.depth_m.size(), d.frames[i].depth.depth_m.size());
+    for (std::size_t k = 0; k < d.frames[i].depth.depth_m.size(); ++k) {
+      ASSERT_EQ(r.frames[i].depth.depth_m[k], d.frames[i].depth.depth_m[k]);
+    }
+    ASSERT_EQ(r.frames[i].X_WC.has_value(), d.frames[i].X_WC.has_value());
+    if (d.frames[i].X_WC) {
+      EXPECT_LE((r.frames[i].X_WC->matrix() - d.frames[i].X_WC->matrix()).norm(), 1e-8);
+    }
+  }
+  EXPECT_EQ(r.scene_json, d.scene_json + "\n");
+}
+
+std::string read_error(const fs::path& dir) {
+  try {
+    read_tum(dir);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+void replace_line(const fs::path& file, int index, const std::string& with) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  in.close();
+  if (index >= 0) {
+    lines[static_cast<std::size_t>(index)] = with;
+  } else {
+    lines.push_back(with);
+  }
+  std::ofstream out(file);
+  for (const auto& l : lines) out << l << '\n';
+}
+
+TEST(TumIo, BadInputGetsAClearError) {
+  TempDir dir("hurdle_tum_bad");
+  auto fresh = [&] {
+    fs::remove_all(dir.path());
+    write_tum(dir.path(), small_dataset(3));
+  };
+  fresh();
+  const fs::path first_png = dir.path() / "depth" / "100.000000.png";
+  // Truncated PNG.
+  fs::resize_file(first_png, fs::file_size(first_png) / 2);
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("cannot be decoded"));
+  // 8-bit PNG in place of a 16-bit one.
+  fresh();
+  cv::imwrite(first_png.string(), cv::Mat(48, 64, CV_8UC1, cv::Scalar(7)));
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("expected a 16-bit unsigned 1-channel depth image, got 8-bit unsigned 1-channel"));
+  // Wrong size: a dataset whose camera.json says 32x24.
+  fresh();
+  {
+    std::ifstream in(dir.path() / "camera.json");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    in.close();
+    text.replace(text.find("\"width\": 64"), 11, "\"width\": 32");
+    text.replace(text.find("\"height\": 48"), 12, "\"height\": 24");
+    text.replace(text.find("\"cx\": 31.5"), 10, "\"cx\": 15.5");
+    text.replace(text.find("\"cy\": 23.5"), 10, "\"cy\": 11.5");
+    std::ofstream(dir.path() / "camera.json") << text;
+  }
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("expected 32x24 pixels, got 64x48"));
+  // A line listing a missing file; a file not listed; a malformed line; out of order.
+  fresh();
+  replace_line(dir.path() / "depth.txt", -1, "200.0 depth/200.000000.png");
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("lists 'depth/200.000000.png', which does not exist"));
+  fresh();
+  replace_line(dir.path() / "depth.txt", 3, "# removed");
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("does not list depth/100.000000.png"));
+  fresh();
+  replace_line(dir.path() / "depth.txt", 4, "100.033333");
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("line 5: expected 'timestamp filename'"));
+  fresh();
+  replace_line(dir.path() / "depth.txt", 4, "99.0 depth/100.033333.png");
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("line 5: timestamps out of order"));
+  // Poses with NaN or a non-unit quaternion.
+  fresh();
+  replace_line(dir.path() / "groundtruth.txt", 3, "100.0 0 0 nan 0 0 0 1");
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("groundtruth.txt' line 4: pose has a non-finite value"));
+  fresh();
+  replace_line(dir.path() / "groundtruth.txt", 3, "100.0 0 0 1 0 0 0 2");
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("expected a unit quaternion, got norm 2"));
+  // Missing everything.
+  EXPECT_THAT(read_error(dir.path() / "nope"), HasSubstr("expected a TUM dataset folder"));
+  fs::remove(dir.path() / "depth.txt");
+  EXPECT_THAT(read_error(dir.path()), HasSubstr("depth.txt': missing"));
+}
+
+TEST(TumIo, AssociatesPosesWithin20ms) {
+  TempDir dir("hurdle_tum_assoc");
+  Dataset d = small_dataset(3);
+  for (auto& f : d.frames) f.X_WC.reset();
+  write_tum(dir.path(), d);
+  std::ofstream gt(dir.path() / "groundtruth.txt");
+  gt << "# timestamp tx ty tz qx qy qz qw\n"
+     << "99.990 1 0 0 0 0 0 1\n"    // 10 ms before frame 0: associates
+     << "100.060 2 0 0 0 0 0 1\n";  // 26.7 ms after frame 1, 6.7 ms after frame 2
+  gt.close();
+  const Dataset r = read_tum(dir.path());
+  ASSERT_TRUE(r.frames[0].X_WC);
+  EXPECT_EQ(r.frames[0].X_WC->translation().x(), 1);
+  EXPECT_FALSE(r.frames[1].X_WC);
+  ASSERT_TRUE(r.frames[2].X_WC);
+  EXPECT_EQ(r.frames[2].X_WC->translation().x(), 2);
+}
+
+TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
+  TempDir dir("hurdle_xml");
+  std::ofstream(dir.path() / "ok.xml") << "<depth>\n<focal_length_x>500</focal_length_x>"
+                                          "<focal_length_y>501</focal_length_y><principal_point_x>320"
+                                          "</principal_point_x><principal_point_y>240</principal_point_y>"
+                                          "<z_multiplication_factor>0.001</z_multiplication_factor></depth>";
+  double scale = 0;
+  const Intrinsics K = read_intrinsics_xml(dir.path() / "ok.xml", 640, 480, &scale);
+  EXPECT_EQ(K.fx, 500);
+  EXPECT_EQ(K.fy, 501);
+  EXPECT_EQ(scale, 0.001);
+  std::ofstream(dir.path() / "bad.xml") << "<depth><focal_length_x>abc</focal_length_x></depth>";
+  EXPECT_THROW(read_intrinsics_xml(dir.path() / "bad.xml", 640, 480), std::runtime_error);
+  std::ofstream(dir.path() / "odd.xml") << "<depth><focal_length_x>500</focal_length_x><focal_length_y>500"
+                                           "</focal_length_y><principal_point_x>900</principal_point_x>"
+                                           "<principal_point_y>240</principal_point_y></depth>";
+  EXPECT_THAT([&] { try { read_intrinsics_xml(dir.path() / "odd.xml", 640, 480); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
+              HasSubstr("principal point must lie in the 640x480 image"));
+  EXPECT_THROW(read_depth_image(dir.path() / "none.png", K, 0.001), std::runtime_error);
+  std::ofstream(dir.path() / "garbage.png") << "not a png";
+  EXPECT_THAT([&] { try { read_depth_image(dir.path() / "garbage.png", K, 0.001); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
+              HasSubstr("cannot be decoded"));
+  EXPECT_THROW(read_pcd(dir.path() / "none.pcd"), std::runtime_error);
+  std::ofstream(dir.path() / "garbage.pcd") << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\n";
+  EXPECT_THROW(read_pcd(dir.path() / "garbage.pcd"), std::runtime_error);
+}
+
+// The real recordings in ../shared/fixtures/real (read at run time, never copied here).
+fs::path fixtures() {
+  for (fs::path p : {fs::path(HURDLE_SOURCE_DIR) / ".." / "shared" / "fixtures" / "real",
+                     fs::current_path() / ".." / "shared" / "fixtures" / "real"}) {
+    if (fs::exists(p / "intrinsics.xml")) return p;
+  }
+  return {};
+}
+
+TEST(RealFixtures, PcdAndTiffOfTheSameFrameAgreeWithin1mm) {
+  const fs::path dir = fixtures();
+  if (dir.empty()) GTEST_SKIP() << "../shared/fixtures/real is absent: real-data test skipped";
+  for (const std::string stem : {"frame_20121214T142255.814212", "frame_20121214T142256.068683"}) {
+    const Frame pcd = read_pcd(dir / (stem + ".pcd"));
+    EXPECT_NEAR(pcd.intrinsics.fx, 525.0, 0.5);
+    EXPECT_NEAR(pcd.intrinsics.fy, 525.0, 0.5);
+    EXPECT_NEAR(pcd.intrinsics.cx, 320.0, 0.5);
+    EXPECT_NEAR(pcd.intrinsics.cy, 240.0, 0.5);
+    double scale = 0;
+    const Intrinsics K = read_intrinsics_xml(dir / "intrinsics.xml", 640, 480, &scale);
+    const Frame tiff = read_depth_image(dir / (stem + "_depth.tiff"), K, scale);
+    std::size_t both = 0, differ = 0;
+    double worst = 0.0;
+    for (std::size_t k = 0; k < pcd.depth.depth_m.size(); ++k) {
+      const float a = pcd.depth.depth_m[k], b = tiff.depth.depth_m[k];
+      if ((a > 0) != (b > 0)) ++differ;
+      if (a > 0 && b > 0) {
+        ++both;
+        worst = std::max(worst, static_cast<double>(std::abs(a - b)));
+      }
+    }
+    EXPECT_LE(worst, 1e-3) << stem;
+    EXPECT_EQ(differ, 0u) << stem;
+    EXPECT_GT(both, 640u * 480u * 8 / 10) << stem;  // about 88 % valid
+  }
+}
+
+}  // namespace
+}  // namespace hurdle::datasets
