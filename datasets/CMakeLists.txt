@@ -8,6 +8,8 @@ add_library(hurdle_datasets
   scene.cpp
   embree_scene.cpp
   io.cpp
+  sensor_model.cpp
+  synth.cpp
 )
 add_library(hurdle::datasets ALIAS hurdle_datasets)
 target_include_directories(hurdle_datasets PUBLIC ${PROJECT_SOURCE_DIR})

@@ -32,16 +32,19 @@ void check_embree(RTCDevice device, const char* what) {
 
 unsigned attach(RTCDevice device, RTCScene scene, const Mesh& m) {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                         3 * sizeof(float), m.v.size()));
-  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                            3 * sizeof(unsigned), m.t.size()));
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.v.size()));
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.t.size()));
   check_embree(device, "allocating geometry buffers");
   for (std::size_t i = 0; i < m.v.size(); ++i) {
-    for (int k = 0; k < 3; ++k) vb[3 * i + static_cast<std::size_t>(k)] = static_cast<float>(m.v[i][k]);
+    for (int k = 0; k < 3; ++k)
+      vb[3 * i + static_cast<std::size_t>(k)] = static_cast<float>(m.v[i][k]);
   }
   for (std::size_t i = 0; i < m.t.size(); ++i) {
-    for (int k = 0; k < 3; ++k) ib[3 * i + static_cast<std::size_t>(k)] = static_cast<unsigned>(m.t[i][static_cast<std::size_t>(k)]);
+    for (int k = 0; k < 3; ++k)
+      ib[3 * i + static_cast<std::size_t>(k)] =
+          static_cast<unsigned>(m.t[i][static_cast<std::size_t>(k)]);
   }
   rtcCommitGeometry(g);
   const unsigned id = rtcAttachGeometry(scene, g);
@@ -61,7 +64,8 @@ RTCScene new_scene(RTCDevice device) {
 double refine(const Vector3d& o, const Vector3d& d, const Mesh& m, unsigned prim, double fallback) {
   const auto& tri = m.t[prim];
   const Vector3d& a = m.v[static_cast<std::size_t>(tri[0])];
-  const Vector3d n = (m.v[static_cast<std::size_t>(tri[1])] - a).cross(m.v[static_cast<std::size_t>(tri[2])] - a);
+  const Vector3d n =
+      (m.v[static_cast<std::size_t>(tri[1])] - a).cross(m.v[static_cast<std::size_t>(tri[2])] - a);
   const double dn = d.dot(n);
   if (std::abs(dn) <= 1e-9 * d.norm() * n.norm()) return fallback;
   const double t = (a - o).dot(n) / dn;
@@ -72,9 +76,9 @@ double refine(const Vector3d& o, const Vector3d& d, const Mesh& m, unsigned prim
 
 struct EmbreeScene::Impl {
   RTCDevice device = nullptr;
-  RTCScene all = nullptr;                 // floor + obstacles; geomID indexes `meshes`
-  std::vector<RTCScene> per_obstacle;     // for parity (inside) tests
-  std::vector<Mesh> meshes;               // meshes[0] is the floor
+  RTCScene all = nullptr;              // floor + obstacles; geomID indexes `meshes`
+  std::vector<RTCScene> per_obstacle;  // for parity (inside) tests
+  std::vector<Mesh> meshes;            // meshes[0] is the floor
   int triangles = 0;
 
   ~Impl() {
@@ -107,7 +111,8 @@ struct EmbreeScene::Impl {
     pq->q = q;
     pq->geom = args->geomID;
     // Round up so that no triangle nearer than d is culled by the float radius.
-    args->query->radius = std::nextafter(static_cast<float>(d), std::numeric_limits<float>::infinity());
+    args->query->radius =
+        std::nextafter(static_cast<float>(d), std::numeric_limits<float>::infinity());
     return true;
   }
 
@@ -128,7 +133,8 @@ struct EmbreeScene::Impl {
     const Mesh& m = sq->self->mesh(args->geomID);
     const auto& tri = m.t[args->primID];
     const geometry::SsvDistance d = geometry::distance(
-        sq->core, geometry::Ssv::triangle(m.v[static_cast<std::size_t>(tri[0])], m.v[static_cast<std::size_t>(tri[1])],
+        sq->core, geometry::Ssv::triangle(m.v[static_cast<std::size_t>(tri[0])],
+                                          m.v[static_cast<std::size_t>(tri[1])],
                                           m.v[static_cast<std::size_t>(tri[2])], 0.0));
     if (d.core_distance >= sq->best) return false;
     sq->best = d.core_distance;
@@ -175,11 +181,13 @@ EmbreeScene::EmbreeScene(const Scene& scene, double time) : impl_(std::make_uniq
   if (!im.device) throw std::runtime_error("Embree: rtcNewDevice failed");
   im.all = new_scene(im.device);
   const double h = scene.floor_half_extent;
-  im.meshes.push_back({kFloor, {{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}}, {{0, 1, 2}, {0, 2, 3}}});
+  im.meshes.push_back(
+      {kFloor, {{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}}, {{0, 1, 2}, {0, 2, 3}}});
   for (const auto& o : scene.obstacles) {
     geometry::TriangleMesh m = o.mesh_W(time);
     if (m.triangles.empty()) {
-      throw std::invalid_argument("EmbreeScene: obstacle " + std::to_string(o.id) + " has an empty mesh");
+      throw std::invalid_argument("EmbreeScene: obstacle " + std::to_string(o.id) +
+                                  " has an empty mesh");
     }
     im.meshes.push_back({o.id, std::move(m.vertices), std::move(m.triangles)});
   }
@@ -204,10 +212,11 @@ EmbreeScene& EmbreeScene::operator=(EmbreeScene&&) noexcept = default;
 int EmbreeScene::triangle_count() const { return impl_->triangles; }
 
 DepthImage EmbreeScene::render(const Intrinsics& K, const Eigen::Isometry3d& X_WC,
-                               std::vector<int>* labels) const {
+                               std::vector<int>* labels, std::vector<float>* cos_incidence) const {
   K.validate();
   DepthImage img(K.width, K.height);
   if (labels) labels->assign(img.depth_m.size(), kMiss);
+  if (cos_incidence) cos_incidence->assign(img.depth_m.size(), 0.0f);
   const Eigen::Matrix3d R = X_WC.linear();
   const Vector3d o = X_WC.translation();
   RTCIntersectContext ctx;
@@ -244,7 +253,12 @@ DepthImage EmbreeScene::render(const Intrinsics& K, const Eigen::Isometry3d& X_W
         const Mesh& m = impl_->mesh(rh.hit.geomID[k]);
         const double t = refine(o, d, m, rh.hit.primID[k], rh.ray.tfar[k]);
         img.at(u, v) = static_cast<float>(t);
-        if (labels) (*labels)[static_cast<std::size_t>(v) * K.width + u] = m.label;
+        const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
+        if (labels) (*labels)[i] = m.label;
+        if (cos_incidence) {
+          const Vector3d n(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
+          (*cos_incidence)[i] = static_cast<float>(std::abs(n.dot(d)) / (n.norm() * d.norm()));
+        }
       }
     }
   }
@@ -306,7 +320,8 @@ EmbreeScene::Closest EmbreeScene::closest_to_ssv(const geometry::Ssv& ssv_W) con
   }
   const Vector3d c = ssv_W.centroid();
   double extent = 0.0;
-  for (int i = 0; i < ssv_W.vertex_count(); ++i) extent = std::max(extent, (ssv_W.vertex(i) - c).norm());
+  for (int i = 0; i < ssv_W.vertex_count(); ++i)
+    extent = std::max(extent, (ssv_W.vertex(i) - c).norm());
   Impl::SsvQuery sq{impl_.get(), ssv_W.with_radius(0.0), extent};
   RTCPointQuery q;
   q.x = static_cast<float>(c.x());
@@ -355,11 +370,13 @@ std::vector<Vector3d> EmbreeScene::surface_samples(int id, double per_m2, unsign
     }
     return out;
   }
-  throw std::out_of_range("EmbreeScene::surface_samples: no obstacle with id " + std::to_string(id));
+  throw std::out_of_range("EmbreeScene::surface_samples: no obstacle with id " +
+                          std::to_string(id));
 }
 
-std::vector<Vector3d> EmbreeScene::visible(const std::vector<Vector3d>& samples_W, const Intrinsics& K,
-                                           const Eigen::Isometry3d& X_WC, double tolerance) const {
+std::vector<Vector3d> EmbreeScene::visible(const std::vector<Vector3d>& samples_W,
+                                           const Intrinsics& K, const Eigen::Isometry3d& X_WC,
+                                           double tolerance) const {
   const Eigen::Isometry3d X_CW = X_WC.inverse();
   const Vector3d c = X_WC.translation();
   std::vector<Vector3d> out;

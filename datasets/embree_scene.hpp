@@ -33,9 +33,12 @@ class EmbreeScene {
 
   /// Renders the z-depth [m] seen by a pinhole camera at X_WC (optical frame: z forward, x
   /// right, y down). Pixels that hit nothing are 0 (invalid). If `labels` is given it receives
-  /// one label per pixel. Casts 4x4 tiles as 16-ray packets. Throws on invalid intrinsics.
+  /// one label per pixel; if `cos_incidence` is given, the cosine of the angle between each
+  /// pixel's ray and the surface normal (0 for misses). Casts 4x4 tiles as 16-ray packets.
+  /// Throws on invalid intrinsics.
   DepthImage render(const Intrinsics& K, const Eigen::Isometry3d& X_WC,
-                    std::vector<int>* labels = nullptr) const;
+                    std::vector<int>* labels = nullptr,
+                    std::vector<float>* cos_incidence = nullptr) const;
 
   /// The first hit along a ray from p_W in direction d_W (any length) within max_t: the
   /// distance along the unit direction, or +inf. `label` receives the label.

@@ -8,9 +8,7 @@
 namespace hurdle::datasets {
 
 void Intrinsics::validate() const {
-  auto fail = [](const std::string& what) {
-    throw std::invalid_argument("Intrinsics: " + what);
-  };
+  auto fail = [](const std::string& what) { throw std::invalid_argument("Intrinsics: " + what); };
   auto positive = [&](const char* name, double v) {
     if (!std::isfinite(v) || v <= 0.0) {
       std::ostringstream s;
@@ -21,7 +19,8 @@ void Intrinsics::validate() const {
   positive("fx", fx);
   positive("fy", fy);
   if (width <= 0 || height <= 0) {
-    fail("image size must be positive, got " + std::to_string(width) + "x" + std::to_string(height));
+    fail("image size must be positive, got " + std::to_string(width) + "x" +
+         std::to_string(height));
   }
   if (!std::isfinite(cx) || !std::isfinite(cy) || cx < 0 || cy < 0 || cx > width || cy > height) {
     std::ostringstream s;

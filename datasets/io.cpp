@@ -9,11 +9,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_types.h>
 
 namespace hurdle::datasets {
 namespace fs = std::filesystem;
@@ -37,7 +37,7 @@ std::string timestamp_text(double t) {
 std::string cv_type_name(int type) {
   const int depth = CV_MAT_DEPTH(type);
   const char* names[] = {"8-bit unsigned", "8-bit signed", "16-bit unsigned", "16-bit signed",
-                         "32-bit signed", "32-bit float", "64-bit float", "16-bit float"};
+                         "32-bit signed",  "32-bit float", "64-bit float",    "16-bit float"};
   return std::string(depth >= 0 && depth < 8 ? names[depth] : "unknown") + " " +
          std::to_string(CV_MAT_CN(type)) + "-channel";
 }
@@ -84,8 +84,8 @@ Frame depth_from_mat(const cv::Mat& m, const fs::path& path, const Intrinsics& K
     fail(path, "expected a 16-bit unsigned 1-channel depth image, got " + cv_type_name(m.type()));
   }
   if (m.cols != K.width || m.rows != K.height) {
-    fail(path, "expected " + std::to_string(K.width) + "x" + std::to_string(K.height) + " pixels, got " +
-                   std::to_string(m.cols) + "x" + std::to_string(m.rows));
+    fail(path, "expected " + std::to_string(K.width) + "x" + std::to_string(K.height) +
+                   " pixels, got " + std::to_string(m.cols) + "x" + std::to_string(m.rows));
   }
   Frame f;
   f.timestamp = timestamp;
@@ -108,56 +108,99 @@ double xml_field(const std::string& block, const std::string& tag, const fs::pat
   const std::string text = block.substr(a + open.size(), b - a - open.size());
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || !std::isfinite(v)) fail(path, "<" + tag + ">: expected a number, got '" + text + "'");
+  if (end == text.c_str() || !std::isfinite(v))
+    fail(path, "<" + tag + ">: expected a number, got '" + text + "'");
   return v;
 }
 
 }  // namespace
 
-void write_tum(const fs::path& dir, const Dataset& dataset) {
+struct TumWriter::Files {
+  std::ofstream depth_txt;
+  std::ofstream groundtruth_txt;
+};
+
+TumWriter::TumWriter(const fs::path& dir, const Intrinsics& K)
+    : dir_(dir),
+      K_(K),
+      files_(std::make_unique<Files>()),
+      last_timestamp_(-std::numeric_limits<double>::infinity()) {
+  K_.validate();
   std::error_code ec;
-  fs::create_directories(dir / "depth", ec);
-  if (ec) fail(dir, "cannot create: " + ec.message());
-  if (dataset.frames.empty()) fail(dir, "no frames to write");
-  const Intrinsics& K = dataset.frames.front().intrinsics;
-  K.validate();
-  std::ofstream depth_txt(dir / "depth.txt"), gt_txt(dir / "groundtruth.txt");
-  if (!depth_txt || !gt_txt) fail(dir, "cannot write depth.txt / groundtruth.txt");
-  depth_txt << "# depth maps\n# written by hurdle\n# timestamp filename\n";
-  gt_txt << "# ground truth trajectory (camera optical frame in W)\n# written by hurdle\n"
-            "# timestamp tx ty tz qx qy qz qw\n";
-  gt_txt << std::setprecision(9);
-  double previous = -std::numeric_limits<double>::infinity();
-  for (const Frame& f : dataset.frames) {
-    if (f.intrinsics.fx != K.fx || f.intrinsics.fy != K.fy || f.intrinsics.cx != K.cx ||
-        f.intrinsics.cy != K.cy || f.intrinsics.width != K.width || f.intrinsics.height != K.height) {
-      fail(dir, "all frames must share one intrinsics");
-    }
-    if (!(f.timestamp > previous)) fail(dir, "frame timestamps must increase, got " + timestamp_text(f.timestamp));
-    previous = f.timestamp;
-    cv::Mat m(f.depth.height, f.depth.width, CV_16UC1);
-    for (int v = 0; v < f.depth.height; ++v) {
-      auto* row = m.ptr<std::uint16_t>(v);
-      for (int u = 0; u < f.depth.width; ++u) {
-        const double units = std::round(static_cast<double>(f.depth.at(u, v)) * kTumDepthScale);
-        row[u] = (units > 0 && units <= 65535) ? static_cast<std::uint16_t>(units) : 0;
-      }
-    }
-    const std::string name = "depth/" + timestamp_text(f.timestamp) + ".png";
-    if (!cv::imwrite((dir / name).string(), m)) fail(dir / name, "cannot write");
-    depth_txt << timestamp_text(f.timestamp) << ' ' << name << '\n';
-    if (f.X_WC) {
-      const Eigen::Quaterniond q(f.X_WC->linear());
-      const Eigen::Vector3d t = f.X_WC->translation();
-      gt_txt << timestamp_text(f.timestamp) << ' ' << t.x() << ' ' << t.y() << ' ' << t.z() << ' '
-             << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
+  fs::create_directories(dir_ / "depth", ec);
+  if (ec) fail(dir_, "cannot create: " + ec.message());
+  files_->depth_txt.open(dir_ / "depth.txt");
+  files_->groundtruth_txt.open(dir_ / "groundtruth.txt");
+  if (!files_->depth_txt || !files_->groundtruth_txt)
+    fail(dir_, "cannot write depth.txt / groundtruth.txt");
+  files_->depth_txt << "# depth maps\n# written by hurdle\n# timestamp filename\n";
+  files_->groundtruth_txt
+      << "# ground truth trajectory (camera optical frame in W)\n# written by hurdle\n"
+         "# timestamp tx ty tz qx qy qz qw\n"
+      << std::setprecision(9);
+  const json cam = {{"fx", K.fx},
+                    {"fy", K.fy},
+                    {"cx", K.cx},
+                    {"cy", K.cy},
+                    {"width", K.width},
+                    {"height", K.height},
+                    {"depth_scale", kTumDepthScale}};
+  std::ofstream camera(dir_ / "camera.json");
+  camera << cam.dump(2) << '\n';
+  if (!camera) fail(dir_ / "camera.json", "cannot write");
+}
+
+TumWriter::~TumWriter() = default;
+
+void TumWriter::add(const Frame& f) {
+  const Intrinsics& K = f.intrinsics;
+  if (K.fx != K_.fx || K.fy != K_.fy || K.cx != K_.cx || K.cy != K_.cy || K.width != K_.width ||
+      K.height != K_.height || f.depth.width != K_.width || f.depth.height != K_.height) {
+    fail(dir_, "all frames must share the writer's intrinsics and image size");
+  }
+  if (!(f.timestamp > last_timestamp_)) {
+    fail(dir_, "frame timestamps must increase, got " + timestamp_text(f.timestamp) + " after " +
+                   timestamp_text(last_timestamp_));
+  }
+  last_timestamp_ = f.timestamp;
+  cv::Mat m(f.depth.height, f.depth.width, CV_16UC1);
+  for (int v = 0; v < f.depth.height; ++v) {
+    auto* row = m.ptr<std::uint16_t>(v);
+    for (int u = 0; u < f.depth.width; ++u) {
+      const double units = std::round(static_cast<double>(f.depth.at(u, v)) * kTumDepthScale);
+      row[u] = (units > 0 && units <= 65535) ? static_cast<std::uint16_t>(units) : 0;
     }
   }
-  json cam = {{"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}, {"width", K.width},
-              {"height", K.height}, {"depth_scale", kTumDepthScale}};
-  std::ofstream(dir / "camera.json") << cam.dump(2) << '\n';
-  if (!dataset.scene_json.empty()) std::ofstream(dir / "scene.json") << dataset.scene_json << '\n';
-  if (!depth_txt || !gt_txt) fail(dir, "writing failed");
+  const std::string name = "depth/" + timestamp_text(f.timestamp) + ".png";
+  if (!cv::imwrite((dir_ / name).string(), m)) fail(dir_ / name, "cannot write");
+  files_->depth_txt << timestamp_text(f.timestamp) << ' ' << name << '\n';
+  if (f.X_WC) {
+    const Eigen::Quaterniond q(f.X_WC->linear());
+    const Eigen::Vector3d t = f.X_WC->translation();
+    files_->groundtruth_txt << timestamp_text(f.timestamp) << ' ' << t.x() << ' ' << t.y() << ' '
+                            << t.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w()
+                            << '\n';
+  }
+  ++frames_;
+}
+
+void TumWriter::finish(const std::string& scene_json) {
+  files_->depth_txt.flush();
+  files_->groundtruth_txt.flush();
+  if (!files_->depth_txt || !files_->groundtruth_txt)
+    fail(dir_, "writing depth.txt / groundtruth.txt failed");
+  if (!scene_json.empty()) {
+    std::ofstream scene(dir_ / "scene.json");
+    scene << scene_json << '\n';
+    if (!scene) fail(dir_ / "scene.json", "cannot write");
+  }
+}
+
+void write_tum(const fs::path& dir, const Dataset& dataset) {
+  if (dataset.frames.empty()) fail(dir, "no frames to write");
+  TumWriter writer(dir, dataset.frames.front().intrinsics);
+  for (const Frame& f : dataset.frames) writer.add(f);
+  writer.finish(dataset.scene_json);
 }
 
 Dataset read_tum(const fs::path& dir) {
@@ -188,7 +231,8 @@ Dataset read_tum(const fs::path& dir) {
   }
 
   const fs::path depth_txt = dir / "depth.txt";
-  if (!fs::exists(depth_txt)) fail(depth_txt, "missing: a TUM dataset lists its depth frames in depth.txt");
+  if (!fs::exists(depth_txt))
+    fail(depth_txt, "missing: a TUM dataset lists its depth frames in depth.txt");
 
   // Poses.
   std::vector<std::pair<double, Eigen::Isometry3d>> poses;
@@ -280,7 +324,8 @@ Intrinsics read_intrinsics_xml(const fs::path& path, int width, int height, doub
   const std::string text = s.str();
   const auto a = text.find("<depth>");
   const auto b = text.find("</depth>");
-  if (a == std::string::npos || b == std::string::npos) fail(path, "expected a <depth> ... </depth> block");
+  if (a == std::string::npos || b == std::string::npos)
+    fail(path, "expected a <depth> ... </depth> block");
   const std::string block = text.substr(a, b - a);
   Intrinsics K;
   K.fx = xml_field(block, "focal_length_x", path);
@@ -302,13 +347,15 @@ Intrinsics read_intrinsics_xml(const fs::path& path, int width, int height, doub
   return K;
 }
 
-Frame read_depth_image(const fs::path& path, const Intrinsics& K, double metres_per_unit, double timestamp) {
+Frame read_depth_image(const fs::path& path, const Intrinsics& K, double metres_per_unit,
+                       double timestamp) {
   K.validate();
   if (!(metres_per_unit > 0) || !std::isfinite(metres_per_unit)) {
     fail(path, "metres per unit must be finite and > 0, got " + std::to_string(metres_per_unit));
   }
   if (!fs::exists(path)) fail(path, "no such file");
-  return depth_from_mat(cv::imread(path.string(), cv::IMREAD_UNCHANGED), path, K, metres_per_unit, timestamp);
+  return depth_from_mat(cv::imread(path.string(), cv::IMREAD_UNCHANGED), path, K, metres_per_unit,
+                        timestamp);
 }
 
 Frame read_pcd(const fs::path& path, double timestamp) {
@@ -317,8 +364,8 @@ Frame read_pcd(const fs::path& path, double timestamp) {
   pcl::PCDReader reader;
   if (reader.read(path.string(), cloud) != 0) fail(path, "cannot be read as a PCD file");
   if (cloud.height <= 1 || cloud.width <= 1) {
-    fail(path, "expected an organized cloud (width x height), got " + std::to_string(cloud.width) + "x" +
-                   std::to_string(cloud.height));
+    fail(path, "expected an organized cloud (width x height), got " + std::to_string(cloud.width) +
+                   "x" + std::to_string(cloud.height));
   }
   const int w = static_cast<int>(cloud.width), h = static_cast<int>(cloud.height);
   // Least squares for u = fx (x / z) + cx and v = fy (y / z) + cy over the valid points.
@@ -377,7 +424,8 @@ std::vector<Frame> read_pcd_folder(const fs::path& dir) {
   std::sort(files.begin(), files.end());
   if (files.empty()) fail(dir, "contains no .pcd files");
   std::vector<Frame> out;
-  for (std::size_t i = 0; i < files.size(); ++i) out.push_back(read_pcd(files[i], static_cast<double>(i) / 30.0));
+  for (std::size_t i = 0; i < files.size(); ++i)
+    out.push_back(read_pcd(files[i], static_cast<double>(i) / 30.0));
   return out;
 }
 

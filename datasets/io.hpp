@@ -5,6 +5,7 @@
 /// depth images with an intrinsics file (such as the PCL grabber's XML).
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,31 @@ struct Dataset {
 /// intrinsics. Throws std::runtime_error naming the file on failure.
 void write_tum(const std::filesystem::path& dir, const Dataset& dataset);
 
+/// Writes a TUM-layout dataset frame by frame (what write_tum() does, without holding every
+/// frame in memory).
+class TumWriter {
+ public:
+  /// Creates `dir`, depth/, depth.txt, groundtruth.txt and camera.json. Throws
+  /// std::runtime_error naming the path on failure, std::invalid_argument on bad intrinsics.
+  TumWriter(const std::filesystem::path& dir, const Intrinsics& K);
+  ~TumWriter();
+  TumWriter(const TumWriter&) = delete;
+  TumWriter& operator=(const TumWriter&) = delete;
+  /// Adds a frame: same intrinsics as the writer's and a later timestamp than the last.
+  void add(const Frame& frame);
+  /// Flushes the lists and writes scene.json if `scene_json` is not empty.
+  void finish(const std::string& scene_json = "");
+  int frames_written() const { return frames_; }
+
+ private:
+  struct Files;
+  std::filesystem::path dir_;
+  Intrinsics K_;
+  std::unique_ptr<Files> files_;
+  double last_timestamp_;
+  int frames_ = 0;
+};
+
 /// Reads a TUM-layout dataset. Intrinsics: camera.json if present, else the TUM defaults for
 /// fr1/fr2/fr3 by the folder's name, else 525/525/319.5/239.5. Poses associate by nearest
 /// timestamp within 20 ms. Throws std::runtime_error naming the file and line and what was
@@ -45,8 +71,8 @@ Intrinsics read_intrinsics_xml(const std::filesystem::path& path, int width, int
 /// (TIFF from the PCL grabber: 0.001; TUM PNG: 1/5000). 0 is invalid. Throws
 /// std::runtime_error naming the file if it is not a 16-bit single-channel image or its size
 /// differs from the intrinsics.
-Frame read_depth_image(const std::filesystem::path& path, const Intrinsics& K, double metres_per_unit,
-                       double timestamp = 0.0);
+Frame read_depth_image(const std::filesystem::path& path, const Intrinsics& K,
+                       double metres_per_unit, double timestamp = 0.0);
 
 /// Reads an organized PCD file (points in the camera optical frame, NaN invalid) as a depth
 /// frame. The intrinsics are recovered exactly from the points by least squares

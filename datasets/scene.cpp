@@ -35,10 +35,10 @@ TriangleMesh prism_mesh(const Vector3d& size) {
   const double d = size.x() / 2, w = size.y() / 2, h = size.z();
   TriangleMesh m;
   m.vertices = {{-d, -w, 0}, {-d, w, 0}, {-d, 0, h}, {d, -w, 0}, {d, w, 0}, {d, 0, h}};
-  m.triangles = {{0, 2, 1}, {3, 4, 5},             // the two triangular faces
-                 {0, 1, 4}, {0, 4, 3},             // bottom
-                 {1, 2, 5}, {1, 5, 4},             // +y slope
-                 {0, 3, 5}, {0, 5, 2}};            // -y slope
+  m.triangles = {{0, 2, 1}, {3, 4, 5},   // the two triangular faces
+                 {0, 1, 4}, {0, 4, 3},   // bottom
+                 {1, 2, 5}, {1, 5, 4},   // +y slope
+                 {0, 3, 5}, {0, 5, 2}};  // -y slope
   return m;
 }
 
@@ -90,7 +90,8 @@ Vector3d vec3(const json& j, const std::string& source, const std::string& field
   }
   Vector3d v;
   for (int i = 0; i < 3; ++i) {
-    v[i] = number(j[static_cast<std::size_t>(i)], source, field + "[" + std::to_string(i) + "]", lo, hi);
+    v[i] = number(j[static_cast<std::size_t>(i)], source, field + "[" + std::to_string(i) + "]", lo,
+                  hi);
   }
   return v;
 }
@@ -101,9 +102,9 @@ constexpr double kMaxSize = 100.0;      // [m]
 SceneObstacle parse_obstacle(const json& o, const std::string& source, const std::string& at,
                              const std::filesystem::path& base_dir) {
   if (!o.is_object()) schema_error(source, at, "an object", o);
-  static const std::set<std::string> known = {"id",  "shape",    "size",     "radius",   "height",
-                                              "file", "scale",   "position", "yaw",      "rpy",
-                                              "velocity", "move_from"};
+  static const std::set<std::string> known = {"id",     "shape", "size",     "radius",
+                                              "height", "file",  "scale",    "position",
+                                              "yaw",    "rpy",   "velocity", "move_from"};
   for (const auto& [key, value] : o.items()) {
     if (!known.count(key)) {
       schema_error(source, at + "." + key,
@@ -142,7 +143,8 @@ SceneObstacle parse_obstacle(const json& o, const std::string& source, const std
     const json& f = require("file");
     if (!f.is_string()) schema_error(source, at + ".file", "a path to an OBJ or PLY file", f);
     ob.shape.mesh_file = base_dir / f.get<std::string>();
-    const double scale = o.contains("scale") ? number(o["scale"], source, at + ".scale", 1e-6, 1e6) : 1.0;
+    const double scale =
+        o.contains("scale") ? number(o["scale"], source, at + ".scale", 1e-6, 1e6) : 1.0;
     try {
       ob.shape.mesh_O = read_mesh(ob.shape.mesh_file);
     } catch (const std::exception& e) {
@@ -154,9 +156,9 @@ SceneObstacle parse_obstacle(const json& o, const std::string& source, const std
   }
   if (ob.shape.kind != ShapeKind::kMesh) ob.shape.mesh_O = shape_mesh(ob.shape.kind, ob.shape.size);
 
-  const Vector3d p = o.contains("position")
-                         ? vec3(o["position"], source, at + ".position", -kMaxCoordinate, kMaxCoordinate)
-                         : Vector3d::Zero();
+  const Vector3d p = o.contains("position") ? vec3(o["position"], source, at + ".position",
+                                                   -kMaxCoordinate, kMaxCoordinate)
+                                            : Vector3d::Zero();
   Vector3d rpy = Vector3d::Zero();
   if (o.contains("yaw") && o.contains("rpy")) {
     schema_error(source, at + ".rpy", "either yaw or rpy, not both", o["rpy"]);
@@ -169,7 +171,8 @@ SceneObstacle parse_obstacle(const json& o, const std::string& source, const std
                          .toRotationMatrix();
   ob.X_WO.translation() = p;
   if (o.contains("velocity")) ob.v_W = vec3(o["velocity"], source, at + ".velocity", -10.0, 10.0);
-  if (o.contains("move_from")) ob.move_from = number(o["move_from"], source, at + ".move_from", 0.0, 1e6);
+  if (o.contains("move_from"))
+    ob.move_from = number(o["move_from"], source, at + ".move_from", 0.0, 1e6);
   return ob;
 }
 
@@ -214,23 +217,32 @@ json vec_json(const Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 const char* to_string(ShapeKind kind) {
   switch (kind) {
-    case ShapeKind::kBox: return "box";
-    case ShapeKind::kPrism: return "prism";
-    case ShapeKind::kCylinder: return "cylinder";
-    case ShapeKind::kSphere: return "sphere";
-    case ShapeKind::kMesh: return "mesh";
+    case ShapeKind::kBox:
+      return "box";
+    case ShapeKind::kPrism:
+      return "prism";
+    case ShapeKind::kCylinder:
+      return "cylinder";
+    case ShapeKind::kSphere:
+      return "sphere";
+    case ShapeKind::kMesh:
+      return "mesh";
   }
   return "unknown";
 }
 
 TriangleMesh shape_mesh(ShapeKind kind, const Vector3d& size) {
   switch (kind) {
-    case ShapeKind::kBox: return box_mesh(size);
-    case ShapeKind::kPrism: return prism_mesh(size);
-    case ShapeKind::kCylinder: return cylinder_mesh(size.x(), size.z());
+    case ShapeKind::kBox:
+      return box_mesh(size);
+    case ShapeKind::kPrism:
+      return prism_mesh(size);
+    case ShapeKind::kCylinder:
+      return cylinder_mesh(size.x(), size.z());
     case ShapeKind::kSphere:
       return geometry::tessellate(geometry::Ssv::point({0, 0, size.x()}, size.x()), 5e-4).mesh;
-    case ShapeKind::kMesh: break;
+    case ShapeKind::kMesh:
+      break;
   }
   throw std::invalid_argument("shape_mesh: a mesh shape has no built-in surface");
 }
@@ -248,7 +260,9 @@ TriangleMesh SceneObstacle::mesh_W(double t) const {
   return m;
 }
 
-std::vector<std::string> builtin_scene_names() { return {"flat", "exp1", "exp2", "course", "random:SEED"}; }
+std::vector<std::string> builtin_scene_names() {
+  return {"flat", "exp1", "exp2", "course", "random:SEED"};
+}
 
 Scene builtin_scene(const std::string& name) {
   Scene s;
@@ -275,13 +289,15 @@ Scene builtin_scene(const std::string& name) {
     char* end = nullptr;
     const unsigned long v = std::strtoul(seed.c_str(), &end, 10);
     if (seed.empty() || *end != '\0' || seed[0] == '-') {
-      throw std::invalid_argument("scene '" + name + "': expected random:SEED with a non-negative integer seed");
+      throw std::invalid_argument("scene '" + name +
+                                  "': expected random:SEED with a non-negative integer seed");
     }
     return random_scene(static_cast<unsigned>(v));
   }
-  throw std::invalid_argument("unknown scene '" + name +
-                              "': expected a built-in scene (flat, exp1, exp2, course, random:SEED) "
-                              "or a scene file");
+  throw std::invalid_argument(
+      "unknown scene '" + name +
+      "': expected a built-in scene (flat, exp1, exp2, course, random:SEED) "
+      "or a scene file");
 }
 
 Scene load_scene(const std::string& name_or_file) {
@@ -318,7 +334,8 @@ Scene parse_scene(const std::string& json_text, const std::string& source,
   Scene s;
   s.name = j.contains("name") && j["name"].is_string() ? j["name"].get<std::string>() : source;
   if (j.contains("floor_half_extent")) {
-    s.floor_half_extent = number(j["floor_half_extent"], source, "floor_half_extent", 0.1, kMaxCoordinate);
+    s.floor_half_extent =
+        number(j["floor_half_extent"], source, "floor_half_extent", 0.1, kMaxCoordinate);
   }
   if (!j.contains("obstacles")) return s;
   if (!j["obstacles"].is_array()) schema_error(source, "obstacles", "an array", j["obstacles"]);
@@ -343,13 +360,19 @@ std::string scene_to_json(const Scene& scene) {
     jo["shape"] = to_string(o.shape.kind);
     switch (o.shape.kind) {
       case ShapeKind::kBox:
-      case ShapeKind::kPrism: jo["size"] = vec_json(o.shape.size); break;
+      case ShapeKind::kPrism:
+        jo["size"] = vec_json(o.shape.size);
+        break;
       case ShapeKind::kCylinder:
         jo["radius"] = o.shape.size.x();
         jo["height"] = o.shape.size.z();
         break;
-      case ShapeKind::kSphere: jo["radius"] = o.shape.size.x(); break;
-      case ShapeKind::kMesh: jo["file"] = std::filesystem::absolute(o.shape.mesh_file).string(); break;
+      case ShapeKind::kSphere:
+        jo["radius"] = o.shape.size.x();
+        break;
+      case ShapeKind::kMesh:
+        jo["file"] = std::filesystem::absolute(o.shape.mesh_file).string();
+        break;
     }
     jo["position"] = vec_json(o.X_WO.translation());
     const Eigen::Matrix3d R = o.X_WO.linear();
@@ -371,10 +394,12 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
   const std::string ext = path.extension().string();
   TriangleMesh m;
   auto fail = [&](int line, const std::string& what) {
-    throw std::runtime_error("mesh '" + path.string() + "' line " + std::to_string(line) + ": " + what);
+    throw std::runtime_error("mesh '" + path.string() + "' line " + std::to_string(line) + ": " +
+                             what);
   };
   auto add_polygon = [&](const std::vector<long>& idx, int line) {
-    if (idx.size() < 3) fail(line, "a face needs at least 3 vertices, got " + std::to_string(idx.size()));
+    if (idx.size() < 3)
+      fail(line, "a face needs at least 3 vertices, got " + std::to_string(idx.size()));
     for (long i : idx) {
       if (i < 0 || i >= static_cast<long>(m.vertices.size())) {
         fail(line, "vertex index " + std::to_string(i) + " out of range [0, " +
@@ -382,7 +407,8 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
       }
     }
     for (std::size_t k = 1; k + 1 < idx.size(); ++k) {
-      m.triangles.push_back({static_cast<int>(idx[0]), static_cast<int>(idx[k]), static_cast<int>(idx[k + 1])});
+      m.triangles.push_back(
+          {static_cast<int>(idx[0]), static_cast<int>(idx[k]), static_cast<int>(idx[k + 1])});
     }
   };
   std::string line;
@@ -395,7 +421,8 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
       s >> tag;
       if (tag == "v") {
         Vector3d v;
-        if (!(s >> v.x() >> v.y() >> v.z()) || !v.allFinite()) fail(n, "expected 'v x y z' with finite numbers");
+        if (!(s >> v.x() >> v.y() >> v.z()) || !v.allFinite())
+          fail(n, "expected 'v x y z' with finite numbers");
         m.vertices.push_back(v);
       } else if (tag == "f") {
         std::vector<long> idx;
@@ -428,7 +455,9 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
     }
     if (vertices < 0 || faces < 0) fail(n, "header without 'element vertex' and 'element face'");
     for (long i = 0; i < vertices; ++i) {
-      if (!std::getline(f, line)) fail(n, "file ends after " + std::to_string(i) + " of " + std::to_string(vertices) + " vertices");
+      if (!std::getline(f, line))
+        fail(n, "file ends after " + std::to_string(i) + " of " + std::to_string(vertices) +
+                    " vertices");
       ++n;
       std::istringstream s(line);
       Vector3d v;
@@ -436,7 +465,8 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
       m.vertices.push_back(v);
     }
     for (long i = 0; i < faces; ++i) {
-      if (!std::getline(f, line)) fail(n, "file ends after " + std::to_string(i) + " of " + std::to_string(faces) + " faces");
+      if (!std::getline(f, line))
+        fail(n, "file ends after " + std::to_string(i) + " of " + std::to_string(faces) + " faces");
       ++n;
       std::istringstream s(line);
       long count = 0;
@@ -450,7 +480,8 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
   } else {
     throw std::runtime_error("mesh '" + path.string() + "': expected an .obj or .ply file");
   }
-  if (m.triangles.empty()) throw std::runtime_error("mesh '" + path.string() + "' has no triangles");
+  if (m.triangles.empty())
+    throw std::runtime_error("mesh '" + path.string() + "' has no triangles");
   return m;
 }
 

@@ -20,6 +20,7 @@ add_executable(hurdle_datasets_tests
   datasets/scene_test.cpp
   datasets/embree_scene_test.cpp
   datasets/io_test.cpp
+  datasets/sensor_model_test.cpp
 )
 target_include_directories(hurdle_datasets_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hurdle_datasets_tests PRIVATE HURDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -46,7 +46,8 @@ Dataset small_dataset(int frames) {
     for (float& z : f.depth.depth_m) z = static_cast<float>(units(rng) / kTumDepthScale);
     if (i % 2 == 0) {
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-      X.linear() = Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+      X.linear() =
+          Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
       X.translation() = Eigen::Vector3d(0.1 * i, -0.2, 1.75);
       f.X_WC = X;
     }
@@ -114,7 +115,9 @@ TEST(TumIo, BadInputGetsAClearError) {
   // 8-bit PNG in place of a 16-bit one.
   fresh();
   cv::imwrite(first_png.string(), cv::Mat(48, 64, CV_8UC1, cv::Scalar(7)));
-  EXPECT_THAT(read_error(dir.path()), HasSubstr("expected a 16-bit unsigned 1-channel depth image, got 8-bit unsigned 1-channel"));
+  EXPECT_THAT(
+      read_error(dir.path()),
+      HasSubstr("expected a 16-bit unsigned 1-channel depth image, got 8-bit unsigned 1-channel"));
   // Wrong size: a dataset whose camera.json says 32x24.
   fresh();
   {
@@ -131,7 +134,8 @@ TEST(TumIo, BadInputGetsAClearError) {
   // A line listing a missing file; a file not listed; a malformed line; out of order.
   fresh();
   replace_line(dir.path() / "depth.txt", -1, "200.0 depth/200.000000.png");
-  EXPECT_THAT(read_error(dir.path()), HasSubstr("lists 'depth/200.000000.png', which does not exist"));
+  EXPECT_THAT(read_error(dir.path()),
+              HasSubstr("lists 'depth/200.000000.png', which does not exist"));
   fresh();
   replace_line(dir.path() / "depth.txt", 3, "# removed");
   EXPECT_THAT(read_error(dir.path()), HasSubstr("does not list depth/100.000000.png"));
@@ -144,7 +148,8 @@ TEST(TumIo, BadInputGetsAClearError) {
   // Poses with NaN or a non-unit quaternion.
   fresh();
   replace_line(dir.path() / "groundtruth.txt", 3, "100.0 0 0 nan 0 0 0 1");
-  EXPECT_THAT(read_error(dir.path()), HasSubstr("groundtruth.txt' line 4: pose has a non-finite value"));
+  EXPECT_THAT(read_error(dir.path()),
+              HasSubstr("groundtruth.txt' line 4: pose has a non-finite value"));
   fresh();
   replace_line(dir.path() / "groundtruth.txt", 3, "100.0 0 0 1 0 0 0 2");
   EXPECT_THAT(read_error(dir.path()), HasSubstr("expected a unit quaternion, got norm 2"));
@@ -174,10 +179,11 @@ TEST(TumIo, AssociatesPosesWithin20ms) {
 
 TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
   TempDir dir("hurdle_xml");
-  std::ofstream(dir.path() / "ok.xml") << "<depth>\n<focal_length_x>500</focal_length_x>"
-                                          "<focal_length_y>501</focal_length_y><principal_point_x>320"
-                                          "</principal_point_x><principal_point_y>240</principal_point_y>"
-                                          "<z_multiplication_factor>0.001</z_multiplication_factor></depth>";
+  std::ofstream(dir.path() / "ok.xml")
+      << "<depth>\n<focal_length_x>500</focal_length_x>"
+         "<focal_length_y>501</focal_length_y><principal_point_x>320"
+         "</principal_point_x><principal_point_y>240</principal_point_y>"
+         "<z_multiplication_factor>0.001</z_multiplication_factor></depth>";
   double scale = 0;
   const Intrinsics K = read_intrinsics_xml(dir.path() / "ok.xml", 640, 480, &scale);
   EXPECT_EQ(K.fx, 500);
@@ -185,15 +191,32 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
   EXPECT_EQ(scale, 0.001);
   std::ofstream(dir.path() / "bad.xml") << "<depth><focal_length_x>abc</focal_length_x></depth>";
   EXPECT_THROW(read_intrinsics_xml(dir.path() / "bad.xml", 640, 480), std::runtime_error);
-  std::ofstream(dir.path() / "odd.xml") << "<depth><focal_length_x>500</focal_length_x><focal_length_y>500"
-                                           "</focal_length_y><principal_point_x>900</principal_point_x>"
-                                           "<principal_point_y>240</principal_point_y></depth>";
-  EXPECT_THAT([&] { try { read_intrinsics_xml(dir.path() / "odd.xml", 640, 480); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("principal point must lie in the 640x480 image"));
+  std::ofstream(dir.path() / "odd.xml")
+      << "<depth><focal_length_x>500</focal_length_x><focal_length_y>500"
+         "</focal_length_y><principal_point_x>900</principal_point_x>"
+         "<principal_point_y>240</principal_point_y></depth>";
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_intrinsics_xml(dir.path() / "odd.xml", 640, 480);
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("principal point must lie in the 640x480 image"));
   EXPECT_THROW(read_depth_image(dir.path() / "none.png", K, 0.001), std::runtime_error);
   std::ofstream(dir.path() / "garbage.png") << "not a png";
-  EXPECT_THAT([&] { try { read_depth_image(dir.path() / "garbage.png", K, 0.001); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("cannot be decoded"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_depth_image(dir.path() / "garbage.png", K, 0.001);
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("cannot be decoded"));
   EXPECT_THROW(read_pcd(dir.path() / "none.pcd"), std::runtime_error);
   std::ofstream(dir.path() / "garbage.pcd") << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\n";
   EXPECT_THROW(read_pcd(dir.path() / "garbage.pcd"), std::runtime_error);

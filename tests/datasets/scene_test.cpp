@@ -36,10 +36,12 @@ TEST(Scene, BuiltInShapesAreClosedWithTheRightVolume) {
                {ShapeKind::kCylinder, 32 * 0.3 * 0.3 * std::sin(2 * M_PI / 64) * 0.7},  // 64-gon
                {ShapeKind::kSphere, 4.0 / 3 * M_PI * 0.027}};
   for (const auto& c : cases) {
-    const auto m = shape_mesh(c.kind, c.kind == ShapeKind::kSphere ? Eigen::Vector3d(0.3, 0.3, 0.3) : s);
+    const auto m =
+        shape_mesh(c.kind, c.kind == ShapeKind::kSphere ? Eigen::Vector3d(0.3, 0.3, 0.3) : s);
     SCOPED_TRACE(to_string(c.kind));
     expect_closed(m);
-    EXPECT_NEAR(m.volume(), c.volume, c.kind == ShapeKind::kSphere ? 5e-4 * 4 * M_PI * 0.09 : 1e-12);
+    EXPECT_NEAR(m.volume(), c.volume,
+                c.kind == ShapeKind::kSphere ? 5e-4 * 4 * M_PI * 0.09 : 1e-12);
     double zmin = 1e9;
     for (const auto& v : m.vertices) zmin = std::min(zmin, v.z());
     EXPECT_NEAR(zmin, 0.0, 1e-12);  // stands on O's xy plane
@@ -73,10 +75,16 @@ TEST(Scene, BuiltInScenes) {
   EXPECT_EQ(kinds.size(), 4u);
   EXPECT_LT(smallest, 0.05);  // easily passable
   EXPECT_GT(largest, 0.8);    // impassable
-  EXPECT_THAT([] {
-    try { builtin_scene("nope"); } catch (const std::invalid_argument& e) { return std::string(e.what()); }
-    return std::string();
-  }(), HasSubstr("flat, exp1, exp2, course, random:SEED"));
+  EXPECT_THAT(
+      [] {
+        try {
+          builtin_scene("nope");
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("flat, exp1, exp2, course, random:SEED"));
   EXPECT_THROW(builtin_scene("random:x"), std::invalid_argument);
   EXPECT_THROW(builtin_scene("random:-3"), std::invalid_argument);
 }
@@ -91,7 +99,8 @@ TEST(Scene, JsonRoundTripAndMovingObstacles) {
   const Scene s = parse_scene(text, "test.json", ".");
   ASSERT_EQ(s.obstacles.size(), 4u);
   EXPECT_EQ(s.obstacles[1].pose_at(0.5).translation(), Eigen::Vector3d(2, 0, 0));
-  EXPECT_LE((s.obstacles[1].pose_at(2.0).translation() - Eigen::Vector3d(2, -0.4, 0)).norm(), 1e-12);
+  EXPECT_LE((s.obstacles[1].pose_at(2.0).translation() - Eigen::Vector3d(2, -0.4, 0)).norm(),
+            1e-12);
   const Scene back = parse_scene(scene_to_json(s), "round trip", ".");
   ASSERT_EQ(back.obstacles.size(), s.obstacles.size());
   for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
@@ -111,23 +120,28 @@ std::string parse_error(const std::string& text) {
 }
 
 TEST(Scene, SchemaErrorsNameFileFieldAndExpectation) {
-  EXPECT_THAT(parse_error("{\"obstacles\": [}"), HasSubstr("scene 'bad.json': malformed JSON at byte"));
-  EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "cone"}]})"),
-              HasSubstr("obstacles[0].shape: expected one of box, prism, cylinder, sphere, mesh, got \"cone\""));
+  EXPECT_THAT(parse_error("{\"obstacles\": [}"),
+              HasSubstr("scene 'bad.json': malformed JSON at byte"));
+  EXPECT_THAT(
+      parse_error(R"({"obstacles": [{"id": 1, "shape": "cone"}]})"),
+      HasSubstr(
+          "obstacles[0].shape: expected one of box, prism, cylinder, sphere, mesh, got \"cone\""));
   EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "box"}]})"),
               HasSubstr("obstacles[0].size: expected a value for a box"));
   EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "box", "size": [1, -2, 1]}]})"),
               HasSubstr("obstacles[0].size[1]: expected a number in"));
   EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "box", "size": [1, 1]}]})"),
               HasSubstr("expected an array of 3 numbers"));
-  EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "sphere", "radius": 1, "colour": 2}]})"),
-              HasSubstr("obstacles[0].colour: expected one of the fields"));
+  EXPECT_THAT(
+      parse_error(R"({"obstacles": [{"id": 1, "shape": "sphere", "radius": 1, "colour": 2}]})"),
+      HasSubstr("obstacles[0].colour: expected one of the fields"));
   EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "sphere", "radius": 1},
                                             {"id": 1, "shape": "sphere", "radius": 1}]})"),
               HasSubstr("obstacles[1].id: expected an id not used before"));
   EXPECT_THAT(parse_error(R"({"obstacles": [{"shape": "sphere", "radius": 1}]})"),
               HasSubstr("obstacles[0].id: expected an integer"));
-  EXPECT_THAT(parse_error(R"({"obstacles": {"id": 1}})"), HasSubstr("obstacles: expected an array"));
+  EXPECT_THAT(parse_error(R"({"obstacles": {"id": 1}})"),
+              HasSubstr("obstacles: expected an array"));
   EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "mesh", "file": "missing.obj"}]})"),
               HasSubstr("cannot open mesh file"));
   EXPECT_THAT(parse_error("[1, 2]"), HasSubstr("expected an object"));
@@ -142,28 +156,62 @@ TEST(Scene, MeshFilesObjAndPly) {
     std::ofstream obj(dir / "box.obj");
     obj << "# a box\n";
     for (const auto& v : box.vertices) obj << "v " << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
-    for (const auto& [a, b, c] : box.triangles) obj << "f " << a + 1 << "/1 " << b + 1 << ' ' << c + 1 << '\n';
+    for (const auto& [a, b, c] : box.triangles)
+      obj << "f " << a + 1 << "/1 " << b + 1 << ' ' << c + 1 << '\n';
   }
   geometry::write_ply(dir / "box.ply", box);
   for (const char* name : {"box.obj", "box.ply"}) {
-    const std::string text = std::string(R"({"obstacles": [{"id": 1, "shape": "mesh", "file": ")") + name +
-                             R"(", "scale": 2, "position": [3, 0, 0]}]})";
+    const std::string text = std::string(R"({"obstacles": [{"id": 1, "shape": "mesh", "file": ")") +
+                             name + R"(", "scale": 2, "position": [3, 0, 0]}]})";
     const Scene s = parse_scene(text, "mesh.json", dir);
     ASSERT_EQ(s.obstacles.size(), 1u);
     EXPECT_NEAR(s.obstacles[0].shape.mesh_O.volume(), 6.0 * 8, 1e-9) << name;
   }
   std::ofstream(dir / "empty.obj") << "# nothing\nv 0 0 0\n";
   std::ofstream(dir / "bad.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n";
-  std::ofstream(dir / "short.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nelement face 1\nend_header\n0 0 0\n";
+  std::ofstream(dir / "short.ply")
+      << "ply\nformat ascii 1.0\nelement vertex 3\nelement face 1\nend_header\n0 0 0\n";
   std::ofstream(dir / "binary.ply") << "ply\nformat binary_little_endian 1.0\nend_header\n";
-  EXPECT_THAT([&] { try { read_mesh(dir / "empty.obj"); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("has no triangles"));
-  EXPECT_THAT([&] { try { read_mesh(dir / "bad.obj"); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("line 4: vertex index 8 out of range [0, 3)"));
-  EXPECT_THAT([&] { try { read_mesh(dir / "short.ply"); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("file ends after 1 of 3 vertices"));
-  EXPECT_THAT([&] { try { read_mesh(dir / "binary.ply"); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("only ASCII PLY"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_mesh(dir / "empty.obj");
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("has no triangles"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_mesh(dir / "bad.obj");
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("line 4: vertex index 8 out of range [0, 3)"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_mesh(dir / "short.ply");
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("file ends after 1 of 3 vertices"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_mesh(dir / "binary.ply");
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("only ASCII PLY"));
   fs::remove_all(dir);
 }
 
