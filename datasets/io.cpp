@@ -360,9 +360,33 @@ Frame read_depth_image(const fs::path& path, const Intrinsics& K, double metres_
 
 Frame read_pcd(const fs::path& path, double timestamp) {
   if (!fs::exists(path)) fail(path, "no such file");
-  pcl::PointCloud<pcl::PointXYZ> cloud;
   pcl::PCDReader reader;
+  // Check the header first: PCL's conversion indexes element 0 of an empty cloud (undefined
+  // behaviour) when a malformed header announces no points.
+  {
+    pcl::PCLPointCloud2 header;
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0, data_type = 0;
+    unsigned int data_index = 0;
+    if (reader.readHeader(path.string(), header, origin, orientation, version, data_type, data_index) != 0) {
+      fail(path, "cannot be read as a PCD file (bad header)");
+    }
+    bool x = false, y = false, z = false;
+    for (const auto& f : header.fields) {
+      x = x || f.name == "x";
+      y = y || f.name == "y";
+      z = z || f.name == "z";
+    }
+    if (!x || !y || !z) fail(path, "expected fields x, y and z in the PCD header");
+    if (static_cast<std::uint64_t>(header.width) * header.height == 0) {
+      fail(path, "the PCD header announces no points (" + std::to_string(header.width) + "x" +
+                     std::to_string(header.height) + ")");
+    }
+  }
+  pcl::PointCloud<pcl::PointXYZ> cloud;
   if (reader.read(path.string(), cloud) != 0) fail(path, "cannot be read as a PCD file");
+  if (cloud.empty()) fail(path, "holds no points");
   if (cloud.height <= 1 || cloud.width <= 1) {
     fail(path, "expected an organized cloud (width x height), got " + std::to_string(cloud.width) +
                    "x" + std::to_string(cloud.height));

@@ -220,6 +220,17 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
   EXPECT_THROW(read_pcd(dir.path() / "none.pcd"), std::runtime_error);
   std::ofstream(dir.path() / "garbage.pcd") << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\n";
   EXPECT_THROW(read_pcd(dir.path() / "garbage.pcd"), std::runtime_error);
+  // A well-formed header announcing more points than the file holds (truncated).
+  std::ofstream(dir.path() / "truncated.pcd")
+      << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+         "WIDTH 4\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 8\nDATA ascii\n0 0 1\n1 0 1\n";
+  EXPECT_THROW(read_pcd(dir.path() / "truncated.pcd"), std::runtime_error);
+  // Unorganized.
+  std::ofstream(dir.path() / "flat.pcd")
+      << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+         "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 1\n1 0 1\n";
+  EXPECT_THAT([&] { try { read_pcd(dir.path() / "flat.pcd"); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
+              HasSubstr("expected an organized cloud"));
 }
 
 // The real recordings in ../shared/fixtures/real (read at run time, never copied here).

@@ -12,6 +12,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// GCC flags free() on memory from a replaced operator new as mismatched; here both sides are
+// malloc/free by construction.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
@@ -19,6 +23,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace hurdle::geometry {
 namespace {
