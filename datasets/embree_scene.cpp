@@ -17,9 +17,10 @@ using Eigen::Vector3d;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct Mesh {
-  int label;  // obstacle id or kFloor
+  int label;  // the obstacle's id
   std::vector<Vector3d> v;
   std::vector<std::array<int, 3>> t;
+  std::vector<Eigen::Vector4d> plane;  // per triangle: n (unnormalised) and n . a
 };
 
 void check_embree(RTCDevice device, const char* what) {
@@ -59,26 +60,35 @@ RTCScene new_scene(RTCDevice device) {
   return s;
 }
 
-// Exact ray parameter of the hit on triangle abc in double precision, or `fallback` if the ray
-// runs (nearly) along the triangle's plane.
+// Exact ray parameter of the hit on triangle `prim` in double precision, or `fallback` if the
+// ray runs (nearly) along the triangle's plane.
 double refine(const Vector3d& o, const Vector3d& d, const Mesh& m, unsigned prim, double fallback) {
-  const auto& tri = m.t[prim];
-  const Vector3d& a = m.v[static_cast<std::size_t>(tri[0])];
-  const Vector3d n =
-      (m.v[static_cast<std::size_t>(tri[1])] - a).cross(m.v[static_cast<std::size_t>(tri[2])] - a);
+  const Eigen::Vector4d& pl = m.plane[prim];
+  const Vector3d n = pl.head<3>();
   const double dn = d.dot(n);
   if (std::abs(dn) <= 1e-9 * d.norm() * n.norm()) return fallback;
-  const double t = (a - o).dot(n) / dn;
+  const double t = (pl.w() - n.dot(o)) / dn;
   return std::abs(t - fallback) <= 1e-3 * (1.0 + fallback) ? t : fallback;
+}
+
+// The floor (z = 0, |x|, |y| <= half_extent) is a plane: hit analytically, exactly.
+double floor_hit(const Vector3d& o, const Vector3d& d, double half_extent) {
+  if (d.z() == 0.0) return kInf;
+  const double t = -o.z() / d.z();
+  if (!(t > 0.0)) return kInf;
+  const Vector3d p = o + t * d;
+  return (std::abs(p.x()) <= half_extent && std::abs(p.y()) <= half_extent) ? t : kInf;
 }
 
 }  // namespace
 
 struct EmbreeScene::Impl {
   RTCDevice device = nullptr;
-  RTCScene all = nullptr;              // floor + obstacles; geomID indexes `meshes`
-  std::vector<RTCScene> per_obstacle;  // for parity (inside) tests
-  std::vector<Mesh> meshes;            // meshes[0] is the floor
+  RTCScene all = nullptr;              // every obstacle; geomID indexes `meshes`
+  std::vector<RTCScene> per_obstacle;  // one per obstacle, for parity (inside) tests
+  std::vector<Mesh> meshes;            // the obstacles
+  double floor_half_extent = 0.0;
+  Eigen::AlignedBox3d bounds;  // all obstacle geometry, slightly grown
   int triangles = 0;
 
   ~Impl() {
@@ -99,7 +109,6 @@ struct EmbreeScene::Impl {
   };
   static bool point_callback(RTCPointQueryFunctionArguments* args) {
     auto* pq = static_cast<PointQuery*>(args->userPtr);
-    if (args->geomID == 0) return false;  // the floor is not an obstacle
     const Mesh& m = pq->self->mesh(args->geomID);
     const auto& tri = m.t[args->primID];
     const Vector3d q = geometry::core::closest_point_on_triangle(
@@ -129,7 +138,6 @@ struct EmbreeScene::Impl {
   };
   static bool ssv_callback(RTCPointQueryFunctionArguments* args) {
     auto* sq = static_cast<SsvQuery*>(args->userPtr);
-    if (args->geomID == 0) return false;
     const Mesh& m = sq->self->mesh(args->geomID);
     const auto& tri = m.t[args->primID];
     const geometry::SsvDistance d = geometry::distance(
@@ -148,7 +156,7 @@ struct EmbreeScene::Impl {
 
   // Ray parity: is p inside obstacle mesh `geom` (closed)?
   bool inside(unsigned geom, const Vector3d& p) const {
-    RTCScene s = per_obstacle[geom - 1];
+    RTCScene s = per_obstacle[geom];
     const Vector3d d = Vector3d(0.5381, 0.6017, 0.5903).normalized();  // off every axis
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -180,26 +188,34 @@ EmbreeScene::EmbreeScene(const Scene& scene, double time) : impl_(std::make_uniq
   im.device = rtcNewDevice("threads=1");
   if (!im.device) throw std::runtime_error("Embree: rtcNewDevice failed");
   im.all = new_scene(im.device);
-  const double h = scene.floor_half_extent;
-  im.meshes.push_back(
-      {kFloor, {{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}}, {{0, 1, 2}, {0, 2, 3}}});
+  im.floor_half_extent = scene.floor_half_extent;
   for (const auto& o : scene.obstacles) {
     geometry::TriangleMesh m = o.mesh_W(time);
     if (m.triangles.empty()) {
       throw std::invalid_argument("EmbreeScene: obstacle " + std::to_string(o.id) +
                                   " has an empty mesh");
     }
-    im.meshes.push_back({o.id, std::move(m.vertices), std::move(m.triangles)});
-  }
-  for (std::size_t i = 0; i < im.meshes.size(); ++i) {
-    attach(im.device, im.all, im.meshes[i]);
-    im.triangles += static_cast<int>(im.meshes[i].t.size());
-    if (i > 0) {
-      RTCScene s = new_scene(im.device);
-      attach(im.device, s, im.meshes[i]);
-      rtcCommitScene(s);
-      im.per_obstacle.push_back(s);
+    Mesh mesh{o.id, std::move(m.vertices), std::move(m.triangles), {}};
+    for (const auto& tri : mesh.t) {
+      const Vector3d& a = mesh.v[static_cast<std::size_t>(tri[0])];
+      const Vector3d n = (mesh.v[static_cast<std::size_t>(tri[1])] - a)
+                             .cross(mesh.v[static_cast<std::size_t>(tri[2])] - a);
+      mesh.plane.emplace_back(n.x(), n.y(), n.z(), n.dot(a));
     }
+    im.meshes.push_back(std::move(mesh));
+  }
+  for (const Mesh& m : im.meshes) {
+    for (const Vector3d& v : m.v) im.bounds.extend(v);
+    attach(im.device, im.all, m);
+    im.triangles += static_cast<int>(m.t.size());
+    RTCScene s = new_scene(im.device);
+    attach(im.device, s, m);
+    rtcCommitScene(s);
+    im.per_obstacle.push_back(s);
+  }
+  if (!im.bounds.isEmpty()) {
+    const Vector3d grow = Vector3d::Constant(1e-6 * (1.0 + im.bounds.sizes().norm()));
+    im.bounds = Eigen::AlignedBox3d(im.bounds.min() - grow, im.bounds.max() + grow);
   }
   rtcCommitScene(im.all);
   check_embree(im.device, "building the scene");
@@ -221,15 +237,62 @@ DepthImage EmbreeScene::render(const Intrinsics& K, const Eigen::Isometry3d& X_W
   const Vector3d o = X_WC.translation();
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
+  const bool obstacles = !impl_->meshes.empty();
+  // Normalised image coordinates, once per column and row.
+  std::vector<double> xs(static_cast<std::size_t>(K.width)), ys(static_cast<std::size_t>(K.height));
+  for (int u = 0; u < K.width; ++u) xs[static_cast<std::size_t>(u)] = (u - K.cx) / K.fx;
+  for (int v = 0; v < K.height; ++v) ys[static_cast<std::size_t>(v)] = (v - K.cy) / K.fy;
+  // The pixel rectangle that the obstacles' bounds project into (convex: within the projected
+  // corners' bounding rectangle); the whole image if a corner is behind the camera.
+  double u_lo = -kInf, u_hi = kInf, v_lo = -kInf, v_hi = kInf;
+  if (obstacles) {
+    const Eigen::Isometry3d X_CW = X_WC.inverse();
+    bool all_in_front = true;
+    double ul = kInf, uh = -kInf, vl = kInf, vh = -kInf;
+    for (int c = 0; c < 8; ++c) {
+      const Vector3d p_C =
+          X_CW * impl_->bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+      if (p_C.z() <= 1e-6) {
+        all_in_front = false;
+        break;
+      }
+      const double u = K.fx * p_C.x() / p_C.z() + K.cx, v = K.fy * p_C.y() / p_C.z() + K.cy;
+      ul = std::min(ul, u);
+      uh = std::max(uh, u);
+      vl = std::min(vl, v);
+      vh = std::max(vh, v);
+    }
+    if (all_in_front) {
+      u_lo = ul - 1.0;
+      u_hi = uh + 1.0;
+      v_lo = vl - 1.0;
+      v_hi = vh + 1.0;
+    }
+  }
+  const Vector3d r0 = R.col(0), r1 = R.col(1), r2 = R.col(2);
   alignas(64) int valid[16];
   alignas(64) RTCRayHit16 rh;
+  double floor_t[16];
+  Vector3d dirs[16];
   for (int v0 = 0; v0 < K.height; v0 += 4) {
     for (int u0 = 0; u0 < K.width; u0 += 4) {
+      // Only tiles over the obstacles' projected bounds go to Embree.
+      const bool tile_may_hit =
+          obstacles && u0 + 3 >= u_lo && u0 <= u_hi && v0 + 3 >= v_lo && v0 <= v_hi;
+      bool any = false;
       for (int k = 0; k < 16; ++k) {
         const int u = u0 + (k & 3), v = v0 + (k >> 2);
-        valid[k] = (u < K.width && v < K.height) ? -1 : 0;
+        const bool inside_image = u < K.width && v < K.height;
+        valid[k] = inside_image && tile_may_hit ? -1 : 0;
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        if (!inside_image) continue;
         // z-depth is the ray parameter: the camera-frame direction has z = 1.
-        const Vector3d d = R * Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        const Vector3d d =
+            r0 * xs[static_cast<std::size_t>(u)] + r1 * ys[static_cast<std::size_t>(v)] + r2;
+        dirs[k] = d;
+        floor_t[k] = floor_hit(o, d, impl_->floor_half_extent);
+        any = any || valid[k];
+        if (!valid[k]) continue;
         rh.ray.org_x[k] = static_cast<float>(o.x());
         rh.ray.org_y[k] = static_cast<float>(o.y());
         rh.ray.org_z[k] = static_cast<float>(o.z());
@@ -237,26 +300,37 @@ DepthImage EmbreeScene::render(const Intrinsics& K, const Eigen::Isometry3d& X_W
         rh.ray.dir_y[k] = static_cast<float>(d.y());
         rh.ray.dir_z[k] = static_cast<float>(d.z());
         rh.ray.tnear[k] = 0.0f;
-        rh.ray.tfar[k] = std::numeric_limits<float>::infinity();
+        // Only obstacles nearer than the floor matter (slightly beyond it, for float).
+        rh.ray.tfar[k] = std::isfinite(floor_t[k]) ? static_cast<float>(floor_t[k] * (1.0 + 1e-6))
+                                                   : std::numeric_limits<float>::infinity();
         rh.ray.time[k] = 0.0f;
         rh.ray.mask[k] = 0xFFFFFFFFu;
         rh.ray.id[k] = 0;
         rh.ray.flags[k] = 0;
-        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
-      rtcIntersect16(valid, impl_->all, &ctx, &rh);
+      if (any) rtcIntersect16(valid, impl_->all, &ctx, &rh);
       for (int k = 0; k < 16; ++k) {
-        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
         const int u = u0 + (k & 3), v = v0 + (k >> 2);
-        const Vector3d d = R * Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
-        const Mesh& m = impl_->mesh(rh.hit.geomID[k]);
-        const double t = refine(o, d, m, rh.hit.primID[k], rh.ray.tfar[k]);
-        img.at(u, v) = static_cast<float>(t);
+        if (u >= K.width || v >= K.height) continue;
         const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
-        if (labels) (*labels)[i] = m.label;
+        const Vector3d& d = dirs[k];
+        double t = floor_t[k];
+        int label = kFloor;
+        Vector3d n = Vector3d::UnitZ();
+        if (valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
+          const Mesh& m = impl_->mesh(rh.hit.geomID[k]);
+          const double t_obstacle = refine(o, d, m, rh.hit.primID[k], rh.ray.tfar[k]);
+          if (t_obstacle <= t) {
+            t = t_obstacle;
+            label = m.label;
+            n = m.plane[rh.hit.primID[k]].head<3>();
+          }
+        }
+        if (!std::isfinite(t)) continue;
+        img.depth_m[i] = static_cast<float>(t);
+        if (labels) (*labels)[i] = label;
         if (cos_incidence) {
-          const Vector3d n(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
           (*cos_incidence)[i] = static_cast<float>(std::abs(n.dot(d)) / (n.norm() * d.norm()));
         }
       }
@@ -267,32 +341,43 @@ DepthImage EmbreeScene::render(const Intrinsics& K, const Eigen::Isometry3d& X_W
 
 double EmbreeScene::cast(const Vector3d& p_W, const Vector3d& d_W, double max_t, int* label) const {
   const Vector3d d = d_W.normalized();
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh{};
-  rh.ray.org_x = static_cast<float>(p_W.x());
-  rh.ray.org_y = static_cast<float>(p_W.y());
-  rh.ray.org_z = static_cast<float>(p_W.z());
-  rh.ray.dir_x = static_cast<float>(d.x());
-  rh.ray.dir_y = static_cast<float>(d.y());
-  rh.ray.dir_z = static_cast<float>(d.z());
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = static_cast<float>(std::min(max_t, 1e30));
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->all, &ctx, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-    if (label) *label = kMiss;
-    return kInf;
+  double t = floor_hit(p_W, d, impl_->floor_half_extent);
+  int hit_label = std::isfinite(t) ? kFloor : kMiss;
+  if (!impl_->meshes.empty()) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh{};
+    rh.ray.org_x = static_cast<float>(p_W.x());
+    rh.ray.org_y = static_cast<float>(p_W.y());
+    rh.ray.org_z = static_cast<float>(p_W.z());
+    rh.ray.dir_x = static_cast<float>(d.x());
+    rh.ray.dir_y = static_cast<float>(d.y());
+    rh.ray.dir_z = static_cast<float>(d.z());
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = static_cast<float>(std::min({max_t, t * (1.0 + 1e-6), 1e30}));
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->all, &ctx, &rh);
+    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+      const Mesh& m = impl_->mesh(rh.hit.geomID);
+      const double t_obstacle = refine(p_W, d, m, rh.hit.primID, rh.ray.tfar);
+      if (t_obstacle <= t) {
+        t = t_obstacle;
+        hit_label = m.label;
+      }
+    }
   }
-  const Mesh& m = impl_->mesh(rh.hit.geomID);
-  if (label) *label = m.label;
-  return refine(p_W, d, m, rh.hit.primID, rh.ray.tfar);
+  if (t > max_t) {
+    t = kInf;
+    hit_label = kMiss;
+  }
+  if (label) *label = hit_label;
+  return t;
 }
 
 EmbreeScene::Closest EmbreeScene::closest_point(const Vector3d& p_W) const {
   Closest out;
-  if (impl_->meshes.size() <= 1) {
+  if (impl_->meshes.empty()) {
     out.distance = kInf;
     return out;
   }
@@ -314,7 +399,7 @@ EmbreeScene::Closest EmbreeScene::closest_point(const Vector3d& p_W) const {
 
 EmbreeScene::Closest EmbreeScene::closest_to_ssv(const geometry::Ssv& ssv_W) const {
   Closest out;
-  if (impl_->meshes.size() <= 1) {
+  if (impl_->meshes.empty()) {
     out.distance = kInf;
     return out;
   }
@@ -353,7 +438,7 @@ EmbreeScene::Closest EmbreeScene::closest_to_mesh(const geometry::TriangleMesh& 
 
 std::vector<Vector3d> EmbreeScene::surface_samples(int id, double per_m2, unsigned seed) const {
   for (const Mesh& m : impl_->meshes) {
-    if (m.label != id || &m == &impl_->meshes[0]) continue;
+    if (m.label != id) continue;
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     std::vector<Vector3d> out;

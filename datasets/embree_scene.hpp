@@ -28,6 +28,7 @@ class EmbreeScene {
   EmbreeScene& operator=(EmbreeScene&&) noexcept;
 
   /// Label of floor pixels in render(); obstacle pixels carry their obstacle id, misses kMiss.
+  /// The floor is the plane z = 0 within the scene's floor_half_extent, hit analytically.
   static constexpr int kFloor = 0;
   static constexpr int kMiss = -1;
 

@@ -369,7 +369,8 @@ Frame read_pcd(const fs::path& path, double timestamp) {
     Eigen::Quaternionf orientation;
     int version = 0, data_type = 0;
     unsigned int data_index = 0;
-    if (reader.readHeader(path.string(), header, origin, orientation, version, data_type, data_index) != 0) {
+    if (reader.readHeader(path.string(), header, origin, orientation, version, data_type,
+                          data_index) != 0) {
       fail(path, "cannot be read as a PCD file (bad header)");
     }
     bool x = false, y = false, z = false;

@@ -6,6 +6,7 @@
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/capsule_capsule.h>
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/sphere_capsule.h>
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/sphere_sphere.h>
+#include <fcl/narrowphase/detail/primitive_shape_algorithm/triangle_distance.h>
 
 #include "geometry/distance.hpp"
 #include "tests/geometry/test_util.hpp"
@@ -99,6 +100,22 @@ TEST(FclPeer, CapsuleCapsule) {
       ASSERT_LE((ours.p_surface_A - p1).norm(), 1e-8);
       ASSERT_LE((ours.p_surface_B - p2).norm(), 1e-8);
     }
+  }
+}
+
+// FCL's triangle-triangle routine (PQP's TriDist) on random triangles, separated or not.
+TEST(FclPeer, TriangleTriangle) {
+  test::Random rnd(104);
+  for (int k = 0; k < kCases; ++k) {
+    const Vector3d c = rnd.in_ball(5.0);
+    const Vector3d t1[3] = {c + rnd.in_ball(1.0), c + rnd.in_ball(1.0), c + rnd.in_ball(1.0)};
+    const Vector3d d = c + rnd.in_ball(2.0);
+    const Vector3d t2[3] = {d + rnd.in_ball(1.0), d + rnd.in_ball(1.0), d + rnd.in_ball(1.0)};
+    Vector3d p, q;
+    const double theirs = fcl::detail::TriangleDistance<double>::triDistance(t1, t2, p, q);
+    const SsvDistance ours =
+        distance(Ssv::triangle(t1[0], t1[1], t1[2], 0.0), Ssv::triangle(t2[0], t2[1], t2[2], 0.0));
+    ASSERT_NEAR(ours.core_distance, theirs, kTol) << k;
   }
 }
 

@@ -19,14 +19,14 @@ using hurdle::datasets::EmbreeScene;
 using hurdle::datasets::Intrinsics;
 using hurdle::datasets::Scene;
 
-// Two geodesic-sphere meshes ahead of the camera: 81,920 + 20,480 triangles.
+// Two geodesic-sphere meshes ahead of the camera: 81,920 + 20,480 triangles (levels 6 and 5).
 Scene dense_scene() {
   Scene s;
   s.name = "dense";
   int id = 1;
   for (const auto& [center, radius, deviation] :
-       {std::tuple{Eigen::Vector3d(1.6, -0.3, 0.4), 0.4, 2e-5},
-        std::tuple{Eigen::Vector3d(2.2, 0.5, 0.3), 0.3, 1e-4}}) {
+       {std::tuple{Eigen::Vector3d(1.6, -0.3, 0.4), 0.4, 1e-4},
+        std::tuple{Eigen::Vector3d(2.2, 0.5, 0.3), 0.3, 3e-4}}) {
     hurdle::datasets::SceneObstacle o;
     o.id = id++;
     o.shape.kind = hurdle::datasets::ShapeKind::kMesh;
@@ -84,10 +84,12 @@ void point_queries(benchmark::State& state, const Scene& scene) {
     i = (i + 1) & 1023;
   }
   state.counters["triangles"] = es.triangle_count();
-  state.counters["queries_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                       benchmark::Counter::kIsRate);
+  state.counters["queries_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-void point_query_exp1(benchmark::State& s) { point_queries(s, hurdle::datasets::builtin_scene("exp1")); }
+void point_query_exp1(benchmark::State& s) {
+  point_queries(s, hurdle::datasets::builtin_scene("exp1"));
+}
 void point_query_dense(benchmark::State& s) { point_queries(s, dense_scene()); }
 BENCHMARK(point_query_exp1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(point_query_dense)->Unit(benchmark::kMicrosecond);

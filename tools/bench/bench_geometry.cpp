@@ -15,6 +15,7 @@
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/capsule_capsule.h>
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/sphere_capsule.h>
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/sphere_sphere.h>
+#include <fcl/narrowphase/detail/primitive_shape_algorithm/triangle_distance.h>
 
 #include "geometry/collision_environment.hpp"
 #include "geometry/distance.hpp"
@@ -161,6 +162,23 @@ void fcl_capsule_capsule(benchmark::State& state) {
                                                 b.poses[i], d, p1, p2);
           });
 }
+// FCL's triangle-triangle distance (PQP's TriDist): core distance and witnesses only.
+void fcl_triangle_triangle(benchmark::State& state) {
+  const Inputs& in = inputs(SsvType::kTriangle, SsvType::kTriangle);
+  for (auto _ : state) {
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    for (std::size_t i = 0; i < kInputs; ++i) {
+      const Vector3d t1[3] = {in.a[i].vertex(0), in.a[i].vertex(1), in.a[i].vertex(2)};
+      const Vector3d t2[3] = {in.b[i].vertex(0), in.b[i].vertex(1), in.b[i].vertex(2)};
+      Vector3d p, q;
+      const double d = fcl::detail::TriangleDistance<double>::triDistance(t1, t2, p, q);
+      acc[i & 3] += d + p.sum() + q.sum();
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  state.counters["pairs"] = static_cast<double>(kInputs);
+}
+BENCHMARK(fcl_triangle_triangle);
 BENCHMARK(fcl_sphere_sphere);
 BENCHMARK(fcl_sphere_capsule);
 BENCHMARK(fcl_capsule_capsule);
@@ -334,9 +352,11 @@ void print_summary(const std::map<std::string, double>& ns) {
                 t <= target ? "met" : "MISSED");
   }
   std::printf("\nhurdle vs. FCL 0.7 dedicated routines, same inputs (FCL time / hurdle time):\n");
-  const std::pair<const char*, const char*> peers[] = {{"point_point", "fcl_sphere_sphere"},
-                                                       {"point_line", "fcl_sphere_capsule"},
-                                                       {"line_line", "fcl_capsule_capsule"}};
+  const std::pair<const char*, const char*> peers[] = {
+      {"point_point", "fcl_sphere_sphere"},
+      {"point_line", "fcl_sphere_capsule"},
+      {"line_line", "fcl_capsule_capsule"},
+      {"triangle_triangle", "fcl_triangle_triangle"}};
   for (const auto& [ours, theirs] : peers) {
     const double a = get(ours), b = get(theirs);
     if (a <= 0 || b <= 0) continue;
