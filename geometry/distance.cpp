@@ -22,7 +22,7 @@ struct PlanarTriangle {
     const Vector3d e2 = c - a;
     n = e0.cross(e2);
     nn = n.squaredNorm();
-    planar = nn > detail::kDegenerateSin2 * e0.squaredNorm() * e2.squaredNorm();
+    planar = nn > kDegenerateSin2 * e0.squaredNorm() * e2.squaredNorm();
     if (planar) {
       m0 = n.cross(e0);
       m1 = n.cross(c - b);
@@ -53,29 +53,28 @@ inline bool crossing_point(const PlanarTriangle& tri, const Vector3d& p, const V
 
 CorePoints segment_triangle(const Vector3d& a0, const Vector3d& a1, const Vector3d& b0,
                             const Vector3d& b1, const Vector3d& b2) {
+  // The triangle's edges first. For the closest points p, q of the segment and an edge, segment
+  // optimality keeps both on their side of the plane through them normal to v = q - p; if the
+  // triangle's third vertex is on its side too, the plane separates segment and triangle and
+  // (p, q) is the answer.
+  const Vector3d* v[3] = {&b0, &b1, &b2};
+  CorePoints best{a0, b0, std::numeric_limits<double>::infinity()};
+  for (int j = 0; j < 3; ++j) {
+    const CorePoints cp = segment_segment(a0, a1, *v[j], *v[(j + 1) % 3]);
+    if ((*v[(j + 2) % 3] - cp.p_B).dot(cp.p_B - cp.p_A) >= 0.0) return cp;
+    keep_nearer(best, cp);
+  }
+  // Not separated by an edge pair: the segment crosses the face, or an end over the face is
+  // nearest (an end outside it is covered by the edges).
   const PlanarTriangle tri(b0, b1, b2);
-  CorePoints best = segment_segment(a0, a1, b0, b1);
   if (tri.planar) {
     const double s0 = tri.plane_offset(a0);
     const double s1 = tri.plane_offset(a1);
     Vector3d x;
     if (crossing_point(tri, a0, a1, s0, s1, &x)) return {x, x, 0.0};
-    const bool in0 = tri.projects_inside(a0);
-    const bool in1 = tri.projects_inside(a1);
-    // Both ends on one side and the nearer one over the triangle: the whole segment is at least
-    // that far from the plane, and the triangle lies in it.
-    if (s0 * s1 >= 0.0) {
-      const bool near0 = std::abs(s0) <= std::abs(s1);
-      if (near0 && in0) return {a0, tri.project(a0, s0), s0 * s0 / tri.nn};
-      if (!near0 && in1) return {a1, tri.project(a1, s1), s1 * s1 / tri.nn};
-    }
-    // An end over the triangle is a candidate; an end outside is covered by the edges.
-    if (in0) keep_nearer(best, {a0, tri.project(a0, s0), s0 * s0 / tri.nn});
-    if (in1) keep_nearer(best, {a1, tri.project(a1, s1), s1 * s1 / tri.nn});
+    if (tri.projects_inside(a0)) keep_nearer(best, {a0, tri.project(a0, s0), s0 * s0 / tri.nn});
+    if (tri.projects_inside(a1)) keep_nearer(best, {a1, tri.project(a1, s1), s1 * s1 / tri.nn});
   }
-  // The rest of the minimum lies on the triangle's edges.
-  keep_nearer(best, segment_segment(a0, a1, b1, b2));
-  keep_nearer(best, segment_segment(a0, a1, b2, b0));
   return best;
 }
 
@@ -102,12 +101,32 @@ bool one_sided_vertex_face(const PlanarTriangle& tri, const Vector3d* const v[3]
 
 CorePoints triangle_triangle(const Vector3d& a0, const Vector3d& a1, const Vector3d& a2,
                              const Vector3d& b0, const Vector3d& b1, const Vector3d& b2) {
-  const PlanarTriangle ta(a0, a1, a2);
-  const PlanarTriangle tb(b0, b1, b2);
   const Vector3d* va[3] = {&a0, &a1, &a2};
   const Vector3d* vb[3] = {&b0, &b1, &b2};
 
-  // Intersection: when two triangles meet (not coplanar), an edge of one pierces the other.
+  // Edge pairs first, each with the separating-plane certificate (the test of Larsen et al.'s
+  // PQP): for the closest points p, q of edges A_i and B_j, segment optimality keeps both edges
+  // on their side of the plane through p and q normal to v = q - p. If the third vertices are on
+  // their sides too, the plane separates the triangles and (p, q) is the answer. For separated
+  // triangles this usually ends the search after a few of the nine pairs.
+  CorePoints edges[9];
+  int best_edge = 0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const int k = 3 * i + j;
+      edges[k] = segment_segment(*va[i], *va[(i + 1) % 3], *vb[j], *vb[(j + 1) % 3]);
+      const Vector3d v = edges[k].p_B - edges[k].p_A;
+      if ((*va[(i + 2) % 3] - edges[k].p_A).dot(v) <= 0.0 &&
+          (*vb[(j + 2) % 3] - edges[k].p_B).dot(v) >= 0.0) {
+        return edges[k];
+      }
+      if (edges[k].distance_squared < edges[best_edge].distance_squared) best_edge = k;
+    }
+  }
+
+  // No edge pair separates: the answer is a vertex over the other's face, or the triangles meet.
+  const PlanarTriangle ta(a0, a1, a2);
+  const PlanarTriangle tb(b0, b1, b2);
   double sa[3] = {0.0, 0.0, 0.0};  // offsets of A's vertices from B's plane
   double sb[3] = {0.0, 0.0, 0.0};
   CorePoints early;
@@ -119,28 +138,16 @@ CorePoints triangle_triangle(const Vector3d& a0, const Vector3d& a1, const Vecto
     for (int i = 0; i < 3; ++i) sb[i] = ta.plane_offset(*vb[i]);
     if (one_sided_vertex_face(ta, vb, sb, false, &early)) return early;
   }
+  // Intersection: when two triangles meet (not coplanar), an edge of one pierces the other.
   Vector3d x;
-  if (tb.planar) {
-    for (int i = 0; i < 3; ++i) {
-      const int j = (i + 1) % 3;
-      if (crossing_point(tb, *va[i], *va[j], sa[i], sa[j], &x)) return {x, x, 0.0};
-    }
-  }
-  if (ta.planar) {
-    for (int i = 0; i < 3; ++i) {
-      const int j = (i + 1) % 3;
-      if (crossing_point(ta, *vb[i], *vb[j], sb[i], sb[j], &x)) return {x, x, 0.0};
-    }
-  }
-
-  // Separated (or touching, or coplanar): the minimum is at an edge pair or a vertex-face pair.
-  CorePoints best = segment_segment(a0, a1, b0, b1);
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i == 0 && j == 0) continue;
-      keep_nearer(best, segment_segment(*va[i], *va[(i + 1) % 3], *vb[j], *vb[(j + 1) % 3]));
-    }
+    const int j = (i + 1) % 3;
+    if (tb.planar && crossing_point(tb, *va[i], *va[j], sa[i], sa[j], &x)) return {x, x, 0.0};
+    if (ta.planar && crossing_point(ta, *vb[i], *vb[j], sb[i], sb[j], &x)) return {x, x, 0.0};
   }
+  // Otherwise (touching, coplanar, or straddling planes beside each other): the nearest of the
+  // edge pairs and of the vertices that project inside the other face.
+  CorePoints best = edges[best_edge];
   if (tb.planar) {
     for (int i = 0; i < 3; ++i) {
       const double d2 = sa[i] * sa[i] / tb.nn;

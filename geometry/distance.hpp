@@ -59,9 +59,6 @@ inline constexpr double kPointLengthSquared = 1e-30;
 // sin^2 of the angle below which two segments are treated as parallel. The cross-product form
 // of the line parameters below keeps them accurate down to about this angle.
 inline constexpr double kParallelSin2 = 1e-24;
-// sin^2 of the smallest angle at a triangle corner below which it counts as degenerate
-// (collinear or collapsed): its plane is then not used, only its edges.
-inline constexpr double kDegenerateSin2 = 1e-20;
 }  // namespace detail
 
 /// Closest point to p on the segment ab (a point if a == b).
@@ -78,30 +75,33 @@ inline Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& p, const 
 /// True if the triangle abc has no usable plane (collinear or coincident vertices).
 inline bool is_degenerate_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                    const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a;
-  const Eigen::Vector3d ac = c - a;
-  return ab.cross(ac).squaredNorm() <=
-         detail::kDegenerateSin2 * ab.squaredNorm() * ac.squaredNorm();
+  return !has_plane(a, b, c);
 }
 
-/// Closest point to p on the triangle abc (Voronoi-region walk; degenerate triangles reduce to
-/// their edges).
-inline Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                                 const Eigen::Vector3d& b,
-                                                 const Eigen::Vector3d& c) {
+namespace detail {
+// The nearest of a (degenerate) triangle's three edges to p.
+inline Eigen::Vector3d closest_point_on_edges(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                              const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d q0 = closest_point_on_segment(p, a, b);
+  const Eigen::Vector3d q1 = closest_point_on_segment(p, b, c);
+  const Eigen::Vector3d q2 = closest_point_on_segment(p, c, a);
+  const double d0 = (p - q0).squaredNorm();
+  const double d1 = (p - q1).squaredNorm();
+  const double d2 = (p - q2).squaredNorm();
+  if (d0 <= d1 && d0 <= d2) return q0;
+  return d1 <= d2 ? q1 : q2;
+}
+}  // namespace detail
+
+/// Closest point to p on a triangle abc that has a plane (has_plane(a, b, c)): Ericson's
+/// Voronoi-region walk. Degenerate triangles make its region tests unreliable: use
+/// closest_point_on_triangle() for those.
+inline Eigen::Vector3d closest_point_on_planar_triangle(const Eigen::Vector3d& p,
+                                                        const Eigen::Vector3d& a,
+                                                        const Eigen::Vector3d& b,
+                                                        const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a;
   const Eigen::Vector3d ac = c - a;
-  if (ab.cross(ac).squaredNorm() <= detail::kDegenerateSin2 * ab.squaredNorm() * ac.squaredNorm()) {
-    // A segment or a point: the nearest of its three edges.
-    const Eigen::Vector3d q0 = closest_point_on_segment(p, a, b);
-    const Eigen::Vector3d q1 = closest_point_on_segment(p, b, c);
-    const Eigen::Vector3d q2 = closest_point_on_segment(p, c, a);
-    const double d0 = (p - q0).squaredNorm();
-    const double d1 = (p - q1).squaredNorm();
-    const double d2 = (p - q2).squaredNorm();
-    if (d0 <= d1 && d0 <= d2) return q0;
-    return d1 <= d2 ? q1 : q2;
-  }
   const Eigen::Vector3d ap = p - a;
   const double d1 = ab.dot(ap);
   const double d2 = ac.dot(ap);
@@ -126,6 +126,14 @@ inline Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const
   return a + ab * (vb * inv) + ac * (vc * inv);
 }
 
+/// Closest point to p on the triangle abc; degenerate triangles reduce to their edges.
+inline Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                 const Eigen::Vector3d& b,
+                                                 const Eigen::Vector3d& c) {
+  return has_plane(a, b, c) ? closest_point_on_planar_triangle(p, a, b, c)
+                            : detail::closest_point_on_edges(p, a, b, c);
+}
+
 /// Point-point.
 inline CorePoints point_point(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return {a, b, (b - a).squaredNorm()};
@@ -138,11 +146,20 @@ inline CorePoints point_segment(const Eigen::Vector3d& p, const Eigen::Vector3d&
   return {p, q, (q - p).squaredNorm()};
 }
 
+/// Point p (A) against the triangle b0 b1 b2 (B); `planar` as has_plane(b0, b1, b2) (an SSV
+/// knows it already).
+inline CorePoints point_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& b0,
+                                 const Eigen::Vector3d& b1, const Eigen::Vector3d& b2,
+                                 bool planar) {
+  const Eigen::Vector3d q = planar ? closest_point_on_planar_triangle(p, b0, b1, b2)
+                                   : detail::closest_point_on_edges(p, b0, b1, b2);
+  return {p, q, (q - p).squaredNorm()};
+}
+
 /// Point p (A) against the triangle b0 b1 b2 (B).
 inline CorePoints point_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& b0,
                                  const Eigen::Vector3d& b1, const Eigen::Vector3d& b2) {
-  const Eigen::Vector3d q = closest_point_on_triangle(p, b0, b1, b2);
-  return {p, q, (q - p).squaredNorm()};
+  return point_triangle(p, b0, b1, b2, has_plane(b0, b1, b2));
 }
 
 /// Line parameters (s on A, t on B) of the closest points of segments a0 + s d1 and b0 + t d2,
@@ -244,7 +261,7 @@ inline CorePoints closest_points(const Ssv& a, const Ssv& b) {
     case 1:
       return point_segment(va[0], vb[0], vb[1]);
     case 2:
-      return point_triangle(va[0], vb[0], vb[1], vb[2]);
+      return point_triangle(va[0], vb[0], vb[1], vb[2], b.planar());
     case 3:
       return swapped(point_segment(vb[0], va[0], va[1]));
     case 4:
@@ -252,7 +269,7 @@ inline CorePoints closest_points(const Ssv& a, const Ssv& b) {
     case 5:
       return segment_triangle(va[0], va[1], vb[0], vb[1], vb[2]);
     case 6:
-      return swapped(point_triangle(vb[0], va[0], va[1], va[2]));
+      return swapped(point_triangle(vb[0], va[0], va[1], va[2], a.planar()));
     case 7:
       return swapped(segment_triangle(vb[0], vb[1], va[0], va[1], va[2]));
     default:

@@ -30,6 +30,10 @@ void check_radius(const char* factory, double radius) {
 
 }  // namespace
 
+Ssv::Ssv(SsvType type, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+         double radius)
+    : v_{a, b, c}, r_(radius), type_(type), planar_(type == SsvType::kTriangle && has_plane(a, b, c)) {}
+
 const char* to_string(SsvType type) {
   switch (type) {
     case SsvType::kPoint:

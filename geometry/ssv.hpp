@@ -53,6 +53,10 @@ class Ssv {
   /// Mean of the core's vertices.
   Eigen::Vector3d centroid() const;
 
+  /// True for a triangle with a usable plane (not collinear or collapsed, see has_plane());
+  /// computed once at construction, kept by transformed().
+  bool planar() const { return planar_; }
+
   /// This SSV with its core mapped by X_AB (this SSV's frame is B, the result's A). No checks:
   /// an isometry of finite vertices stays finite. Allocation-free.
   Ssv transformed(const Eigen::Isometry3d& X_AB) const {
@@ -66,13 +70,24 @@ class Ssv {
 
  private:
   Ssv(SsvType type, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-      double radius)
-      : v_{a, b, c}, r_(radius), type_(type) {}
+      double radius);
 
   std::array<Eigen::Vector3d, 3> v_;
   double r_ = 0.0;
   SsvType type_ = SsvType::kPoint;
+  bool planar_ = false;
 };
+
+/// sin^2 of a triangle's angle at a below which it counts as degenerate (collinear or collapsed):
+/// its plane is then not used, only its edges.
+inline constexpr double kDegenerateSin2 = 1e-20;
+
+/// True if the triangle abc has a usable plane: |ab x ac|^2 > kDegenerateSin2 |ab|^2 |ac|^2.
+inline bool has_plane(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a;
+  const Eigen::Vector3d ac = c - a;
+  return ab.cross(ac).squaredNorm() > kDegenerateSin2 * ab.squaredNorm() * ac.squaredNorm();
+}
 
 /// A human-readable one-line description, e.g. "line-SSV [0 0 0]-[1 0 0] r=0.1".
 std::string describe(const Ssv& ssv);
