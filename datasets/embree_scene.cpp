@@ -154,6 +154,20 @@ struct EmbreeScene::Impl {
     return true;
   }
 
+  // An unbounded rtcPointQuery from `center`; the callback shrinks the radius as it finds
+  // nearer triangles.
+  void point_query(const Vector3d& center, RTCPointQueryFunction callback, void* user) const {
+    RTCPointQuery q;
+    q.x = static_cast<float>(center.x());
+    q.y = static_cast<float>(center.y());
+    q.z = static_cast<float>(center.z());
+    q.time = 0.0f;
+    q.radius = std::numeric_limits<float>::infinity();
+    RTCPointQueryContext ctx;
+    rtcInitPointQueryContext(&ctx);
+    rtcPointQuery(all, &q, &ctx, callback, user);
+  }
+
   // Ray parity: is p inside obstacle mesh `geom` (closed)?
   bool inside(unsigned geom, const Vector3d& p) const {
     RTCScene s = per_obstacle[geom];
@@ -382,15 +396,7 @@ EmbreeScene::Closest EmbreeScene::closest_point(const Vector3d& p_W) const {
     return out;
   }
   Impl::PointQuery pq{impl_.get(), p_W};
-  RTCPointQuery q;
-  q.x = static_cast<float>(p_W.x());
-  q.y = static_cast<float>(p_W.y());
-  q.z = static_cast<float>(p_W.z());
-  q.time = 0.0f;
-  q.radius = std::numeric_limits<float>::infinity();
-  RTCPointQueryContext ctx;
-  rtcInitPointQueryContext(&ctx);
-  rtcPointQuery(impl_->all, &q, &ctx, &Impl::point_callback, &pq);
+  impl_->point_query(p_W, &Impl::point_callback, &pq);
   out.p_W = pq.q;
   out.obstacle_id = impl_->mesh(pq.geom).label;
   out.distance = impl_->inside(pq.geom, p_W) ? -pq.best : pq.best;
@@ -408,15 +414,7 @@ EmbreeScene::Closest EmbreeScene::closest_to_ssv(const geometry::Ssv& ssv_W) con
   for (int i = 0; i < ssv_W.vertex_count(); ++i)
     extent = std::max(extent, (ssv_W.vertex(i) - c).norm());
   Impl::SsvQuery sq{impl_.get(), ssv_W.with_radius(0.0), extent};
-  RTCPointQuery q;
-  q.x = static_cast<float>(c.x());
-  q.y = static_cast<float>(c.y());
-  q.z = static_cast<float>(c.z());
-  q.time = 0.0f;
-  q.radius = std::numeric_limits<float>::infinity();
-  RTCPointQueryContext ctx;
-  rtcInitPointQueryContext(&ctx);
-  rtcPointQuery(impl_->all, &q, &ctx, &Impl::ssv_callback, &sq);
+  impl_->point_query(c, &Impl::ssv_callback, &sq);
   out.p_W = sq.q;
   out.obstacle_id = impl_->mesh(sq.geom).label;
   const bool in = sq.best == 0.0 || impl_->inside(sq.geom, sq.p_core);

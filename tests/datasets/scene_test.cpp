@@ -148,6 +148,15 @@ TEST(Scene, SchemaErrorsNameFileFieldAndExpectation) {
   EXPECT_THROW(load_scene("/nonexistent/scene.json"), std::invalid_argument);
 }
 
+std::string mesh_error(const fs::path& path) {
+  try {
+    read_mesh(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
 TEST(Scene, MeshFilesObjAndPly) {
   const fs::path dir = fs::temp_directory_path() / "hurdle_scene_test";
   fs::create_directories(dir);
@@ -172,46 +181,10 @@ TEST(Scene, MeshFilesObjAndPly) {
   std::ofstream(dir / "short.ply")
       << "ply\nformat ascii 1.0\nelement vertex 3\nelement face 1\nend_header\n0 0 0\n";
   std::ofstream(dir / "binary.ply") << "ply\nformat binary_little_endian 1.0\nend_header\n";
-  EXPECT_THAT(
-      [&] {
-        try {
-          read_mesh(dir / "empty.obj");
-        } catch (const std::runtime_error& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
-      HasSubstr("has no triangles"));
-  EXPECT_THAT(
-      [&] {
-        try {
-          read_mesh(dir / "bad.obj");
-        } catch (const std::runtime_error& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
-      HasSubstr("line 4: vertex index 8 out of range [0, 3)"));
-  EXPECT_THAT(
-      [&] {
-        try {
-          read_mesh(dir / "short.ply");
-        } catch (const std::runtime_error& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
-      HasSubstr("file ends after 1 of 3 vertices"));
-  EXPECT_THAT(
-      [&] {
-        try {
-          read_mesh(dir / "binary.ply");
-        } catch (const std::runtime_error& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
-      HasSubstr("only ASCII PLY"));
+  EXPECT_THAT(mesh_error(dir / "empty.obj"), HasSubstr("has no triangles"));
+  EXPECT_THAT(mesh_error(dir / "bad.obj"), HasSubstr("line 4: vertex index 8 out of range [0, 3)"));
+  EXPECT_THAT(mesh_error(dir / "short.ply"), HasSubstr("file ends after 1 of 3 vertices"));
+  EXPECT_THAT(mesh_error(dir / "binary.ply"), HasSubstr("only ASCII PLY"));
   fs::remove_all(dir);
 }
 
