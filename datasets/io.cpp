@@ -442,6 +442,7 @@ Frame read_pcd(const fs::path& path, double timestamp) {
 }
 
 std::vector<Frame> read_pcd_folder(const fs::path& dir) {
+  if (!fs::is_directory(dir)) fail(dir, "expected a folder of .pcd files");
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.path().extension() == ".pcd") files.push_back(e.path());

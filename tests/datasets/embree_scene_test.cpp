@@ -110,6 +110,29 @@ TEST(EmbreeScene, ClosestPointMatchesBruteForceAndIsSigned) {
     ASSERT_NEAR(std::abs(c.distance), best, 1e-9);
     ASSERT_NEAR((c.p_W - p).norm(), best, 1e-9);
   }
+  // SSVs against brute force over all triangles (outside the obstacles: unsigned equals signed).
+  for (int k = 0; k < 100; ++k) {
+    const Vector3d a(2.9 + 2.5 * u(rng), 0.9 * u(rng), 1.3 + 0.2 * u(rng));
+    const geometry::Ssv ssv =
+        k % 2 ? geometry::Ssv::line(a, a + Vector3d(0.3 * u(rng), 0.3 * u(rng), 0.1 * u(rng)), 0.02)
+              : geometry::Ssv::triangle(a, a + Vector3d(0.2, 0.1 * u(rng), 0),
+                                        a + Vector3d(0, 0.2, 0.1 * u(rng)), 0.01);
+    double best = 1e9;
+    for (const auto& m : meshes) {
+      for (const auto& [i, j, l] : m.triangles) {
+        best = std::min(best, geometry::distance(ssv.with_radius(0.0),
+                                                 geometry::Ssv::triangle(
+                                                     m.vertices[static_cast<std::size_t>(i)],
+                                                     m.vertices[static_cast<std::size_t>(j)],
+                                                     m.vertices[static_cast<std::size_t>(l)], 0.0))
+                                  .core_distance);
+      }
+    }
+    const auto c = es.closest_to_ssv(ssv);
+    if (best > 1e-9) {
+      ASSERT_NEAR(c.distance, best - ssv.radius(), 1e-9) << describe(ssv);
+    }
+  }
   // Inside a box: negative, by the distance to its nearest face.
   const EmbreeScene e1(builtin_scene("exp1"));
   const auto in = e1.closest_point({1.2 + 0.01, 0.0, 0.1});

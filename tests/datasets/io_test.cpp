@@ -229,8 +229,16 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
   std::ofstream(dir.path() / "flat.pcd")
       << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
          "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 1\n1 0 1\n";
-  EXPECT_THAT([&] { try { read_pcd(dir.path() / "flat.pcd"); } catch (const std::runtime_error& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("expected an organized cloud"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_pcd(dir.path() / "flat.pcd");
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("expected an organized cloud"));
 }
 
 // The real recordings in ../shared/fixtures/real (read at run time, never copied here).
@@ -268,6 +276,25 @@ TEST(RealFixtures, PcdAndTiffOfTheSameFrameAgreeWithin1mm) {
     EXPECT_EQ(differ, 0u) << stem;
     EXPECT_GT(both, 640u * 480u * 8 / 10) << stem;  // about 88 % valid
   }
+  // The folder reads as a sequence of its PCD files in name order.
+  const std::vector<Frame> seq = read_pcd_folder(dir);
+  ASSERT_EQ(seq.size(), 2u);
+  EXPECT_LT(seq[0].timestamp, seq[1].timestamp);
+  EXPECT_EQ(seq[0].depth.depth_m, read_pcd(dir / "frame_20121214T142255.814212.pcd").depth.depth_m);
+}
+
+TEST(DepthImageIo, PcdFolderWithoutPcdFiles) {
+  TempDir dir("hurdle_empty_pcd_folder");
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_pcd_folder(dir.path());
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("contains no .pcd files"));
 }
 
 }  // namespace
