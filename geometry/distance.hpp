@@ -165,9 +165,9 @@ inline CorePoints point_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d
 /// Line parameters (s on A, t on B) of the closest points of segments a0 + s d1 and b0 + t d2,
 /// s, t in [0, 1]; r = a0 - b0. Branch-free (random inputs make clamping branches mispredict).
 ///
-/// The unconstrained line solution s0 = (b f - c e) / (a e - b^2) is written through
-/// Lagrange's identity as n . (d2 x r) / |n|^2 with n = d1 x d2, which keeps it accurate for
-/// near-parallel lines where a e - b^2 cancels. Then one step of exact coordinate descent,
+/// The unconstrained line solution s0 = (b f - c e) / (a e - b^2); for near-parallel lines,
+/// where both cancel, it is written through Lagrange's identity as n . (d2 x r) / |n|^2 with
+/// n = d1 x d2, which stays accurate. Then one step of exact coordinate descent,
 /// t = clamp(argmin_t), s = clamp(argmin_s): this reaches the constrained minimum from s0
 /// (Ericson's clamping argument) and never increases the distance, so parallel lines (s0 = 0)
 /// and degenerate segments (their parameter fixed at 0) are exact too.
@@ -179,12 +179,19 @@ inline Eigen::Vector2d segment_parameters(const Eigen::Vector3d& d1, const Eigen
   const double b = d1.dot(d2);
   const double c = d1.dot(r);
   const double f = d2.dot(r);
-  const Eigen::Vector3d n = d1.cross(d2);
-  const double denom = n.squaredNorm();
+  // a e - b^2 and b f - c e are cheap but cancel for near-parallel lines; below sin^2 = 1e-6
+  // both are recomputed in the cross-product form.
+  double denom = a * e - b * b;
+  double num = b * f - c * e;
+  if (denom <= 1e-6 * a * e) {
+    const Eigen::Vector3d n = d1.cross(d2);
+    denom = n.squaredNorm();
+    num = n.dot(d2.cross(r));
+  }
   const bool skew = denom > detail::kParallelSin2 * a * e;
   const double inv_e = e > detail::kPointLengthSquared ? 1.0 / e : 0.0;
   const double inv_a = a > detail::kPointLengthSquared ? 1.0 / a : 0.0;
-  const double s0 = skew ? clamp01(n.dot(d2.cross(r)) / denom) : 0.0;
+  const double s0 = skew ? clamp01(num / denom) : 0.0;
   const double t = clamp01((b * s0 + f) * inv_e);
   const double s = clamp01((b * t - c) * inv_a);
   return {s, t};
