@@ -25,6 +25,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(geometry)
 add_subdirectory(datasets)
+add_subdirectory(perception)
 add_subdirectory(tools)
 
 if(HURDLE_BUILD_TESTS)

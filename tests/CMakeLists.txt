@@ -27,3 +27,11 @@ target_compile_definitions(hurdle_datasets_tests PRIVATE HURDLE_SOURCE_DIR="${PR
 target_link_libraries(hurdle_datasets_tests PRIVATE hurdle::datasets GTest::gtest_main GTest::gmock
   opencv_core opencv_imgcodecs)
 gtest_discover_tests(hurdle_datasets_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(hurdle_perception_tests
+  perception/ssv_fit_test.cpp
+)
+target_include_directories(hurdle_perception_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(hurdle_perception_tests PRIVATE HURDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(hurdle_perception_tests PRIVATE hurdle::perception GTest::gtest_main GTest::gmock)
+gtest_discover_tests(hurdle_perception_tests DISCOVERY_TIMEOUT 60)

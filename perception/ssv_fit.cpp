@@ -1,0 +1,231 @@
+#include "perception/ssv_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Min_sphere_of_spheres_d.h>
+#include <CGAL/Min_sphere_of_spheres_d_traits_3.h>
+#include <CGAL/convex_hull_2.h>
+#include <CGAL/linear_least_squares_fitting_3.h>
+
+namespace hurdle::perception {
+namespace {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+std::vector<K::Point_3> to_cgal(std::span<const Vector3d> points) {
+  std::vector<K::Point_3> out;
+  out.reserve(points.size());
+  for (const auto& p : points) out.emplace_back(p.x(), p.y(), p.z());
+  return out;
+}
+
+SsvCandidate single(const char* kind, const geometry::Ssv& s) { return {kind, {s}, ssv_volume(s)}; }
+
+SsvCandidate fit_point(std::span<const Vector3d> points, double margin) {
+  using Traits = CGAL::Min_sphere_of_spheres_d_traits_3<K, double>;
+  using Sphere = Traits::Sphere;
+  std::vector<Sphere> spheres;
+  spheres.reserve(points.size());
+  for (const auto& p : points) spheres.emplace_back(K::Point_3(p.x(), p.y(), p.z()), 0.0);
+  CGAL::Min_sphere_of_spheres_d<Traits> ms(spheres.begin(), spheres.end());
+  Vector3d c;
+  auto it = ms.center_cartesian_begin();
+  for (int i = 0; i < 3; ++i, ++it) c[i] = *it;
+  // The solver's radius is exact up to rounding; take the largest distance to be sure.
+  double r = 0.0;
+  for (const auto& p : points) r = std::max(r, (p - c).norm());
+  return single("point", geometry::Ssv::point(c, r + margin));
+}
+
+SsvCandidate fit_line(std::span<const Vector3d> points, const std::vector<K::Point_3>& cgal,
+                      double margin) {
+  K::Line_3 line;
+  CGAL::linear_least_squares_fitting_3(cgal.begin(), cgal.end(), line, CGAL::Dimension_tag<0>());
+  const K::Point_3 o = line.point();
+  const K::Vector_3 dv = line.to_vector();
+  Vector3d origin(o.x(), o.y(), o.z()), axis(dv.x(), dv.y(), dv.z());
+  if (!(axis.norm() > 0.0) || !axis.allFinite()) axis = Vector3d::UnitZ();
+  axis.normalize();
+  double r = 0.0;
+  for (const auto& p : points) {
+    const Vector3d d = p - origin;
+    r = std::max(r, (d - axis * axis.dot(d)).norm());
+  }
+  // Ends pulled in: a point at axial t and distance rho stays `margin` inside while the end is
+  // within sqrt(r_core^2 - rho^2) of t, r_core the largest distance from the axis.
+  const double r_core = r;
+  r += margin;
+  double t0 = std::numeric_limits<double>::infinity(), t1 = -t0;
+  for (const auto& p : points) {
+    const Vector3d d = p - origin;
+    const double t = axis.dot(d);
+    const double rho2 = (d - axis * t).squaredNorm();
+    const double reach = std::sqrt(std::max(0.0, r_core * r_core - rho2));
+    t0 = std::min(t0, t + reach);
+    t1 = std::max(t1, t - reach);
+  }
+  if (t0 > t1) t0 = t1 = 0.5 * (t0 + t1);
+  return single("line", geometry::Ssv::line(origin + axis * t0, origin + axis * t1, r));
+}
+
+double cross2(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Intersection of lines p + s u and q + t v; false if (nearly) parallel.
+bool intersect(const Vector2d& p, const Vector2d& u, const Vector2d& q, const Vector2d& v,
+               Vector2d* x) {
+  const double den = cross2(u, v);
+  if (std::abs(den) <= 1e-12 * u.norm() * v.norm()) return false;
+  *x = p + u * (cross2(q - p, v) / den);
+  return true;
+}
+
+// Supporting lines of the convex polygon `hull` (counter-clockwise), in angular order, each as
+// a point and a direction with the hull on its left: the hull's own edges when it is small,
+// else the tangents at 48 evenly spaced directions.
+struct Line2 {
+  Vector2d p, u;
+};
+std::vector<Line2> supporting_lines(const std::vector<Vector2d>& hull) {
+  std::vector<Line2> lines;
+  const std::size_t n = hull.size();
+  if (n <= 16) {
+    for (std::size_t i = 0; i < n; ++i) lines.push_back({hull[i], hull[(i + 1) % n] - hull[i]});
+    return lines;
+  }
+  constexpr int kDirections = 48;
+  for (int k = 0; k < kDirections; ++k) {
+    const double a = 2.0 * M_PI * k / kDirections;
+    const Vector2d m(std::cos(a), std::sin(a));  // outward normal
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < n; ++i) {
+      if (m.dot(hull[i]) > m.dot(hull[best])) best = i;
+    }
+    lines.push_back({hull[best], Vector2d(-m.y(), m.x())});
+  }
+  return lines;
+}
+
+// The least-area triangle bounded by three of the supporting lines: each half-plane contains
+// the hull, so a bounded intersection is a triangle enclosing it.
+bool enclosing_triangle(const std::vector<Vector2d>& hull, Vector2d tri[3]) {
+  if (hull.size() < 3) return false;
+  const std::vector<Line2> lines = supporting_lines(hull);
+  const std::size_t n = lines.size();
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Line2& li = lines[i];
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Line2& lj = lines[j];
+      Vector2d a;
+      if (!intersect(li.p, li.u, lj.p, lj.u, &a)) continue;
+      for (std::size_t k = j + 1; k < n; ++k) {
+        const Line2& lk = lines[k];
+        Vector2d b, c;
+        if (!intersect(lj.p, lj.u, lk.p, lk.u, &b) || !intersect(lk.p, lk.u, li.p, li.u, &c))
+          continue;
+        const double area = 0.5 * cross2(b - a, c - a);
+        if (!(area > 0.0) || area >= best) continue;
+        // Bounded with the hull inside: every vertex on the inner side of the opposite line.
+        const double tol = 1e-12 * (1.0 + area);
+        if (cross2(li.u, b - li.p) < -tol || cross2(lj.u, c - lj.p) < -tol ||
+            cross2(lk.u, a - lk.p) < -tol) {
+          continue;
+        }
+        best = area;
+        tri[0] = a;
+        tri[1] = b;
+        tri[2] = c;
+      }
+    }
+  }
+  return std::isfinite(best);
+}
+
+SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K::Point_3>& cgal,
+                          double margin) {
+  K::Plane_3 plane;
+  CGAL::linear_least_squares_fitting_3(cgal.begin(), cgal.end(), plane, CGAL::Dimension_tag<0>());
+  const K::Vector_3 nv = plane.orthogonal_vector();
+  Vector3d n(nv.x(), nv.y(), nv.z());
+  if (!(n.norm() > 0.0) || !n.allFinite()) n = Vector3d::UnitZ();
+  n.normalize();
+  const K::Point_3 po = plane.point();
+  const Vector3d origin(po.x(), po.y(), po.z());
+  const Vector3d u = n.unitOrthogonal(), v = n.cross(u);
+  double r = 0.0;
+  std::vector<K::Point_2> flat;
+  flat.reserve(points.size());
+  for (const auto& p : points) {
+    const Vector3d d = p - origin;
+    r = std::max(r, std::abs(n.dot(d)));
+    flat.emplace_back(u.dot(d), v.dot(d));
+  }
+  std::vector<K::Point_2> hull_cgal;
+  CGAL::convex_hull_2(flat.begin(), flat.end(), std::back_inserter(hull_cgal));
+  std::vector<Vector2d> hull;
+  for (const auto& h : hull_cgal) hull.emplace_back(h.x(), h.y());
+  Vector2d tri[3];
+  if (!enclosing_triangle(hull, tri)) {
+    // Collinear or coincident projections: CGAL's hull is their two ends (or one point), and
+    // the triangle degenerates to that segment.
+    const Vector2d a = hull.empty() ? Vector2d::Zero() : hull.front();
+    const Vector2d b = hull.empty() ? Vector2d::Zero() : hull.back();
+    tri[0] = a;
+    tri[1] = b;
+    tri[2] = b;
+  }
+  auto lift = [&](const Vector2d& q) { return Vector3d(origin + u * q.x() + v * q.y()); };
+  return single("triangle",
+                geometry::Ssv::triangle(lift(tri[0]), lift(tri[1]), lift(tri[2]), r + margin));
+}
+
+}  // namespace
+
+double ssv_volume(const geometry::Ssv& s) {
+  const double r = s.radius();
+  double area = 0.0, perimeter = 0.0;
+  if (s.type() == geometry::SsvType::kLine) perimeter = 2.0 * (s.vertex(1) - s.vertex(0)).norm();
+  if (s.type() == geometry::SsvType::kTriangle) {
+    area = 0.5 * (s.vertex(1) - s.vertex(0)).cross(s.vertex(2) - s.vertex(0)).norm();
+    perimeter = (s.vertex(1) - s.vertex(0)).norm() + (s.vertex(2) - s.vertex(1)).norm() +
+                (s.vertex(0) - s.vertex(2)).norm();
+  }
+  return 2.0 * area * r + M_PI / 2.0 * perimeter * r * r + 4.0 / 3.0 * M_PI * r * r * r;
+}
+
+SsvFit fit_ssvs(std::span<const Vector3d> points, double margin) {
+  if (!std::isfinite(margin) || margin < 0.0) {
+    std::ostringstream s;
+    s << "fit_ssvs: margin must be finite and >= 0 m, got " << margin;
+    throw std::invalid_argument(s.str());
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) {
+      throw std::invalid_argument("fit_ssvs: point " + std::to_string(i) + " is not finite");
+    }
+  }
+  SsvFit fit;
+  if (points.empty()) return fit;
+  fit.candidates.push_back(fit_point(points, margin));
+  if (points.size() >= 2) {
+    const auto cgal = to_cgal(points);
+    fit.candidates.push_back(fit_line(points, cgal, margin));
+    if (points.size() >= 3) fit.candidates.push_back(fit_triangle(points, cgal, margin));
+  }
+  fit.chosen = 0;
+  for (std::size_t i = 1; i < fit.candidates.size(); ++i) {
+    if (fit.candidates[i].volume < fit.candidates[static_cast<std::size_t>(fit.chosen)].volume) {
+      fit.chosen = static_cast<int>(i);
+    }
+  }
+  return fit;
+}
+
+}  // namespace hurdle::perception

@@ -1,0 +1,44 @@
+#pragma once
+
+/// @file
+/// Fitting swept-sphere volumes to an obstacle's points (CGAL inside the .cpp).
+
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geometry/ssv.hpp"
+
+namespace hurdle::perception {
+
+/// One candidate approximation: SSVs that together enclose every point, and their volume.
+struct SsvCandidate {
+  const char* kind = "";  ///< "point", "line" or "triangle"
+  std::vector<geometry::Ssv> ssvs;
+  double volume = 0.0;  ///< [m^3], exact for one SSV (Steiner's formula)
+};
+
+/// The fit of a point set: every candidate and the chosen one (least volume).
+struct SsvFit {
+  std::vector<SsvCandidate> candidates;
+  int chosen = -1;  ///< index into candidates; -1 for an empty point set
+  const SsvCandidate& best() const { return candidates.at(static_cast<std::size_t>(chosen)); }
+};
+
+/// Candidate SSVs enclosing every point (in any frame) grown by `margin` [m]:
+/// - point-SSV: the minimal enclosing sphere (CGAL Min_sphere_of_spheres_d);
+/// - line-SSV: the least-squares line (CGAL linear_least_squares_fitting_3) as axis, radius the
+///   largest distance from it, ends pulled in as far as every point stays covered;
+/// - triangle-SSV: the least-squares plane, radius the largest distance from it, and a triangle
+///   enclosing the points' projection (the least-area triangle bounded by three supporting lines
+///   of its CGAL convex hull: its edges, or tangents in 48 directions for larger hulls).
+/// The least volume wins. Any point set works: one point, collinear or coplanar points give
+/// degenerate but valid cores. Throws std::invalid_argument on non-finite points or margin.
+SsvFit fit_ssvs(std::span<const Eigen::Vector3d> points, double margin);
+
+/// Volume of one SSV [m^3] (Steiner: 2 A r + (pi/2) P r^2 + 4/3 pi r^3 for a flat core of area A
+/// and perimeter P; a segment's perimeter counts twice its length).
+double ssv_volume(const geometry::Ssv& ssv);
+
+}  // namespace hurdle::perception

@@ -1,0 +1,107 @@
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "geometry/distance.hpp"
+#include "geometry/tessellation.hpp"
+#include "perception/ssv_fit.hpp"
+
+namespace hurdle::perception {
+namespace {
+
+using Eigen::Vector3d;
+
+bool encloses(const SsvCandidate& c, const Vector3d& p, double tol = 1e-9) {
+  for (const auto& s : c.ssvs) {
+    if (geometry::distance(geometry::Ssv::point(p, 0.0), s).distance <= tol) return true;
+  }
+  return false;
+}
+
+std::vector<Vector3d> sample_box(std::mt19937& rng, const Vector3d& size, int n) {
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<Vector3d> out;
+  for (int i = 0; i < n; ++i) out.push_back(Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(size));
+  return out;
+}
+
+TEST(SsvFit, EveryCandidateEnclosesEveryPointAndTheLeastVolumeWins) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    const Vector3d size(0.02 + u(rng), 0.02 + u(rng) * (k % 3 == 0 ? 0.01 : 1.0), 0.02 + u(rng));
+    auto pts = sample_box(rng, size, 20 + static_cast<int>(u(rng) * 500));
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(u(rng) * 6, Vector3d(u(rng), u(rng), u(rng) + 0.1).normalized())
+            .toRotationMatrix();
+    for (auto& p : pts) p = R * p + Vector3d(3, 1, 0.5);
+    const double margin = 0.005;
+    const SsvFit fit = fit_ssvs(pts, margin);
+    ASSERT_EQ(fit.candidates.size(), 3u);
+    for (const auto& c : fit.candidates) {
+      for (const auto& p : pts) ASSERT_TRUE(encloses(c, p)) << c.kind << " case " << k;
+      EXPECT_GT(c.volume, 0.0);
+      EXPECT_LE(fit.best().volume, c.volume);
+      // The margin is really there: points lie at least `margin` inside.
+      for (const auto& p : pts) {
+        double inside = 1e9;
+        for (const auto& s : c.ssvs)
+          inside = std::min(inside, geometry::distance(geometry::Ssv::point(p, 0), s).distance);
+        ASSERT_LE(inside, -margin + 1e-9) << c.kind;
+      }
+    }
+  }
+}
+
+TEST(SsvFit, ShapesPickTheirSsvType) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Vector3d> rod, plate, ball;
+  for (int i = 0; i < 400; ++i) {
+    rod.emplace_back(u(rng) * 0.5, u(rng) * 0.01, u(rng) * 0.01);
+    plate.emplace_back(u(rng) * 0.3, u(rng) * 0.3, u(rng) * 0.003);
+    Vector3d b(u(rng), u(rng), u(rng));
+    ball.push_back(b.normalized() * 0.2);
+  }
+  EXPECT_STREQ(fit_ssvs(rod, 0.001).best().kind, "line");
+  EXPECT_STREQ(fit_ssvs(plate, 0.001).best().kind, "triangle");
+  EXPECT_STREQ(fit_ssvs(ball, 0.001).best().kind, "point");
+}
+
+TEST(SsvFit, DegenerateClustersAndBadInput) {
+  // One, two and three points; collinear and coincident points.
+  const std::vector<std::vector<Vector3d>> sets = {{{1, 2, 3}},
+                                                   {{0, 0, 0}, {1, 0, 0}},
+                                                   {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}},
+                                                   {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}},
+                                                   {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}}};
+  for (const auto& pts : sets) {
+    const SsvFit fit = fit_ssvs(pts, 0.01);
+    ASSERT_GE(fit.chosen, 0);
+    for (const auto& c : fit.candidates) {
+      for (const auto& s : c.ssvs) {
+        for (int i = 0; i < s.vertex_count(); ++i) ASSERT_TRUE(s.vertex(i).allFinite());
+        ASSERT_TRUE(std::isfinite(s.radius()));
+      }
+      for (const auto& p : pts)
+        ASSERT_TRUE(encloses(c, p)) << c.kind << " with " << pts.size() << " points";
+    }
+  }
+  EXPECT_EQ(fit_ssvs(std::vector<Vector3d>{}, 0.01).chosen, -1);
+  EXPECT_THROW(fit_ssvs(std::vector<Vector3d>{{0, 0, NAN}}, 0.01), std::invalid_argument);
+  EXPECT_THROW(fit_ssvs(std::vector<Vector3d>{{0, 0, 0}}, -1), std::invalid_argument);
+}
+
+TEST(SsvFit, VolumeMatchesSteiner) {
+  EXPECT_NEAR(ssv_volume(geometry::Ssv::point({0, 0, 0}, 1)), 4.0 / 3 * M_PI, 1e-12);
+  EXPECT_NEAR(ssv_volume(geometry::Ssv::line({0, 0, 0}, {2, 0, 0}, 1)), 2 * M_PI + 4.0 / 3 * M_PI,
+              1e-12);
+  // A triangle-SSV against its tessellation.
+  const geometry::Ssv t = geometry::Ssv::triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 0.2);
+  const auto m = geometry::tessellate(t, 2e-4);
+  EXPECT_LE(m.mesh.volume(), ssv_volume(t));
+  EXPECT_GE(m.mesh.volume(), ssv_volume(t) * (1 - 5e-3));
+}
+
+}  // namespace
+}  // namespace hurdle::perception
