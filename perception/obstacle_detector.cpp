@@ -1,0 +1,289 @@
+#include "perception/obstacle_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include "perception/ssv_fit.hpp"
+
+namespace hurdle::perception {
+namespace {
+
+using Eigen::Vector3d;
+
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[static_cast<std::size_t>(i)] != i) {
+    parent[static_cast<std::size_t>(i)] =
+        parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    i = parent[static_cast<std::size_t>(i)];
+  }
+  return i;
+}
+
+void unite(std::vector<int>& parent, int a, int b) {
+  a = find_root(parent, a);
+  b = find_root(parent, b);
+  if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+}
+
+// A floor-fixed frame W for a camera without a pose: z along the floor normal (expressed in C),
+// origin below the camera, x along the camera's view projected onto the floor.
+Eigen::Isometry3d floor_frame(const FloorPlane& floor_C) {
+  const Vector3d z = floor_C.normal;
+  Vector3d x = Vector3d::UnitZ() - z * z.z();  // camera forward, projected
+  if (x.norm() < 1e-6) x = Vector3d::UnitX() - z * z.x();
+  x.normalize();
+  const Vector3d y = z.cross(x);
+  Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity();
+  X_CW.linear().col(0) = x;
+  X_CW.linear().col(1) = y;
+  X_CW.linear().col(2) = z;
+  X_CW.translation() = -z * floor_C.offset;  // the camera's foot point on the floor
+  return X_CW.inverse();                     // X_WC
+}
+
+}  // namespace
+
+void DetectorOptions::validate() const {
+  auto check = [](const char* name, double v, double lo, double hi) {
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      std::ostringstream s;
+      s << "DetectorOptions: " << name << " must be in [" << lo << ", " << hi << "], got " << v;
+      throw std::invalid_argument(s.str());
+    }
+  };
+  check("stride", stride, 1, 64);
+  check("max_range", max_range, 0.1, 1e3);
+  check("floor_threshold", floor_threshold, 1e-4, 1.0);
+  check("floor_iterations", floor_iterations, 1, 1e6);
+  check("floor_max_tilt_deg", floor_max_tilt_deg, 0.0, 90.0);
+  check("floor_min_inliers", floor_min_inliers, 3, 1e9);
+  check("min_height", min_height, 0.0, 10.0);
+  check("cluster_tolerance", cluster_tolerance, 1e-4, 10.0);
+  check("min_points", min_points, 1, 1e9);
+  check("min_obstacle_height", min_obstacle_height, 0.0, 10.0);
+  check("margin", margin, 0.0, 1.0);
+  check("floor_band", floor_band, 0.0, 10.0);
+  check("noise_sigma_per_z2", noise_sigma_per_z2, 0.0, 1.0);
+}
+
+struct ObstacleDetector::Impl {
+  DetectorOptions options;
+  // Buffers reused across frames.
+  std::vector<Vector3d> points;  // strided grid, in W
+  std::vector<std::uint8_t> valid;
+  std::vector<double> height;
+  std::vector<int> parent;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};
+
+  // RANSAC over every 2nd valid grid point; a known pose constrains the normal near +z.
+  FloorPlane find_floor(bool constrain_to_z, const Vector3d& camera) {
+    sample->clear();
+    for (std::size_t i = 0; i < points.size(); i += 2) {
+      if (valid[i])
+        sample->push_back(pcl::PointXYZ(static_cast<float>(points[i].x()),
+                                        static_cast<float>(points[i].y()),
+                                        static_cast<float>(points[i].z())));
+    }
+    FloorPlane floor;
+    if (static_cast<int>(sample->size()) < options.floor_min_inliers) return floor;
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    seg.setOptimizeCoefficients(true);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setDistanceThreshold(options.floor_threshold);
+    seg.setMaxIterations(options.floor_iterations);
+    if (constrain_to_z) {
+      seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+      seg.setAxis(Eigen::Vector3f::UnitZ());
+      seg.setEpsAngle(options.floor_max_tilt_deg * M_PI / 180.0);
+    } else {
+      seg.setModelType(pcl::SACMODEL_PLANE);
+    }
+    seg.setInputCloud(sample);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients coefficients;
+    seg.segment(inliers, coefficients);
+    if (coefficients.values.size() != 4 ||
+        static_cast<int>(inliers.indices.size()) < options.floor_min_inliers) {
+      return floor;
+    }
+    Vector3d n(coefficients.values[0], coefficients.values[1], coefficients.values[2]);
+    double d = coefficients.values[3];
+    const double len = n.norm();
+    if (!(len > 0.0) || !std::isfinite(d)) return floor;
+    n /= len;
+    d /= len;
+    if (n.dot(camera) + d < 0.0) {  // the camera is above the floor: make n point to it
+      n = -n;
+      d = -d;
+    }
+    floor.normal = n;
+    floor.offset = d;
+    floor.inliers = static_cast<int>(inliers.indices.size());
+    floor.found = true;
+    return floor;
+  }
+};
+
+ObstacleDetector::ObstacleDetector(const DetectorOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  impl_->options = options;
+}
+ObstacleDetector::~ObstacleDetector() = default;
+ObstacleDetector::ObstacleDetector(ObstacleDetector&&) noexcept = default;
+ObstacleDetector& ObstacleDetector::operator=(ObstacleDetector&&) noexcept = default;
+
+FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
+  Impl& im = *impl_;
+  const DetectorOptions& o = im.options;
+  const datasets::Intrinsics& K = frame.intrinsics;
+  K.validate();
+  if (frame.depth.width != K.width || frame.depth.height != K.height ||
+      frame.depth.depth_m.size() != static_cast<std::size_t>(K.width) * K.height) {
+    throw std::invalid_argument("ObstacleDetector: expected a " + std::to_string(K.width) + "x" +
+                                std::to_string(K.height) + " depth image (the intrinsics), got " +
+                                std::to_string(frame.depth.width) + "x" +
+                                std::to_string(frame.depth.height));
+  }
+  FrameObstacles out;
+  out.timestamp = frame.timestamp;
+  out.pose_known = frame.X_WC.has_value();
+
+  // The strided grid in the camera frame; non-finite, non-positive and far depths are invalid.
+  const int gw = (K.width + o.stride - 1) / o.stride, gh = (K.height + o.stride - 1) / o.stride;
+  const std::size_t n = static_cast<std::size_t>(gw) * gh;
+  im.points.resize(n);
+  im.valid.assign(n, 0);
+  im.height.assign(n, 0.0);
+  for (int gv = 0; gv < gh; ++gv) {
+    for (int gu = 0; gu < gw; ++gu) {
+      const int u = gu * o.stride, v = gv * o.stride;
+      const float z = frame.depth.at(u, v);
+      const std::size_t i = static_cast<std::size_t>(gv) * gw + gu;
+      if (!(z > 0.0f) || !std::isfinite(z) || z > o.max_range) continue;
+      im.points[i] = datasets::back_project(K, u, v, z);
+      im.valid[i] = 1;
+      ++out.valid_points;
+    }
+  }
+  if (out.valid_points == 0) {
+    out.note = "no valid depth in the frame";
+    return out;
+  }
+  // Into W where the pose is known; else find the floor in C and derive W from it.
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  if (out.pose_known) {
+    X_WC = *frame.X_WC;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (im.valid[i]) im.points[i] = X_WC * im.points[i];
+    }
+    out.floor = im.find_floor(true, X_WC.translation());
+    if (!out.floor.found) out.note = "no floor found: z = 0 of the pose assumed";
+  } else {
+    const FloorPlane floor_C = im.find_floor(false, Vector3d::Zero());
+    if (floor_C.found) {
+      X_WC = floor_frame(floor_C);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (im.valid[i]) im.points[i] = X_WC * im.points[i];
+      }
+      out.floor = floor_C;
+      out.floor.normal = Vector3d::UnitZ();
+      out.floor.offset = 0.0;
+    } else {
+      out.note = "no pose and no floor: results in the camera frame, heights along -y";
+      out.floor.normal = -Vector3d::UnitY();
+      out.floor.offset = -1e9;  // every point counts as above the floor
+    }
+  }
+  out.X_WC = X_WC;
+
+  // Obstacle points: valid and above the floor.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!im.valid[i]) continue;
+    im.height[i] = out.floor.height(im.points[i]);
+    if (im.height[i] <= o.min_height) im.valid[i] = 0;
+  }
+  // Organized connected components: 4-neighbours on the grid join when closer than the
+  // tolerance, which grows with depth (noise and pixel footprint).
+  im.parent.resize(n);
+  std::iota(im.parent.begin(), im.parent.end(), 0);
+  const Vector3d camera = X_WC.translation();
+  for (int gv = 0; gv < gh; ++gv) {
+    for (int gu = 0; gu < gw; ++gu) {
+      const int i = gv * gw + gu;
+      if (!im.valid[static_cast<std::size_t>(i)]) continue;
+      const Vector3d& p = im.points[static_cast<std::size_t>(i)];
+      const double tol = o.cluster_tolerance + 0.02 * (p - camera).norm();
+      for (const int j : {gu + 1 < gw ? i + 1 : -1, gv + 1 < gh ? i + gw : -1}) {
+        if (j < 0 || !im.valid[static_cast<std::size_t>(j)]) continue;
+        if ((im.points[static_cast<std::size_t>(j)] - p).squaredNorm() < tol * tol)
+          unite(im.parent, i, j);
+      }
+    }
+  }
+  std::vector<std::vector<int>> clusters;
+  std::vector<int> cluster_of(n, -1);
+  for (int i = 0; i < static_cast<int>(n); ++i) {
+    if (!im.valid[static_cast<std::size_t>(i)]) continue;
+    const int r = find_root(im.parent, i);
+    if (cluster_of[static_cast<std::size_t>(r)] < 0) {
+      cluster_of[static_cast<std::size_t>(r)] = static_cast<int>(clusters.size());
+      clusters.emplace_back();
+    }
+    clusters[static_cast<std::size_t>(cluster_of[static_cast<std::size_t>(r)])].push_back(i);
+  }
+
+  // Fit each cluster that matters, down to the floor.
+  std::vector<Vector3d> fit_points;
+  std::vector<geometry::Ssv> box_ssvs;
+  for (const auto& c : clusters) {
+    if (static_cast<int>(c.size()) < o.min_points) continue;
+    double top = 0.0;
+    for (int i : c) top = std::max(top, im.height[static_cast<std::size_t>(i)]);
+    if (top < o.min_obstacle_height) continue;
+    // Down to the floor: the points of the lowest band (within floor_band of the cut at
+    // min_height) are also taken at their foot on the floor, which restores the strip of the
+    // obstacle that the floor cut removed without adding the shadow of overhanging parts.
+    fit_points.clear();
+    const double band = o.min_height + o.floor_band;
+    const bool have_floor = out.floor.offset > -1e8;
+    for (int i : c) {
+      const Vector3d& p = im.points[static_cast<std::size_t>(i)];
+      const double h = im.height[static_cast<std::size_t>(i)];
+      fit_points.push_back(p);
+      if (have_floor && h < band) fit_points.push_back(p - out.floor.normal * h);
+    }
+    // Noise margin: the fixed one, or three sigma of the depth noise at the cluster's farthest
+    // point, whichever is larger.
+    double far = 0.0;
+    for (int i : c) far = std::max(far, (im.points[static_cast<std::size_t>(i)] - camera).norm());
+    const double margin = std::max(o.margin, 3.0 * o.noise_sigma_per_z2 * far * far);
+    const SsvFit fit = fit_ssvs(fit_points, margin);
+    DetectedObstacle ob;
+    ob.points = static_cast<int>(c.size());
+    ob.ssvs = fit.best().ssvs;
+    ob.kind = fit.best().kind;
+    ob.volume = fit.best().volume;
+    // The box of the points themselves (tight: the obstacle's height, width, depth and yaw).
+    box_ssvs.clear();
+    for (const auto& p : fit_points) box_ssvs.push_back(geometry::Ssv::point(p, 0.0));
+    ob.box = geometry::gravity_aligned_box(box_ssvs);
+    if (o.keep_clouds) {
+      for (int i : c) ob.cloud.push_back(im.points[static_cast<std::size_t>(i)]);
+    }
+    out.obstacles.push_back(std::move(ob));
+  }
+  if (out.obstacles.empty() && out.note.empty()) out.note = "no obstacle above the floor";
+  return out;
+}
+
+}  // namespace hurdle::perception

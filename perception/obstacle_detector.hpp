@@ -1,0 +1,92 @@
+#pragma once
+
+/// @file
+/// From one depth frame to obstacles: the floor found and removed, what stands on it clustered,
+/// each cluster fitted with SSVs and a gravity-aligned box. PCL stays inside the .cpp.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "datasets/frame.hpp"
+#include "geometry/bounding_box.hpp"
+#include "geometry/ssv.hpp"
+
+namespace hurdle::perception {
+
+/// The support plane: n . p + offset = 0 with the unit normal n pointing up (towards the camera).
+struct FloorPlane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;  ///< [m]
+  int inliers = 0;      ///< RANSAC inliers among the sampled points
+  bool found = false;   ///< false: no floor seen (then z = 0 of the frame is assumed)
+  double height(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
+};
+
+/// One obstacle of one frame, in the detector's world frame.
+struct DetectedObstacle {
+  int points = 0;  ///< cluster points (at the detector's stride)
+  /// Enclose every cluster point, and the lowest ones' feet on the floor.
+  std::vector<geometry::Ssv> ssvs;
+  const char* kind = "";  ///< the chosen fit: "point", "line" or "triangle"
+  double volume = 0.0;    ///< of the SSVs [m^3]
+  /// Of the points (and feet): height above the floor, width, depth, yaw for step planning.
+  geometry::GravityAlignedBox box;
+  std::vector<Eigen::Vector3d> cloud;  ///< the cluster's points (kept if Options::keep_clouds)
+};
+
+struct FrameObstacles {
+  double timestamp = 0.0;
+  FloorPlane floor;
+  std::vector<DetectedObstacle> obstacles;
+  /// The world frame W of the results: the frame's X_WC where known; otherwise a frame fixed to
+  /// the detected floor (z up along its normal, origin below the camera, x along the camera's
+  /// view), or the camera frame itself when no floor is seen either.
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  bool pose_known = false;
+  int valid_points = 0;  ///< valid pixels sampled
+  std::string note;      ///< why a frame gave nothing, if it did
+};
+
+struct DetectorOptions {
+  int stride = 2;                 ///< use every stride-th pixel in u and v
+  double max_range = 6.0;         ///< [m] farther points are ignored
+  double floor_threshold = 0.02;  ///< [m] RANSAC inlier distance
+  int floor_iterations = 200;
+  double floor_max_tilt_deg = 15.0;  ///< with a known pose: floor normal within this of +z
+  int floor_min_inliers = 300;
+  double min_height = 0.02;         ///< [m] points lower above the floor are floor (carpet, noise)
+  double cluster_tolerance = 0.03;  ///< [m] neighbours closer join, plus 2 % of their depth
+  int min_points = 30;              ///< smaller clusters are noise
+  double min_obstacle_height = 0.03;  ///< [m] lower clusters do not matter
+  double margin = 0.01;               ///< [m] noise margin of the SSV fits
+  /// Depth noise sigma / z^2 [1/m] of the sensor (Kinect: 1.425e-3); the fit margin is at least
+  /// three sigma at the cluster's farthest point. 0: the fixed margin only.
+  double noise_sigma_per_z2 = 1.425e-3;
+  /// [m] points up to this above the floor cut are also fitted at their foot on the floor
+  double floor_band = 0.03;
+  bool keep_clouds = false;
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+/// Detects obstacles frame by frame, reusing its buffers.
+class ObstacleDetector {
+ public:
+  explicit ObstacleDetector(const DetectorOptions& options = {});
+  ~ObstacleDetector();
+  ObstacleDetector(ObstacleDetector&&) noexcept;
+  ObstacleDetector& operator=(ObstacleDetector&&) noexcept;
+
+  /// Throws std::invalid_argument on invalid intrinsics or a depth image of another size; bad
+  /// depth values (NaN, inf, negative) are invalid pixels.
+  FrameObstacles detect(const datasets::Frame& frame);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hurdle::perception

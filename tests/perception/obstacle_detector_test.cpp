@@ -1,0 +1,185 @@
+// The detector on synthetic frames against Embree ground truth, on the real fixtures, and on
+// bad input.
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "datasets/embree_scene.hpp"
+#include "datasets/io.hpp"
+#include "datasets/scene.hpp"
+#include "datasets/sensor_model.hpp"
+#include "geometry/distance.hpp"
+#include "perception/obstacle_detector.hpp"
+
+namespace hurdle::perception {
+namespace {
+
+using Eigen::Vector3d;
+namespace fs = std::filesystem;
+
+datasets::Frame render(const datasets::EmbreeScene& es, const Eigen::Isometry3d& X_WC, bool noise,
+                       unsigned seed = 1) {
+  datasets::Frame f;
+  f.X_WC = X_WC;
+  std::vector<float> incidence;
+  f.depth = es.render(f.intrinsics, X_WC, nullptr, &incidence);
+  if (noise) {
+    std::mt19937 rng(seed);
+    datasets::SensorModel::kinect().apply(f.depth, incidence, f.intrinsics, rng);
+  }
+  return f;
+}
+
+// Fraction of the true obstacle's visible surface samples inside any detected obstacle's SSVs.
+double enclosed_fraction(const datasets::EmbreeScene& es, int id, const datasets::Frame& f,
+                         const FrameObstacles& r,
+                         const Eigen::Isometry3d& X_WW = Eigen::Isometry3d::Identity()) {
+  const auto visible = es.visible(es.surface_samples(id, 20000, 3), f.intrinsics, *f.X_WC);
+  if (visible.empty()) return -1;
+  int inside = 0;
+  for (const auto& p : visible) {
+    const Vector3d q = X_WW * p;
+    bool in = false;
+    for (const auto& ob : r.obstacles) {
+      for (const auto& s : ob.ssvs)
+        in = in || geometry::distance(geometry::Ssv::point(q, 0), s).distance <= 1e-9;
+    }
+    inside += in;
+  }
+  return static_cast<double>(inside) / static_cast<double>(visible.size());
+}
+
+const datasets::CameraPath kPath{Vector3d(-0.6, 0.0, 1.75)};
+
+TEST(ObstacleDetector, Exp1NoiseFreeOneObstacleEnclosedOnTheFloor) {
+  const datasets::Scene scene = datasets::builtin_scene("exp1");
+  const datasets::EmbreeScene es(scene);
+  const datasets::Frame f = render(es, kPath.pose_at(0.0), false);
+  ObstacleDetector det;
+  const FrameObstacles r = det.detect(f);
+  ASSERT_TRUE(r.floor.found);
+  EXPECT_LE((r.floor.normal - Vector3d::UnitZ()).norm(), 1e-3);
+  EXPECT_NEAR(r.floor.offset, 0.0, 2e-3);
+  ASSERT_EQ(r.obstacles.size(), 1u) << r.note;
+  const auto& ob = r.obstacles[0];
+  EXPECT_EQ(enclosed_fraction(es, 1, f, r), 1.0);
+  EXPECT_NEAR(ob.box.top(), 0.161, 2e-3);   // the box of the points: the true height
+  EXPECT_NEAR(ob.box.bottom(), 0.0, 2e-3);  // reaches the (fitted) floor
+  EXPECT_NEAR(ob.box.center.x(), 1.2, 0.08);
+  EXPECT_NEAR(ob.box.center.y(), 0.0, 0.03);
+}
+
+TEST(ObstacleDetector, CourseAndExp2NoiseFree) {
+  for (const char* name : {"exp2", "course"}) {
+    const datasets::EmbreeScene es(datasets::builtin_scene(name));
+    const datasets::Frame f = render(es, kPath.pose_at(0.0), false);
+    ObstacleDetector det;
+    const FrameObstacles r = det.detect(f);
+    const std::size_t expected = std::string(name) == "course" ? 2 : 1;
+    ASSERT_EQ(r.obstacles.size(), expected) << name;
+    for (int id = 1; id <= static_cast<int>(expected); ++id)
+      EXPECT_EQ(enclosed_fraction(es, id, f, r), 1.0) << name << " " << id;
+  }
+}
+
+TEST(ObstacleDetector, KinectNoiseStillEncloses999PerMille) {
+  const datasets::EmbreeScene es(datasets::builtin_scene("course"));
+  ObstacleDetector det;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const datasets::Frame f = render(es, kPath.pose_at(0.3 * seed), true, seed);
+    const FrameObstacles r = det.detect(f);
+    ASSERT_GE(r.obstacles.size(), 2u) << "seed " << seed;
+    for (int id = 1; id <= 2; ++id) {
+      EXPECT_GE(enclosed_fraction(es, id, f, r), 0.999)
+          << "seed " << seed << " id " << id << " of " << r.obstacles.size();
+    }
+  }
+}
+
+TEST(ObstacleDetector, WithoutAPoseTheFloorDefinesTheFrame) {
+  const datasets::EmbreeScene es(datasets::builtin_scene("exp1"));
+  datasets::Frame f = render(es, kPath.pose_at(0.0), false);
+  f.X_WC.reset();
+  ObstacleDetector det;
+  const FrameObstacles r = det.detect(f);
+  ASSERT_TRUE(r.floor.found);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  EXPECT_NEAR(r.obstacles[0].box.top(), 0.161, 5e-3);
+  EXPECT_NEAR(r.X_WC.translation().z(), 1.75, 5e-3);  // camera height recovered
+}
+
+fs::path fixtures() {
+  for (fs::path p : {fs::path(HURDLE_SOURCE_DIR) / ".." / "shared" / "fixtures" / "real",
+                     fs::current_path() / ".." / "shared" / "fixtures" / "real"}) {
+    if (fs::exists(p / "intrinsics.xml")) return p;
+  }
+  return {};
+}
+
+TEST(ObstacleDetector, RealFramesLaptopAndBoxOnTheCarpet) {
+  const fs::path dir = fixtures();
+  if (dir.empty()) GTEST_SKIP() << "../shared/fixtures/real is absent: real-data test skipped";
+  DetectorOptions opt;
+  opt.keep_clouds = true;
+  ObstacleDetector det(opt);
+  for (const std::string stem : {"frame_20121214T142255.814212", "frame_20121214T142256.068683"}) {
+    const datasets::Frame f = datasets::read_pcd(dir / (stem + ".pcd"));
+    const FrameObstacles r = det.detect(f);
+    ASSERT_TRUE(r.floor.found) << stem;
+    EXPECT_NEAR(r.X_WC.translation().z(), 0.72, 0.15) << "camera height above the carpet";
+    // The laptop and the box stand 0.6-0.7 m ahead of the camera's foot (x of the floor frame);
+    // objects cut by the image border (chair base, furniture) lie farther or to the side.
+    int laptops = 0, boxes = 0;
+    for (const auto& ob : r.obstacles) {
+      const double h = ob.box.top();
+      std::printf(
+          "  %s: obstacle %s, %d points, height %.3f m, size %.3f x %.3f, at (%.2f, %.2f)\n",
+          stem.c_str(), ob.kind, ob.points, h, ob.box.size.x(), ob.box.size.y(), ob.box.center.x(),
+          ob.box.center.y());
+      const bool near = ob.box.center.x() < 0.8 && std::abs(ob.box.center.y()) < 0.35;
+      if (near && std::abs(h - 0.24) < 0.03) ++laptops;
+      if (near && std::abs(h - 0.09) < 0.02) ++boxes;
+      EXPECT_GT(h, 0.03);  // the carpet is never an obstacle
+      for (const auto& p : ob.cloud) {
+        bool in = false;
+        for (const auto& s : ob.ssvs)
+          in = in || geometry::distance(geometry::Ssv::point(p, 0), s).distance <= 1e-9;
+        ASSERT_TRUE(in);
+      }
+    }
+    EXPECT_EQ(laptops, 1) << stem;
+    EXPECT_EQ(boxes, 1) << stem;
+  }
+}
+
+TEST(ObstacleDetector, BadInput) {
+  ObstacleDetector det;
+  datasets::Frame f;
+  f.depth = datasets::DepthImage(640, 480);  // all invalid
+  FrameObstacles r = det.detect(f);
+  EXPECT_TRUE(r.obstacles.empty());
+  EXPECT_EQ(r.note, "no valid depth in the frame");
+  for (float& z : f.depth.depth_m) z = std::nanf("");
+  EXPECT_TRUE(det.detect(f).obstacles.empty());
+  for (float& z : f.depth.depth_m) z = std::numeric_limits<float>::infinity();
+  EXPECT_TRUE(det.detect(f).obstacles.empty());
+  // A wall filling the view, no floor: one huge obstacle, finite.
+  for (float& z : f.depth.depth_m) z = 1.0f;
+  f.X_WC = kPath.pose_at(0.0);
+  r = det.detect(f);
+  for (const auto& ob : r.obstacles) {
+    for (const auto& s : ob.ssvs) EXPECT_TRUE(std::isfinite(s.radius()));
+  }
+  // Wrong sizes and intrinsics.
+  f.depth = datasets::DepthImage(320, 240);
+  EXPECT_THROW(det.detect(f), std::invalid_argument);
+  f.intrinsics.fx = 0;
+  EXPECT_THROW(det.detect(f), std::invalid_argument);
+  DetectorOptions bad;
+  bad.stride = 0;
+  EXPECT_THROW(ObstacleDetector{bad}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hurdle::perception
