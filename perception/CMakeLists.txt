@@ -1,12 +1,15 @@
 find_package(CGAL 5 REQUIRED)
-    find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus segmentation)
+find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus segmentation)
 
-        add_library(hurdle_perception ssv_fit.cpp obstacle_detector.cpp)
-            add_library(hurdle::perception ALIAS hurdle_perception)
-                target_include_directories(hurdle_perception PUBLIC ${PROJECT_SOURCE_DIR})
-#PCL's include paths as system headers, privately: they stay out of our public headers.
-                    target_include_directories(hurdle_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-                        target_link_libraries(
-                            hurdle_perception PUBLIC hurdle::geometry hurdle::datasets PRIVATE
-                                CGAL::CGAL ${PCL_COMMON_LIBRARIES} ${
-                                    PCL_SAMPLE_CONSENSUS_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES})
+add_library(hurdle_perception
+  ssv_fit.cpp
+  obstacle_detector.cpp
+)
+add_library(hurdle::perception ALIAS hurdle_perception)
+target_include_directories(hurdle_perception PUBLIC ${PROJECT_SOURCE_DIR})
+# PCL's include paths as system headers, privately: they stay out of our public headers.
+target_include_directories(hurdle_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(hurdle_perception
+  PUBLIC hurdle::geometry hurdle::datasets
+  PRIVATE CGAL::CGAL ${PCL_COMMON_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
+          ${PCL_SEGMENTATION_LIBRARIES})
