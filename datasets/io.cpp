@@ -455,4 +455,27 @@ std::vector<Frame> read_pcd_folder(const fs::path& dir) {
   return out;
 }
 
+std::vector<Frame> read_frames(const fs::path& input, const fs::path& intrinsics_xml) {
+  if (fs::is_directory(input)) {
+    if (fs::exists(input / "depth.txt")) return read_tum(input).frames;
+    return read_pcd_folder(input);
+  }
+  if (!fs::exists(input)) fail(input, "no such file or folder");
+  const std::string ext = input.extension().string();
+  if (ext == ".pcd") return {read_pcd(input)};
+  if (ext == ".png" || ext == ".tif" || ext == ".tiff") {
+    if (intrinsics_xml.empty())
+      fail(input, "a depth image needs an intrinsics file (--intrinsics FILE.xml)");
+    const cv::Mat probe = cv::imread(input.string(), cv::IMREAD_UNCHANGED);
+    if (probe.empty()) fail(input, "cannot be decoded as an image (missing, truncated or corrupt)");
+    double scale = 0.001;
+    const Intrinsics K = read_intrinsics_xml(intrinsics_xml, probe.cols, probe.rows, &scale);
+    return {read_depth_image(input, K, scale)};
+  }
+  fail(input,
+       "expected a TUM dataset folder, a folder of .pcd files, a .pcd file or a 16-bit "
+       ".png/.tiff depth image, got '" +
+           ext + "'");
+}
+
 }  // namespace hurdle::datasets

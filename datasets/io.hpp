@@ -83,4 +83,10 @@ Frame read_pcd(const std::filesystem::path& path, double timestamp = 0.0);
 /// Reads every *.pcd file of a folder in name order, timestamps 0, 1/30, 2/30, ... s.
 std::vector<Frame> read_pcd_folder(const std::filesystem::path& dir);
 
+/// Reads whatever `input` is: a TUM-layout folder (has depth.txt), a folder of PCD files, a PCD
+/// file, or a 16-bit depth image (PNG/TIFF) with `intrinsics_xml` (required then) scaled by its
+/// z_multiplication_factor. Throws std::runtime_error saying what was expected.
+std::vector<Frame> read_frames(const std::filesystem::path& input,
+                               const std::filesystem::path& intrinsics_xml = {});
+
 }  // namespace hurdle::datasets

@@ -1,9 +1,11 @@
 find_package(CGAL 5 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus segmentation)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_library(hurdle_perception
   ssv_fit.cpp
   obstacle_detector.cpp
+  report.cpp
 )
 add_library(hurdle::perception ALIAS hurdle_perception)
 target_include_directories(hurdle_perception PUBLIC ${PROJECT_SOURCE_DIR})
@@ -12,4 +14,4 @@ target_include_directories(hurdle_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(hurdle_perception
   PUBLIC hurdle::geometry hurdle::datasets
   PRIVATE CGAL::CGAL ${PCL_COMMON_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
-          ${PCL_SEGMENTATION_LIBRARIES})
+          ${PCL_SEGMENTATION_LIBRARIES} nlohmann_json::nlohmann_json)

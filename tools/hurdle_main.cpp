@@ -2,11 +2,15 @@
 
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
+#include "datasets/io.hpp"
 #include "datasets/synth.hpp"
+#include "perception/obstacle_detector.hpp"
+#include "perception/report.hpp"
 
 namespace {
 
@@ -28,7 +32,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("hurdle ") + HURDLE_VERSION);
   app.require_subcommand(0, 1);
   app.footer(
-      "Subcommands perceive, walk and run arrive with the perception and walking modules.\n"
+      "Subcommands walk and run arrive with the walking module and the pipeline.\n"
       "Benchmarks: build/tools/bench/hurdle_bench_<module>.");
 
   hurdle::datasets::SynthOptions synth;
@@ -46,6 +50,20 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"off", "kinect"}))
       ->capture_default_str();
   synth_cmd->add_option("--seed", synth.seed, "Seed of the sensor noise")->capture_default_str();
+
+  std::string perceive_input, perceive_out, perceive_ply, perceive_intrinsics;
+  CLI::App* perceive_cmd = app.add_subcommand(
+      "perceive",
+      "Detect obstacles and fit SSVs in a TUM dataset, PCD file or folder, or depth image");
+  perceive_cmd
+      ->add_option("INPUT", perceive_input,
+                   "TUM-layout folder, .pcd file or folder, or 16-bit depth .png/.tiff")
+      ->required();
+  perceive_cmd->add_option("--out", perceive_out, "Write the results as JSON");
+  perceive_cmd->add_option("--ply", perceive_ply,
+                           "Write clusters and SSV meshes as PLY into this folder");
+  perceive_cmd->add_option("--intrinsics", perceive_intrinsics,
+                           "PCL grabber intrinsics XML (for a depth image)");
 
   try {
     app.parse(argc, argv);
@@ -66,6 +84,41 @@ int main(int argc, char** argv) {
                                  : 0.0)
                 << " % valid pixels) to " << out
                 << ": depth/*.png, depth.txt, groundtruth.txt, camera.json, scene.json\n";
+      return 0;
+    }
+    if (*perceive_cmd) {
+      const auto frames = hurdle::datasets::read_frames(perceive_input, perceive_intrinsics);
+      hurdle::perception::DetectorOptions options;
+      options.keep_clouds = !perceive_ply.empty();
+      hurdle::perception::ObstacleDetector detector(options);
+      std::vector<hurdle::perception::FrameObstacles> results;
+      int ply_files = 0;
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        results.push_back(detector.detect(frames[i]));
+        const auto& r = results.back();
+        std::printf("frame %zu  t=%.3f s  floor %s  %zu obstacles%s%s\n", i, r.timestamp,
+                    r.floor.found ? "found" : "not found", r.obstacles.size(),
+                    r.note.empty() ? "" : "  ", r.note.c_str());
+        for (std::size_t k = 0; k < r.obstacles.size(); ++k) {
+          const auto& ob = r.obstacles[k];
+          std::printf(
+              "  %2zu  %-8s %6d pts  height %.3f m  size %.3f x %.3f m  yaw %+.2f  at (%.2f, "
+              "%.2f)\n",
+              k + 1, ob.kind, ob.points, ob.box.top(), ob.box.size.x(), ob.box.size.y(), ob.box.yaw,
+              ob.box.center.x(), ob.box.center.y());
+        }
+        if (!perceive_ply.empty()) {
+          ply_files += hurdle::perception::write_ply_files(perceive_ply, static_cast<int>(i), r);
+          for (auto& ob : results.back().obstacles) std::vector<Eigen::Vector3d>().swap(ob.cloud);
+        }
+      }
+      if (!perceive_out.empty()) {
+        std::ofstream out(perceive_out);
+        out << hurdle::perception::to_json(results) << "\n";
+        if (!out) throw std::runtime_error("cannot write '" + perceive_out + "'");
+        std::printf("wrote %s\n", perceive_out.c_str());
+      }
+      if (ply_files > 0) std::printf("wrote %d PLY files to %s\n", ply_files, perceive_ply.c_str());
       return 0;
     }
   } catch (const std::exception& e) {

@@ -1,0 +1,83 @@
+#include "perception/report.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "geometry/tessellation.hpp"
+
+namespace hurdle::perception {
+namespace {
+
+using json = nlohmann::json;
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json obstacles_json(const FrameObstacles& f) {
+  json out = json::array();
+  for (std::size_t k = 0; k < f.obstacles.size(); ++k) {
+    const DetectedObstacle& ob = f.obstacles[k];
+    json ssvs = json::array();
+    for (const auto& s : ob.ssvs) {
+      json vertices = json::array();
+      for (int i = 0; i < s.vertex_count(); ++i) vertices.push_back(vec(s.vertex(i)));
+      ssvs.push_back({{"type", geometry::to_string(s.type())},
+                      {"vertices", vertices},
+                      {"radius", s.radius()}});
+    }
+    out.push_back(
+        {{"id", static_cast<int>(k) + 1},
+         {"points", ob.points},
+         {"kind", ob.kind},
+         {"ssvs", ssvs},
+         {"box",
+          {{"center", vec(ob.box.center)}, {"size", vec(ob.box.size)}, {"yaw", ob.box.yaw}}}});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string to_json(const std::vector<FrameObstacles>& frames) {
+  json j;
+  std::string frame = "world";
+  if (!frames.empty() && !frames.back().pose_known)
+    frame = frames.back().floor.found ? "floor" : "camera";
+  j["frame"] = frame;
+  j["frames"] = json::array();
+  for (const auto& f : frames) {
+    json jf = {{"timestamp", f.timestamp}, {"obstacles", obstacles_json(f)}};
+    if (!f.note.empty()) jf["note"] = f.note;
+    j["frames"].push_back(jf);
+  }
+  if (!frames.empty()) {
+    const FloorPlane& floor = frames.back().floor;
+    j["floor"] = {{"normal", vec(floor.normal)}, {"offset", floor.offset}, {"found", floor.found}};
+    j["environment"] = obstacles_json(frames.back());
+  } else {
+    j["environment"] = json::array();
+  }
+  return j.dump(1);
+}
+
+int write_ply_files(const std::filesystem::path& dir, int frame_index,
+                    const FrameObstacles& frame) {
+  std::filesystem::create_directories(dir);
+  int written = 0;
+  for (std::size_t k = 0; k < frame.obstacles.size(); ++k) {
+    const DetectedObstacle& ob = frame.obstacles[k];
+    const std::string stem =
+        "frame_" + std::to_string(frame_index) + "_obstacle_" + std::to_string(k + 1);
+    if (!ob.cloud.empty()) {
+      geometry::TriangleMesh points;  // vertices only: a point cloud
+      points.vertices = ob.cloud;
+      geometry::write_ply(dir / (stem + "_points.ply"), points);
+      ++written;
+    }
+    geometry::TriangleMesh mesh;
+    for (const auto& s : ob.ssvs) mesh.append(geometry::tessellate(s, 2e-3).mesh);
+    geometry::write_ply(dir / (stem + "_ssv.ply"), mesh);
+    ++written;
+  }
+  return written;
+}
+
+}  // namespace hurdle::perception

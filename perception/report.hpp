@@ -1,0 +1,25 @@
+#pragma once
+
+/// @file
+/// Perception results as JSON (the `hurdle perceive --out` format) and as PLY files.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "perception/obstacle_detector.hpp"
+
+namespace hurdle::perception {
+
+/// {"frame": "world"|"floor"|"camera", "frames": [{"timestamp", "obstacles": [{"id", "points",
+/// "kind", "ssvs": [{"type", "vertices", "radius"}], "box": {"center", "size", "yaw"}}]}],
+/// "floor": {"normal", "offset"}, "environment": [...the last frame's obstacles...]}, metres.
+/// Obstacle ids are per frame (their index) until tracking assigns stable ones.
+std::string to_json(const std::vector<FrameObstacles>& frames);
+
+/// Writes, for each obstacle k of a frame, DIR/frame_F_obstacle_K_points.ply (the cluster,
+/// needs DetectorOptions::keep_clouds) and DIR/frame_F_obstacle_K_ssv.ply (its SSVs
+/// tessellated within 2 mm). Returns the number of files written. Throws std::runtime_error.
+int write_ply_files(const std::filesystem::path& dir, int frame_index, const FrameObstacles& frame);
+
+}  // namespace hurdle::perception
