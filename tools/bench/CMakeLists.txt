@@ -6,3 +6,9 @@ target_link_libraries(hurdle_bench_geometry PRIVATE hurdle::geometry benchmark::
 
 add_executable(hurdle_bench_datasets bench_datasets.cpp)
 target_link_libraries(hurdle_bench_datasets PRIVATE hurdle::datasets benchmark::benchmark)
+
+find_package(PCL 1.13 REQUIRED COMPONENTS common filters search kdtree sample_consensus segmentation)
+add_executable(hurdle_bench_perception bench_perception.cpp)
+target_include_directories(hurdle_bench_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(hurdle_bench_perception PRIVATE HURDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(hurdle_bench_perception PRIVATE hurdle::perception benchmark::benchmark ${PCL_LIBRARIES})

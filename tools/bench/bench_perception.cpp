@@ -1,0 +1,162 @@
+// Perception benchmarks: one 640x480 exp1 frame through the whole chain (floor, clusters, SSV
+// fits, boxes), against a plain PCL pipeline on the same frame as the TUM system used it
+// (VoxelGrid 1 cm, RANSAC plane, EuclideanClusterExtraction); and the real fixture frames.
+
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include <pcl/filters/extract_indices.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include "datasets/embree_scene.hpp"
+#include "datasets/io.hpp"
+#include "datasets/scene.hpp"
+#include "datasets/sensor_model.hpp"
+#include "perception/obstacle_detector.hpp"
+
+namespace {
+
+using hurdle::datasets::Frame;
+
+const Frame& exp1_frame() {
+  static const Frame f = [] {
+    const hurdle::datasets::EmbreeScene es(hurdle::datasets::builtin_scene("exp1"));
+    Frame frame;
+    frame.X_WC = hurdle::datasets::CameraPath{Eigen::Vector3d(-0.6, 0, 1.75)}.pose_at(0.0);
+    std::vector<float> incidence;
+    frame.depth = es.render(frame.intrinsics, *frame.X_WC, nullptr, &incidence);
+    std::mt19937 rng(1);
+    hurdle::datasets::SensorModel::kinect().apply(frame.depth, incidence, frame.intrinsics, rng);
+    return frame;
+  }();
+  return f;
+}
+
+void hurdle_exp1(benchmark::State& state) {
+  hurdle::perception::ObstacleDetector detector;
+  std::size_t obstacles = 0;
+  for (auto _ : state) {
+    auto r = detector.detect(exp1_frame());
+    obstacles = r.obstacles.size();
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["obstacles"] = static_cast<double>(obstacles);
+}
+BENCHMARK(hurdle_exp1)->Unit(benchmark::kMillisecond);
+
+// The plain PCL pipeline: world-frame cloud, VoxelGrid 1 cm, RANSAC plane (200 iterations,
+// 4 cm), floor removed, EuclideanClusterExtraction (3 cm, 100..25000 points).
+void pcl_exp1(benchmark::State& state) {
+  const Frame& f = exp1_frame();
+  std::size_t clusters = 0;
+  for (auto _ : state) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    for (int v = 0; v < f.depth.height; ++v) {
+      for (int u = 0; u < f.depth.width; ++u) {
+        const float z = f.depth.at(u, v);
+        if (!(z > 0)) continue;
+        const Eigen::Vector3d p = *f.X_WC * hurdle::datasets::back_project(f.intrinsics, u, v, z);
+        cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                       static_cast<float>(p.z())));
+      }
+    }
+    pcl::PointCloud<pcl::PointXYZ>::Ptr filtered(new pcl::PointCloud<pcl::PointXYZ>);
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setInputCloud(cloud);
+    grid.setLeafSize(0.01f, 0.01f, 0.01f);
+    grid.filter(*filtered);
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    seg.setModelType(pcl::SACMODEL_PLANE);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setMaxIterations(200);
+    seg.setDistanceThreshold(0.04);
+    seg.setInputCloud(filtered);
+    pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
+    pcl::ModelCoefficients coefficients;
+    seg.segment(*inliers, coefficients);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr objects(new pcl::PointCloud<pcl::PointXYZ>);
+    pcl::ExtractIndices<pcl::PointXYZ> extract;
+    extract.setInputCloud(filtered);
+    extract.setIndices(inliers);
+    extract.setNegative(true);
+    extract.filter(*objects);
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(objects);
+    std::vector<pcl::PointIndices> found;
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    ec.setClusterTolerance(0.03);
+    ec.setMinClusterSize(100);
+    ec.setMaxClusterSize(25000);
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(objects);
+    ec.extract(found);
+    clusters = found.size();
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["clusters"] = static_cast<double>(clusters);
+}
+BENCHMARK(pcl_exp1)->Unit(benchmark::kMillisecond);
+
+void hurdle_real(benchmark::State& state) {
+  const std::filesystem::path dir =
+      std::filesystem::path(HURDLE_SOURCE_DIR) / ".." / "shared" / "fixtures" / "real";
+  const std::filesystem::path pcd = dir / "frame_20121214T142255.814212.pcd";
+  if (!std::filesystem::exists(pcd)) {
+    state.SkipWithError("../shared/fixtures/real is absent");
+    return;
+  }
+  const Frame f = hurdle::datasets::read_pcd(pcd);
+  hurdle::perception::ObstacleDetector detector;
+  std::size_t obstacles = 0;
+  for (auto _ : state) {
+    auto r = detector.detect(f);
+    obstacles = r.obstacles.size();
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["obstacles"] = static_cast<double>(obstacles);
+}
+BENCHMARK(hurdle_real)->Unit(benchmark::kMillisecond);
+
+class SummaryReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      const bool usable = r.run_type == Run::RT_Iteration ? !r.repetitions || r.repetitions <= 1
+                                                          : r.aggregate_name == "median";
+      if (usable && r.iterations > 0)
+        ms_[r.run_name.function_name] =
+            r.real_accumulated_time * 1e3 / static_cast<double>(r.iterations);
+    }
+  }
+  std::map<std::string, double> ms_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  SummaryReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const auto& ms = reporter.ms_;
+  if (ms.count("hurdle_exp1") && ms.count("pcl_exp1")) {
+    const double ours = ms.at("hurdle_exp1"), theirs = ms.at("pcl_exp1");
+    std::printf(
+        "\nexp1 VGA frame to obstacles: hurdle %.2f ms (target < 5 ms: %s), plain PCL pipeline "
+        "%.2f ms, "
+        "ratio %.1fx (target >= 10x: %s)\n",
+        ours, ours < 5.0 ? "met" : "MISSED", theirs, theirs / ours,
+        theirs / ours >= 10.0 ? "met" : "MISSED");
+  }
+  benchmark::Shutdown();
+  return 0;
+}
