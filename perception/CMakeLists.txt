@@ -6,6 +6,7 @@ add_library(hurdle_perception
   ssv_fit.cpp
   obstacle_detector.cpp
   report.cpp
+  tracker.cpp
 )
 add_library(hurdle::perception ALIAS hurdle_perception)
 target_include_directories(hurdle_perception PUBLIC ${PROJECT_SOURCE_DIR})

@@ -11,32 +11,38 @@ using json = nlohmann::json;
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+json ssvs_json(const std::vector<geometry::Ssv>& list) {
+  json ssvs = json::array();
+  for (const auto& s : list) {
+    json vertices = json::array();
+    for (int i = 0; i < s.vertex_count(); ++i) vertices.push_back(vec(s.vertex(i)));
+    ssvs.push_back(
+        {{"type", geometry::to_string(s.type())}, {"vertices", vertices}, {"radius", s.radius()}});
+  }
+  return ssvs;
+}
+
+json box_json(const geometry::GravityAlignedBox& b) {
+  return {{"center", vec(b.center)}, {"size", vec(b.size)}, {"yaw", b.yaw}};
+}
+
 json obstacles_json(const FrameObstacles& f) {
   json out = json::array();
   for (std::size_t k = 0; k < f.obstacles.size(); ++k) {
     const DetectedObstacle& ob = f.obstacles[k];
-    json ssvs = json::array();
-    for (const auto& s : ob.ssvs) {
-      json vertices = json::array();
-      for (int i = 0; i < s.vertex_count(); ++i) vertices.push_back(vec(s.vertex(i)));
-      ssvs.push_back({{"type", geometry::to_string(s.type())},
-                      {"vertices", vertices},
-                      {"radius", s.radius()}});
-    }
-    out.push_back(
-        {{"id", static_cast<int>(k) + 1},
-         {"points", ob.points},
-         {"kind", ob.kind},
-         {"ssvs", ssvs},
-         {"box",
-          {{"center", vec(ob.box.center)}, {"size", vec(ob.box.size)}, {"yaw", ob.box.yaw}}}});
+    out.push_back({{"id", static_cast<int>(k) + 1},
+                   {"points", ob.points},
+                   {"kind", ob.kind},
+                   {"ssvs", ssvs_json(ob.ssvs)},
+                   {"box", box_json(ob.box)}});
   }
   return out;
 }
 
 }  // namespace
 
-std::string to_json(const std::vector<FrameObstacles>& frames) {
+std::string to_json(const std::vector<FrameObstacles>& frames,
+                    const std::vector<TrackedObstacle>* environment) {
   json j;
   std::string frame = "world";
   if (!frames.empty() && !frames.back().pose_known)
@@ -54,6 +60,17 @@ std::string to_json(const std::vector<FrameObstacles>& frames) {
     j["environment"] = obstacles_json(frames.back());
   } else {
     j["environment"] = json::array();
+  }
+  if (environment) {
+    j["environment"] = json::array();
+    for (const auto& t : *environment) {
+      j["environment"].push_back({{"id", t.id},
+                                  {"points", t.points},
+                                  {"hits", t.hits},
+                                  {"velocity", vec(t.velocity)},
+                                  {"ssvs", ssvs_json(t.ssvs)},
+                                  {"box", box_json(t.box)}});
+    }
   }
   return j.dump(1);
 }

@@ -8,14 +8,17 @@
 #include <vector>
 
 #include "perception/obstacle_detector.hpp"
+#include "perception/tracker.hpp"
 
 namespace hurdle::perception {
 
 /// {"frame": "world"|"floor"|"camera", "frames": [{"timestamp", "obstacles": [{"id", "points",
 /// "kind", "ssvs": [{"type", "vertices", "radius"}], "box": {"center", "size", "yaw"}}]}],
-/// "floor": {"normal", "offset"}, "environment": [...the last frame's obstacles...]}, metres.
-/// Obstacle ids are per frame (their index) until tracking assigns stable ones.
-std::string to_json(const std::vector<FrameObstacles>& frames);
+/// "floor": {"normal", "offset"}, "environment": [...]}, metres. Frame obstacles are numbered
+/// per frame; "environment" holds the tracked obstacles at the end with their stable ids (and
+/// "velocity", "hits"), or the last frame's obstacles if `environment` is null.
+std::string to_json(const std::vector<FrameObstacles>& frames,
+                    const std::vector<TrackedObstacle>* environment = nullptr);
 
 /// Writes, for each obstacle k of a frame, DIR/frame_F_obstacle_K_points.ply (the cluster,
 /// needs DetectorOptions::keep_clouds) and DIR/frame_F_obstacle_K_ssv.ply (its SSVs

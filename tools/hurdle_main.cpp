@@ -11,6 +11,7 @@
 #include "datasets/synth.hpp"
 #include "perception/obstacle_detector.hpp"
 #include "perception/report.hpp"
+#include "perception/tracker.hpp"
 
 namespace {
 
@@ -89,16 +90,20 @@ int main(int argc, char** argv) {
     if (*perceive_cmd) {
       const auto frames = hurdle::datasets::read_frames(perceive_input, perceive_intrinsics);
       hurdle::perception::DetectorOptions options;
-      options.keep_clouds = !perceive_ply.empty();
+      options.keep_clouds = true;  // the tracker merges views
       hurdle::perception::ObstacleDetector detector(options);
+      hurdle::perception::ObstacleTracker tracker;
       std::vector<hurdle::perception::FrameObstacles> results;
       int ply_files = 0;
       for (std::size_t i = 0; i < frames.size(); ++i) {
         results.push_back(detector.detect(frames[i]));
         const auto& r = results.back();
-        std::printf("frame %zu  t=%.3f s  floor %s  %zu obstacles%s%s\n", i, r.timestamp,
-                    r.floor.found ? "found" : "not found", r.obstacles.size(),
-                    r.note.empty() ? "" : "  ", r.note.c_str());
+        const auto update = tracker.update(r);
+        std::printf(
+            "frame %zu  t=%.3f s  floor %s  %zu obstacles  environment +%zu ~%zu -%zu%s%s\n", i,
+            r.timestamp, r.floor.found ? "found" : "not found", r.obstacles.size(),
+            update.added.size(), update.changed.size(), update.removed.size(),
+            r.note.empty() ? "" : "  ", r.note.c_str());
         for (std::size_t k = 0; k < r.obstacles.size(); ++k) {
           const auto& ob = r.obstacles[k];
           std::printf(
@@ -109,12 +114,21 @@ int main(int argc, char** argv) {
         }
         if (!perceive_ply.empty()) {
           ply_files += hurdle::perception::write_ply_files(perceive_ply, static_cast<int>(i), r);
-          for (auto& ob : results.back().obstacles) std::vector<Eigen::Vector3d>().swap(ob.cloud);
         }
+        for (auto& ob : results.back().obstacles) std::vector<Eigen::Vector3d>().swap(ob.cloud);
+      }
+      const auto environment = tracker.environment();
+      std::printf("environment: %zu tracked obstacles\n", environment.size());
+      for (const auto& t : environment) {
+        std::printf(
+            "  id %-3llu %6d pts  seen %3d frames  height %.3f m  size %.3f x %.3f m  at (%.2f, "
+            "%.2f)  v %.2f m/s\n",
+            static_cast<unsigned long long>(t.id), t.points, t.hits, t.box.top(), t.box.size.x(),
+            t.box.size.y(), t.box.center.x(), t.box.center.y(), t.velocity.norm());
       }
       if (!perceive_out.empty()) {
         std::ofstream out(perceive_out);
-        out << hurdle::perception::to_json(results) << "\n";
+        out << hurdle::perception::to_json(results, &environment) << "\n";
         if (!out) throw std::runtime_error("cannot write '" + perceive_out + "'");
         std::printf("wrote %s\n", perceive_out.c_str());
       }

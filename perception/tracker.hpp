@@ -1,0 +1,77 @@
+#pragma once
+
+/// @file
+/// Obstacles tracked across frames in the world frame, sent on as environment updates that the
+/// geometry module's CollisionEnvironment takes directly.
+
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "geometry/bounding_box.hpp"
+#include "geometry/collision_environment.hpp"
+#include "perception/obstacle_detector.hpp"
+
+namespace hurdle::perception {
+
+struct TrackedObstacle {
+  geometry::ObstacleId id = 0;
+  std::vector<geometry::Ssv> ssvs;  ///< in W
+  geometry::GravityAlignedBox box;
+  int points = 0;          ///< points of the merged views
+  int hits = 0;            ///< frames it was seen in
+  int misses = 0;          ///< consecutive frames it was not seen while visible
+  bool confirmed = false;  ///< sent on (hits >= confirm_after)
+  double last_seen = 0.0;  ///< [s]
+  /// [m/s] of the detections' box centres: least squares over the last 15 detections.
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  std::vector<std::pair<double, Eigen::Vector3d>> history;  ///< (time, detected centre)
+  std::vector<Eigen::Vector3d> cloud;  ///< merged views (1 cm cells), for refits
+};
+
+/// What changed in one frame, in the form CollisionEnvironment takes.
+struct EnvironmentUpdate {
+  double timestamp = 0.0;
+  std::vector<TrackedObstacle> added;    ///< newly confirmed
+  std::vector<TrackedObstacle> changed;  ///< confirmed and seen again
+  std::vector<geometry::ObstacleId> removed;
+  /// add_obstacle / update_obstacle / remove_obstacle on `env`.
+  void apply(geometry::CollisionEnvironment& env) const;
+};
+
+struct TrackerOptions {
+  double association_distance = 0.25;  ///< [m] between predicted and detected box centres (xy)
+  int confirm_after = 2;               ///< hits before an obstacle is added
+  int remove_after = 5;                ///< misses before it is removed
+  /// [m] tracks this close (xy) to the camera's foot are kept while unseen: the head camera
+  /// cannot see the feet.
+  double keep_near_feet = 1.2;
+  /// [m/s] faster tracks count as moving: replaced by each view (not merged), predicted while
+  /// unseen, and not kept near the feet. Partial views at the image border fake up to 0.1 m/s.
+  double moving_speed = 0.2;
+  double margin = 0.01;    ///< [m] of the refits of merged views
+  int max_points = 20000;  ///< per track, after merging into 1 cm cells
+  void validate() const;
+};
+
+/// Associates each frame's obstacles with the tracks (nearest predicted centre, greedy), merges
+/// the views of static obstacles and refits them (an obstacle seen from farther away gets
+/// refined, not duplicated), follows moving ones, and applies hysteresis before adding and
+/// removing. Needs the detector's clouds (DetectorOptions::keep_clouds) to merge views.
+class ObstacleTracker {
+ public:
+  explicit ObstacleTracker(const TrackerOptions& options = {});
+  EnvironmentUpdate update(const FrameObstacles& frame);
+  const std::vector<TrackedObstacle>& tracks() const { return tracks_; }
+  /// The confirmed tracks: the environment as sent on.
+  std::vector<TrackedObstacle> environment() const;
+
+ private:
+  TrackerOptions options_;
+  std::vector<TrackedObstacle> tracks_;
+  geometry::ObstacleId next_id_ = 1;
+  double last_time_ = 0.0;
+  bool started_ = false;
+};
+
+}  // namespace hurdle::perception

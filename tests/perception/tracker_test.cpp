@@ -1,0 +1,128 @@
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "datasets/embree_scene.hpp"
+#include "datasets/scene.hpp"
+#include "datasets/sensor_model.hpp"
+#include "perception/tracker.hpp"
+
+namespace hurdle::perception {
+namespace {
+
+using Eigen::Vector3d;
+
+datasets::Frame render(const datasets::EmbreeScene& es, const Eigen::Isometry3d& X_WC, double t,
+                       unsigned seed) {
+  datasets::Frame f;
+  f.timestamp = t;
+  f.X_WC = X_WC;
+  std::vector<float> incidence;
+  f.depth = es.render(f.intrinsics, X_WC, nullptr, &incidence);
+  std::mt19937 rng(seed);
+  datasets::SensorModel::kinect().apply(f.depth, incidence, f.intrinsics, rng);
+  return f;
+}
+
+// Walking the course: both obstacles get one stable id each, the box is kept once it is too
+// near to be seen, and the collision environment follows the updates.
+TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
+  const datasets::EmbreeScene es(datasets::builtin_scene("course"));
+  const datasets::CameraPath path{Vector3d(-0.6, 0.0, 1.75)};
+  DetectorOptions dopt;
+  dopt.keep_clouds = true;
+  ObstacleDetector detector(dopt);
+  ObstacleTracker tracker;
+  geometry::CollisionEnvironment env;
+  env.add_segment("foot", {geometry::Ssv::line({0, 0, 0}, {0.2, 0, 0}, 0.03)});
+  std::set<geometry::ObstacleId> added;
+  int last_seen_box = -1;
+  for (int i = 0; i < 90; ++i) {
+    const double t = i / 30.0;
+    const FrameObstacles r = detector.detect(render(es, path.pose_at(t), t, 10 + i));
+    for (const auto& ob : r.obstacles) {
+      if (std::abs(ob.box.center.x() - 1.2) < 0.2) last_seen_box = i;
+    }
+    const EnvironmentUpdate up = tracker.update(r);
+    for (const auto& a : up.added) EXPECT_TRUE(added.insert(a.id).second);
+    up.apply(env);
+    EXPECT_EQ(env.obstacle_count(), static_cast<int>(tracker.environment().size()));
+  }
+  EXPECT_EQ(added.size(), 2u);
+  const auto final_env = tracker.environment();
+  ASSERT_EQ(final_env.size(), 2u);
+  EXPECT_LT(last_seen_box, 89);  // the box left the view...
+  bool box_kept = false;
+  for (const auto& t : final_env) box_kept = box_kept || std::abs(t.box.center.x() - 1.2) < 0.1;
+  EXPECT_TRUE(box_kept);  // ...and is still there
+  for (const auto& t : final_env) {
+    EXPECT_GT(t.hits, 5);
+    if (std::abs(t.box.center.x() - 1.2) < 0.1) {
+      EXPECT_NEAR(t.box.top(), 0.161, 0.03);  // Kinect noise and flying pixels add up to ~2 cm
+    }
+  }
+}
+
+TEST(ObstacleTracker, FollowsAMovingObstacle) {
+  const std::string json =
+      R"({"obstacles": [{"id": 1, "shape": "cylinder", "radius": 0.1, "height": 0.4,
+      "position": [2.0, 0.6, 0], "velocity": [0, -0.4, 0], "move_from": 0}]})";
+  const datasets::Scene scene = datasets::parse_scene(json, "moving", ".");
+  datasets::CameraPath still{Vector3d(0.0, 0.0, 1.75)};
+  still.speed = 0.0;
+  DetectorOptions dopt;
+  dopt.keep_clouds = true;
+  ObstacleDetector detector(dopt);
+  ObstacleTracker tracker;
+  std::set<geometry::ObstacleId> ids;
+  for (int i = 0; i < 45; ++i) {
+    const double t = i / 15.0;
+    const datasets::EmbreeScene es(scene, t);
+    const FrameObstacles r = detector.detect(render(es, still.pose_at(t), t, i));
+    tracker.update(r);
+    for (const auto& tr : tracker.environment()) ids.insert(tr.id);
+  }
+  EXPECT_EQ(ids.size(), 1u);
+  const auto env = tracker.environment();
+  ASSERT_EQ(env.size(), 1u);
+  EXPECT_NEAR(env[0].velocity.y(), -0.4, 0.1);
+  EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.1);
+  EXPECT_NEAR(env[0].box.center.y(), 0.6 - 0.4 * 44 / 15.0, 0.08);
+}
+
+TEST(ObstacleTracker, HysteresisBeforeAddingAndRemoving) {
+  ObstacleTracker tracker;
+  FrameObstacles with, without;
+  DetectedObstacle ob;
+  ob.ssvs = {geometry::Ssv::point({3, 0, 0.1}, 0.1)};
+  ob.box = geometry::gravity_aligned_box(ob.ssvs);
+  ob.points = 100;
+  with.obstacles = {ob};
+  with.X_WC.translation() = Vector3d(0, 0, 1.75);
+  without.X_WC = with.X_WC;
+  // Seen once: never sent on.
+  with.timestamp = 0.0;
+  EXPECT_TRUE(tracker.update(with).added.empty());
+  for (int i = 1; i <= 6; ++i) {
+    without.timestamp = i * 0.1;
+    EXPECT_TRUE(tracker.update(without).removed.empty());
+  }
+  EXPECT_TRUE(tracker.tracks().empty());
+  // Seen twice: added; then unseen (3 m away, not near the feet): removed after 5 misses.
+  with.timestamp = 1.0;
+  tracker.update(with);
+  with.timestamp = 1.1;
+  EXPECT_EQ(tracker.update(with).added.size(), 1u);
+  int removed_at = -1;
+  for (int i = 1; i <= 6; ++i) {
+    without.timestamp = 1.1 + i * 0.1;
+    if (!tracker.update(without).removed.empty()) removed_at = i;
+  }
+  EXPECT_EQ(removed_at, 5);
+  TrackerOptions bad;
+  bad.confirm_after = 0;
+  EXPECT_THROW(ObstacleTracker{bad}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hurdle::perception
