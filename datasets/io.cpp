@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -113,6 +114,23 @@ double xml_field(const std::string& block, const std::string& tag, const fs::pat
   return v;
 }
 
+struct TumEntry {
+  double timestamp;
+  fs::path file;
+  std::optional<Eigen::Isometry3d> X_WC;
+};
+
+// A dataset's frames without their pixels: what FrameReader and read_tum() share.
+struct TumIndex {
+  enum class Kind { kTum, kPcd, kImage } kind = Kind::kTum;
+  std::vector<TumEntry> entries;
+  Intrinsics K;
+  double scale = 1.0 / kTumDepthScale;
+  std::string scene_json;
+};
+
+Frame read_entry(const TumIndex& index, std::size_t i);
+
 }  // namespace
 
 struct TumWriter::Files {
@@ -203,7 +221,7 @@ void write_tum(const fs::path& dir, const Dataset& dataset) {
   writer.finish(dataset.scene_json);
 }
 
-Dataset read_tum(const fs::path& dir) {
+TumIndex index_tum(const fs::path& dir) {
   if (!fs::is_directory(dir)) fail(dir, "expected a TUM dataset folder");
   Intrinsics K = tum_default_intrinsics(dir);
   double scale = 1.0 / kTumDepthScale;
@@ -272,8 +290,10 @@ Dataset read_tum(const fs::path& dir) {
     }
   }
 
-  // Depth frames.
-  Dataset out;
+  // Depth frames (decoded later, one at a time).
+  TumIndex out;
+  out.K = K;
+  out.scale = scale;
   std::map<std::string, int> listed;
   double previous = -std::numeric_limits<double>::infinity();
   for (const auto& [n, line] : data_lines(depth_txt)) {
@@ -288,7 +308,7 @@ Dataset read_tum(const fs::path& dir) {
     const fs::path png = dir / file;
     if (!fs::exists(png)) fail_line(depth_txt, n, "lists '" + file + "', which does not exist");
     listed[fs::path(file).filename().string()] = n;
-    Frame f = depth_from_mat(cv::imread(png.string(), cv::IMREAD_UNCHANGED), png, K, scale, t);
+    TumEntry f{t, png, std::nullopt};
     // Nearest pose within the association window.
     auto it = std::lower_bound(poses.begin(), poses.end(), t,
                                [](const auto& p, double x) { return p.first < x; });
@@ -299,9 +319,9 @@ Dataset read_tum(const fs::path& dir) {
         f.X_WC = c->second;
       }
     }
-    out.frames.push_back(std::move(f));
+    out.entries.push_back(std::move(f));
   }
-  if (out.frames.empty()) fail(depth_txt, "lists no depth frames");
+  if (out.entries.empty()) fail(depth_txt, "lists no depth frames");
   for (const auto& entry : fs::directory_iterator(dir / "depth")) {
     if (entry.path().extension() == ".png" && !listed.count(entry.path().filename().string())) {
       fail(depth_txt, "does not list depth/" + entry.path().filename().string());
@@ -313,6 +333,14 @@ Dataset read_tum(const fs::path& dir) {
     s << std::ifstream(scene).rdbuf();
     out.scene_json = s.str();
   }
+  return out;
+}
+
+Dataset read_tum(const fs::path& dir) {
+  const TumIndex index = index_tum(dir);
+  Dataset out;
+  out.scene_json = index.scene_json;
+  for (std::size_t i = 0; i < index.entries.size(); ++i) out.frames.push_back(read_entry(index, i));
   return out;
 }
 
@@ -455,27 +483,94 @@ std::vector<Frame> read_pcd_folder(const fs::path& dir) {
   return out;
 }
 
-std::vector<Frame> read_frames(const fs::path& input, const fs::path& intrinsics_xml) {
+namespace {
+
+Frame read_entry(const TumIndex& index, std::size_t i) {
+  const TumEntry& e = index.entries.at(i);
+  switch (index.kind) {
+    case TumIndex::Kind::kTum: {
+      Frame f = depth_from_mat(cv::imread(e.file.string(), cv::IMREAD_UNCHANGED), e.file, index.K,
+                               index.scale, e.timestamp);
+      f.X_WC = e.X_WC;
+      return f;
+    }
+    case TumIndex::Kind::kPcd:
+      return read_pcd(e.file, e.timestamp);
+    case TumIndex::Kind::kImage:
+      return read_depth_image(e.file, index.K, index.scale, e.timestamp);
+  }
+  fail(e.file, "unknown input kind");
+}
+
+}  // namespace
+
+struct FrameReader::Index {
+  TumIndex tum;
+};
+
+FrameReader::FrameReader(const fs::path& input, const fs::path& intrinsics_xml)
+    : index_(std::make_unique<Index>()) {
+  TumIndex& ix = index_->tum;
   if (fs::is_directory(input)) {
-    if (fs::exists(input / "depth.txt")) return read_tum(input).frames;
-    return read_pcd_folder(input);
+    if (fs::exists(input / "depth.txt")) {
+      ix = index_tum(input);
+      return;
+    }
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(input)) {
+      if (e.path().extension() == ".pcd") files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    if (files.empty()) fail(input, "contains neither depth.txt (a TUM dataset) nor .pcd files");
+    ix.kind = TumIndex::Kind::kPcd;
+    for (std::size_t i = 0; i < files.size(); ++i)
+      ix.entries.push_back({static_cast<double>(i) / 30.0, files[i], {}});
+    return;
   }
   if (!fs::exists(input)) fail(input, "no such file or folder");
   const std::string ext = input.extension().string();
-  if (ext == ".pcd") return {read_pcd(input)};
+  if (ext == ".pcd") {
+    ix.kind = TumIndex::Kind::kPcd;
+    ix.entries.push_back({0.0, input, {}});
+    return;
+  }
   if (ext == ".png" || ext == ".tif" || ext == ".tiff") {
     if (intrinsics_xml.empty())
       fail(input, "a depth image needs an intrinsics file (--intrinsics FILE.xml)");
     const cv::Mat probe = cv::imread(input.string(), cv::IMREAD_UNCHANGED);
     if (probe.empty()) fail(input, "cannot be decoded as an image (missing, truncated or corrupt)");
-    double scale = 0.001;
-    const Intrinsics K = read_intrinsics_xml(intrinsics_xml, probe.cols, probe.rows, &scale);
-    return {read_depth_image(input, K, scale)};
+    ix.kind = TumIndex::Kind::kImage;
+    ix.K = read_intrinsics_xml(intrinsics_xml, probe.cols, probe.rows, &ix.scale);
+    ix.entries.push_back({0.0, input, {}});
+    return;
   }
   fail(input,
        "expected a TUM dataset folder, a folder of .pcd files, a .pcd file or a 16-bit "
        ".png/.tiff depth image, got '" +
            ext + "'");
+}
+
+FrameReader::~FrameReader() = default;
+FrameReader::FrameReader(FrameReader&&) noexcept = default;
+FrameReader& FrameReader::operator=(FrameReader&&) noexcept = default;
+
+std::size_t FrameReader::size() const { return index_->tum.entries.size(); }
+
+Frame FrameReader::read(std::size_t i) const {
+  if (i >= size()) {
+    throw std::out_of_range("FrameReader::read: frame " + std::to_string(i) + " of " +
+                            std::to_string(size()));
+  }
+  return read_entry(index_->tum, i);
+}
+
+const std::string& FrameReader::scene_json() const { return index_->tum.scene_json; }
+
+std::vector<Frame> read_frames(const fs::path& input, const fs::path& intrinsics_xml) {
+  const FrameReader reader(input, intrinsics_xml);
+  std::vector<Frame> out;
+  for (std::size_t i = 0; i < reader.size(); ++i) out.push_back(reader.read(i));
+  return out;
 }
 
 }  // namespace hurdle::datasets

@@ -83,6 +83,28 @@ Frame read_pcd(const std::filesystem::path& path, double timestamp = 0.0);
 /// Reads every *.pcd file of a folder in name order, timestamps 0, 1/30, 2/30, ... s.
 std::vector<Frame> read_pcd_folder(const std::filesystem::path& dir);
 
+/// Frames of any supported input, read one at a time: memory does not grow with the number of
+/// frames. The constructor indexes the input and checks its lists (as read_tum() does); read()
+/// decodes one frame.
+class FrameReader {
+ public:
+  /// `input`, `intrinsics_xml` as for read_frames(). Throws std::runtime_error.
+  explicit FrameReader(const std::filesystem::path& input,
+                       const std::filesystem::path& intrinsics_xml = {});
+  ~FrameReader();
+  FrameReader(FrameReader&&) noexcept;
+  FrameReader& operator=(FrameReader&&) noexcept;
+  std::size_t size() const;
+  /// Frame i; throws std::out_of_range past the end, std::runtime_error on a bad file.
+  Frame read(std::size_t i) const;
+  /// The dataset's scene.json, empty for recordings.
+  const std::string& scene_json() const;
+
+ private:
+  struct Index;
+  std::unique_ptr<Index> index_;
+};
+
 /// Reads whatever `input` is: a TUM-layout folder (has depth.txt), a folder of PCD files, a PCD
 /// file, or a 16-bit depth image (PNG/TIFF) with `intrinsics_xml` (required then) scaled by its
 /// z_multiplication_factor. Throws std::runtime_error saying what was expected.

@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*perceive_cmd) {
-      const auto frames = hurdle::datasets::read_frames(perceive_input, perceive_intrinsics);
+      const hurdle::datasets::FrameReader frames(perceive_input, perceive_intrinsics);
       hurdle::perception::DetectorOptions options;
       options.keep_clouds = true;  // the tracker merges views
       hurdle::perception::ObstacleDetector detector(options);
@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
       std::vector<hurdle::perception::FrameObstacles> results;
       int ply_files = 0;
       for (std::size_t i = 0; i < frames.size(); ++i) {
-        results.push_back(detector.detect(frames[i]));
+        results.push_back(detector.detect(frames.read(i)));
         const auto& r = results.back();
         const auto update = tracker.update(r);
         std::printf(
