@@ -7,6 +7,7 @@
 
 #include "datasets/embree_scene.hpp"
 #include "datasets/io.hpp"
+#include "tests/real_fixtures.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -242,16 +243,9 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
 }
 
 // The real recordings in ../shared/fixtures/real (read at run time, never copied here).
-fs::path fixtures() {
-  for (fs::path p : {fs::path(HURDLE_SOURCE_DIR) / ".." / "shared" / "fixtures" / "real",
-                     fs::current_path() / ".." / "shared" / "fixtures" / "real"}) {
-    if (fs::exists(p / "intrinsics.xml")) return p;
-  }
-  return {};
-}
 
 TEST(RealFixtures, PcdAndTiffOfTheSameFrameAgreeWithin1mm) {
-  const fs::path dir = fixtures();
+  const fs::path dir = test::real_fixtures();
   if (dir.empty()) GTEST_SKIP() << "../shared/fixtures/real is absent: real-data test skipped";
   for (const std::string stem : {"frame_20121214T142255.814212", "frame_20121214T142256.068683"}) {
     const Frame pcd = read_pcd(dir / (stem + ".pcd"));

@@ -11,6 +11,7 @@
 #include "datasets/sensor_model.hpp"
 #include "geometry/distance.hpp"
 #include "perception/obstacle_detector.hpp"
+#include "tests/real_fixtures.hpp"
 
 namespace hurdle::perception {
 namespace {
@@ -109,16 +110,8 @@ TEST(ObstacleDetector, WithoutAPoseTheFloorDefinesTheFrame) {
   EXPECT_NEAR(r.X_WC.translation().z(), 1.75, 5e-3);  // camera height recovered
 }
 
-fs::path fixtures() {
-  for (fs::path p : {fs::path(HURDLE_SOURCE_DIR) / ".." / "shared" / "fixtures" / "real",
-                     fs::current_path() / ".." / "shared" / "fixtures" / "real"}) {
-    if (fs::exists(p / "intrinsics.xml")) return p;
-  }
-  return {};
-}
-
 TEST(ObstacleDetector, RealFramesLaptopAndBoxOnTheCarpet) {
-  const fs::path dir = fixtures();
+  const fs::path dir = test::real_fixtures();
   if (dir.empty()) GTEST_SKIP() << "../shared/fixtures/real is absent: real-data test skipped";
   DetectorOptions opt;
   opt.keep_clouds = true;

@@ -19,6 +19,7 @@
 
 #include "geometry/collision_environment.hpp"
 #include "geometry/distance.hpp"
+#include "tools/bench/summary_reporter.hpp"
 
 namespace {
 
@@ -313,33 +314,8 @@ void environment_all_pairs(benchmark::State& s) { run_environment(s, false); }
 BENCHMARK(environment_culled)->Unit(benchmark::kMicrosecond);
 BENCHMARK(environment_all_pairs)->Unit(benchmark::kMicrosecond);
 
-// Records each benchmark's time [ns] per pair (per iteration for the environment).
-class SummaryReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs) {
-      // Single runs, or the median of repetitions.
-      const bool usable = r.run_type == Run::RT_Iteration ? !r.repetitions || r.repetitions <= 1
-                                                          : r.aggregate_name == "median";
-      if (!usable || r.iterations == 0) continue;
-      double per = r.real_accumulated_time * 1e9 / static_cast<double>(r.iterations);
-      auto pairs = r.counters.find("pairs");
-      if (pairs != r.counters.end() && pairs->second.value > 0) per /= pairs->second.value;
-      ns_[r.run_name.function_name] = per;
-    }
-  }
-  const std::map<std::string, double>& ns() const { return ns_; }
-
- private:
-  std::map<std::string, double> ns_;
-};
-
-void print_summary(const std::map<std::string, double>& ns) {
-  auto get = [&](const std::string& name) {
-    auto it = ns.find(name);
-    return it == ns.end() ? -1.0 : it->second;
-  };
+void print_summary(const hurdle::bench::SummaryReporter& reporter) {
+  auto get = [&](const std::string& name) { return reporter.ns(name); };
   std::printf("\nPer pair [ns], hurdle vs. TUM's published SSV costs (broccoli, 2021):\n");
   const std::pair<const char*, double> targets[] = {
       {"point_point", 2.3}, {"point_line", 4.4},     {"point_triangle", 13.4},
@@ -380,9 +356,9 @@ void print_summary(const std::map<std::string, double>& ns) {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  SummaryReporter reporter;
+  hurdle::bench::SummaryReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  print_summary(reporter.ns());
+  print_summary(reporter);
   benchmark::Shutdown();
   return 0;
 }

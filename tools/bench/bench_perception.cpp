@@ -6,7 +6,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <string>
 
 #include <pcl/filters/extract_indices.h>
@@ -21,6 +20,7 @@
 #include "datasets/scene.hpp"
 #include "datasets/sensor_model.hpp"
 #include "perception/obstacle_detector.hpp"
+#include "tools/bench/summary_reporter.hpp"
 
 namespace {
 
@@ -125,31 +125,15 @@ void hurdle_real(benchmark::State& state) {
 }
 BENCHMARK(hurdle_real)->Unit(benchmark::kMillisecond);
 
-class SummaryReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs) {
-      const bool usable = r.run_type == Run::RT_Iteration ? !r.repetitions || r.repetitions <= 1
-                                                          : r.aggregate_name == "median";
-      if (usable && r.iterations > 0)
-        ms_[r.run_name.function_name] =
-            r.real_accumulated_time * 1e3 / static_cast<double>(r.iterations);
-    }
-  }
-  std::map<std::string, double> ms_;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  SummaryReporter reporter;
+  hurdle::bench::SummaryReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  const auto& ms = reporter.ms_;
-  if (ms.count("hurdle_exp1") && ms.count("pcl_exp1")) {
-    const double ours = ms.at("hurdle_exp1"), theirs = ms.at("pcl_exp1");
+  const double ours = reporter.ns("hurdle_exp1") / 1e6, theirs = reporter.ns("pcl_exp1") / 1e6;
+  if (ours > 0 && theirs > 0) {
     std::printf(
         "\nexp1 VGA frame to obstacles: hurdle %.2f ms (target < 5 ms: %s), plain PCL pipeline "
         "%.2f ms, "
