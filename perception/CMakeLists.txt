@@ -7,6 +7,7 @@ add_library(hurdle_perception
   obstacle_detector.cpp
   report.cpp
   tracker.cpp
+  tum_baseline.cpp
 )
 add_library(hurdle::perception ALIAS hurdle_perception)
 target_include_directories(hurdle_perception PUBLIC ${PROJECT_SOURCE_DIR})

@@ -32,6 +32,7 @@ add_executable(hurdle_perception_tests
   perception/ssv_fit_test.cpp
   perception/obstacle_detector_test.cpp
   perception/tracker_test.cpp
+  perception/accuracy_test.cpp
 )
 target_include_directories(hurdle_perception_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hurdle_perception_tests PRIVATE HURDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
