@@ -23,6 +23,15 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# One library target per module: hurdle_<name> with the alias hurdle::<name>, headers included
+# from the repository root ("geometry/ssv.hpp").
+function(hurdle_add_module name)
+  add_library(hurdle_${name} ${ARGN})
+  add_library(hurdle::${name} ALIAS hurdle_${name})
+  target_include_directories(hurdle_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_compile_features(hurdle_${name} PUBLIC cxx_std_20)
+endfunction()
+
 add_subdirectory(geometry)
 add_subdirectory(datasets)
 add_subdirectory(perception)

@@ -3,7 +3,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(hurdle_datasets
+hurdle_add_module(datasets
   frame.cpp
   scene.cpp
   embree_scene.cpp
@@ -11,8 +11,6 @@ add_library(hurdle_datasets
   sensor_model.cpp
   synth.cpp
 )
-add_library(hurdle::datasets ALIAS hurdle_datasets)
-target_include_directories(hurdle_datasets PUBLIC ${PROJECT_SOURCE_DIR})
 # PCL's include paths as system headers, privately: they stay out of our public headers.
 target_include_directories(hurdle_datasets SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(hurdle_datasets

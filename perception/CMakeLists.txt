@@ -2,15 +2,13 @@ find_package(CGAL 5 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus segmentation)
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(hurdle_perception
+hurdle_add_module(perception
   ssv_fit.cpp
   obstacle_detector.cpp
   report.cpp
   tracker.cpp
   tum_baseline.cpp
 )
-add_library(hurdle::perception ALIAS hurdle_perception)
-target_include_directories(hurdle_perception PUBLIC ${PROJECT_SOURCE_DIR})
 # PCL's include paths as system headers, privately: they stay out of our public headers.
 target_include_directories(hurdle_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(hurdle_perception
