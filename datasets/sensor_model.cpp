@@ -1,5 +1,7 @@
 #include "datasets/sensor_model.hpp"
 
+#include "geometry/check.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -14,11 +16,7 @@ SensorModel SensorModel::off() {
 
 void SensorModel::validate() const {
   auto check = [](const char* name, double v, double lo, double hi) {
-    if (!std::isfinite(v) || v < lo || v > hi) {
-      std::ostringstream s;
-      s << "SensorModel: " << name << " must be in [" << lo << ", " << hi << "], got " << v;
-      throw std::invalid_argument(s.str());
-    }
+    geometry::check_in_range("SensorModel", name, v, lo, hi);
   };
   check("sigma_per_z2", sigma_per_z2, 0.0, 1.0);
   check("baseline", baseline, 1e-4, 10.0);

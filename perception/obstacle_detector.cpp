@@ -1,5 +1,7 @@
 #include "perception/obstacle_detector.hpp"
 
+#include "geometry/check.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -54,11 +56,7 @@ Eigen::Isometry3d floor_frame(const FloorPlane& floor_C) {
 
 void DetectorOptions::validate() const {
   auto check = [](const char* name, double v, double lo, double hi) {
-    if (!std::isfinite(v) || v < lo || v > hi) {
-      std::ostringstream s;
-      s << "DetectorOptions: " << name << " must be in [" << lo << ", " << hi << "], got " << v;
-      throw std::invalid_argument(s.str());
-    }
+    geometry::check_in_range("DetectorOptions", name, v, lo, hi);
   };
   check("stride", stride, 1, 64);
   check("max_range", max_range, 0.1, 1e3);

@@ -1,5 +1,7 @@
 #include "perception/tracker.hpp"
 
+#include "geometry/check.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -75,11 +77,7 @@ void refit(TrackedObstacle& t, double margin) {
 
 void TrackerOptions::validate() const {
   auto check = [](const char* name, double v, double lo, double hi) {
-    if (!std::isfinite(v) || v < lo || v > hi) {
-      std::ostringstream s;
-      s << "TrackerOptions: " << name << " must be in [" << lo << ", " << hi << "], got " << v;
-      throw std::invalid_argument(s.str());
-    }
+    geometry::check_in_range("TrackerOptions", name, v, lo, hi);
   };
   check("association_distance", association_distance, 0.0, 100.0);
   check("confirm_after", confirm_after, 1, 1000);
