@@ -16,6 +16,7 @@ packages=(
   libfcl-dev
   nlohmann-json3-dev
   libcli11-dev
+  liburdfdom-dev
 )
 
 missing=()
