@@ -40,3 +40,9 @@ hurdle_add_tests(perception
     perception/obstacle_detector_test.cpp
     perception/tracker_test.cpp
     perception/accuracy_test.cpp)
+
+hurdle_add_tests(walking
+  SOURCES
+    walking/robot_model_test.cpp
+    walking/kinematics_test.cpp
+    walking/rmrc_test.cpp)

@@ -1,0 +1,154 @@
+#include "walking/robot_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <urdf_parser/urdf_parser.h>
+
+namespace hurdle::walking {
+namespace {
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+  throw std::runtime_error("URDF " + source + ": " + what);
+}
+
+Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
+  double x, y, z, w;
+  pose.rotation.getQuaternion(x, y, z, w);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return X;
+}
+
+bool finite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
+
+}  // namespace
+
+RobotModel RobotModel::from_urdf_file(const std::string& path,
+                                      std::span<const std::string_view> joint_order) {
+  std::ifstream in(path);
+  if (!in) fail(path, "cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return from_urdf_string(text.str(), path, joint_order);
+}
+
+RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::string& source,
+                                        std::span<const std::string_view> joint_order) {
+  const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(xml);
+  if (!urdf_model) fail(source, "not a valid URDF document (urdfdom could not parse it)");
+  if (!urdf_model->getRoot()) fail(source, "the model has no root link");
+
+  RobotModel model;
+  model.name_ = urdf_model->getName();
+  model.joints_.resize(joint_order.size());
+  for (std::size_t j = 0; j < joint_order.size(); ++j) model.joints_[j].name = joint_order[j];
+
+  // Depth-first over the tree: parents always precede their children.
+  struct Pending {
+    urdf::LinkConstSharedPtr link;
+    int parent;
+    urdf::JointConstSharedPtr joint;
+  };
+  std::vector<Pending> stack{{urdf_model->getRoot(), -1, nullptr}};
+  while (!stack.empty()) {
+    const Pending p = stack.back();
+    stack.pop_back();
+    Body body;
+    body.name = p.link->name;
+    body.parent = p.parent;
+    if (p.link->inertial) {
+      body.mass = p.link->inertial->mass;
+      if (!std::isfinite(body.mass) || body.mass < 0.0) {
+        fail(source, "link '" + body.name + "' has mass " + std::to_string(body.mass) +
+                         ", expected a finite value >= 0");
+      }
+      body.p_BCm = to_isometry(p.link->inertial->origin).translation();
+    }
+    if (p.joint) {
+      body.X_PJ = to_isometry(p.joint->parent_to_joint_origin_transform);
+      if (!finite(body.X_PJ)) fail(source, "joint '" + p.joint->name + "' has a non-finite origin");
+      const auto it = std::find(joint_order.begin(), joint_order.end(), p.joint->name);
+      if (p.joint->type == urdf::Joint::FIXED) {
+        if (it != joint_order.end()) {
+          fail(source, "joint '" + p.joint->name + "' is fixed, expected a revolute joint");
+        }
+      } else if (it == joint_order.end()) {
+        fail(source, "movable joint '" + p.joint->name +
+                         "' is not one of the model's joints (only the listed joints may move)");
+      } else if (p.joint->type != urdf::Joint::REVOLUTE) {
+        fail(source, "joint '" + p.joint->name + "' must be revolute (with limits)");
+      } else {
+        const int j = static_cast<int>(it - joint_order.begin());
+        const Eigen::Vector3d axis(p.joint->axis.x, p.joint->axis.y, p.joint->axis.z);
+        if (!axis.allFinite() || axis.norm() < 0.5) {
+          fail(source, "joint '" + p.joint->name + "' has no usable axis");
+        }
+        const urdf::JointLimitsSharedPtr& limits = p.joint->limits;
+        if (!limits || !std::isfinite(limits->lower) || !std::isfinite(limits->upper) ||
+            limits->upper - limits->lower <= 2.0 * kSoftwareLimitInset) {
+          fail(source, "joint '" + p.joint->name +
+                           "' needs finite limits lower < upper, more than 10 degrees apart");
+        }
+        body.joint = j;
+        body.axis_B = axis.normalized();
+        Joint& joint = model.joints_[j];
+        joint.body = static_cast<int>(model.bodies_.size());
+        joint.lower = limits->lower;
+        joint.upper = limits->upper;
+        joint.soft_lower = limits->lower + kSoftwareLimitInset;
+        joint.soft_upper = limits->upper - kSoftwareLimitInset;
+      }
+    }
+    const int index = static_cast<int>(model.bodies_.size());
+    model.bodies_.push_back(std::move(body));
+    for (std::size_t c = p.link->child_joints.size(); c-- > 0;) {
+      const urdf::JointSharedPtr& joint = p.link->child_joints[c];
+      stack.push_back({urdf_model->getLink(joint->child_link_name), index, joint});
+    }
+  }
+  for (const Joint& joint : model.joints_) {
+    if (joint.body < 0) fail(source, "joint '" + joint.name + "' is missing");
+  }
+
+  model.path_joints_.resize(model.bodies_.size());
+  for (std::size_t i = 0; i < model.bodies_.size(); ++i) {
+    const Body& b = model.bodies_[i];
+    if (b.parent >= 0) model.path_joints_[i] = model.path_joints_[b.parent];
+    if (b.joint >= 0) model.path_joints_[i].push_back(b.joint);
+    model.total_mass_ += b.mass;
+  }
+  if (!(model.total_mass_ > 0.0)) fail(source, "the model has no mass");
+  return model;
+}
+
+int RobotModel::body_index(std::string_view name) const {
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    if (bodies_[i].name == name) return static_cast<int>(i);
+  }
+  throw std::out_of_range("robot model '" + name_ + "' has no body '" + std::string(name) + "'");
+}
+
+int RobotModel::joint_index(std::string_view name) const {
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    if (joints_[j].name == name) return static_cast<int>(j);
+  }
+  throw std::out_of_range("robot model '" + name_ + "' has no joint '" + std::string(name) + "'");
+}
+
+std::span<const int> RobotModel::path_joints(int body) const { return path_joints_.at(body); }
+
+bool RobotModel::is_ancestor(int ancestor, int body) const {
+  for (int b = body; b >= 0; b = bodies_[b].parent) {
+    if (b == ancestor) return true;
+  }
+  return false;
+}
+
+std::string default_model_dir() { return HURDLE_WALKING_MODEL_DIR; }
+
+}  // namespace hurdle::walking
