@@ -45,4 +45,5 @@ hurdle_add_tests(walking
   SOURCES
     walking/robot_model_test.cpp
     walking/kinematics_test.cpp
-    walking/rmrc_test.cpp)
+    walking/rmrc_test.cpp
+    walking/walk_test.cpp)

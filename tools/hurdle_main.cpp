@@ -12,6 +12,7 @@
 #include "perception/obstacle_detector.hpp"
 #include "perception/report.hpp"
 #include "perception/tracker.hpp"
+#include "walking/walk.hpp"
 
 namespace {
 
@@ -25,6 +26,45 @@ void progress_bar(int done, int total) {
   std::fflush(stderr);
 }
 
+int run_walk_command(const std::string& scene_name, int steps, double step_length,
+                     double step_height, double step_time, const std::string& out,
+                     const std::string& model_dir) {
+  namespace w = hurdle::walking;
+  const hurdle::datasets::Scene scene = hurdle::datasets::load_scene(scene_name);
+  if (!scene.obstacles.empty()) {
+    throw std::invalid_argument("walk: scene '" + scene_name + "' has " +
+                                std::to_string(scene.obstacles.size()) +
+                                " obstacles; walking over and around obstacles needs SSTA and RCA, "
+                                "which are not built yet: use an obstacle-free scene (flat)");
+  }
+  if (steps < 1 || steps > 1000) {
+    throw std::invalid_argument("walk: --steps must be in [1, 1000], got " + std::to_string(steps));
+  }
+  const w::RobotModel model = w::RobotModel::from_urdf_file(model_dir + "/lola.urdf");
+  const w::CollisionModel collision =
+      w::CollisionModel::from_json_file(model_dir + "/lola_collision.json", model);
+  w::WalkCommand command = w::WalkCommand::walk_steps(steps * step_length, step_length);
+  command.step_height = step_height;
+  command.step_time = step_time;
+  const w::WalkLog log = w::run_walk(model, collision, {command}, w::WalkOptions{});
+  const w::WalkReport& r = log.report;
+  std::printf("walked %d footsteps in %.2f s%s%s\n", r.steps, r.duration_s,
+              r.completed ? "" : ": STOPPED, ", r.stop_reason.c_str());
+  std::printf("  max task error        %.3g m, %.3g rad\n", r.max_task_error_m, r.max_task_error_rad);
+  std::printf("  min self distance     %.4f m\n", r.min_self_distance_m);
+  std::printf("  min joint-limit margin %.4f rad (software limits)\n", r.min_joint_limit_margin_rad);
+  std::printf("  min ZMP margin        %.4f m (three-mass ZMP inside the support polygon)\n",
+              r.min_zmp_margin_m);
+  std::printf("  final CoM speed       %.2g m/s\n", r.final_com_speed_mps);
+  std::printf("  control cycle         %.1f us median, %.1f us max; planning %.1f ms\n",
+              r.cycle_time_us, r.cycle_time_max_us, r.planning_time_ms);
+  if (!out.empty()) {
+    w::write_walk(log, model, out);
+    std::printf("wrote %s/trajectories.csv, joints.csv, report.json\n", out.c_str());
+  }
+  return r.completed ? 0 : 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -33,7 +73,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("hurdle ") + HURDLE_VERSION);
   app.require_subcommand(0, 1);
   app.footer(
-      "Subcommands walk and run arrive with the walking module and the pipeline.\n"
+      "Subcommand run arrives with the pipeline.\n"
       "Benchmarks: build/tools/bench/hurdle_bench_<module>.");
 
   hurdle::datasets::SynthOptions synth;
@@ -65,6 +105,23 @@ int main(int argc, char** argv) {
                            "Write clusters and SSV meshes as PLY into this folder");
   perceive_cmd->add_option("--intrinsics", perceive_intrinsics,
                            "PCL grabber intrinsics XML (for a depth image)");
+
+  std::string walk_scene = "flat", walk_out, walk_model = hurdle::walking::default_model_dir();
+  int walk_steps = 10;
+  double walk_step_length = 0.3, walk_step_height = 0.05, walk_step_time = 1.0;
+  CLI::App* walk_cmd = app.add_subcommand(
+      "walk", "Walk the simulated kinematic Lola (2 ms control cycle) and report how well it went");
+  walk_cmd->add_option("--scene", walk_scene, "Scene to walk in (obstacle-free scenes for now)")
+      ->capture_default_str();
+  walk_cmd->add_option("--steps", walk_steps, "Number of walking steps")->capture_default_str();
+  walk_cmd->add_option("--step-length", walk_step_length, "Step length [m]")->capture_default_str();
+  walk_cmd->add_option("--step-height", walk_step_height, "Swing height of the soles [m]")
+      ->capture_default_str();
+  walk_cmd->add_option("--step-time", walk_step_time, "Step time [s]")->capture_default_str();
+  walk_cmd->add_option("--out", walk_out,
+                       "Write trajectories.csv, joints.csv and report.json into this folder");
+  walk_cmd->add_option("--model", walk_model, "Folder with lola.urdf and lola_collision.json")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -135,6 +192,8 @@ int main(int argc, char** argv) {
       if (ply_files > 0) std::printf("wrote %d PLY files to %s\n", ply_files, perceive_ply.c_str());
       return 0;
     }
+    if (*walk_cmd) return run_walk_command(walk_scene, walk_steps, walk_step_length,
+                                           walk_step_height, walk_step_time, walk_out, walk_model);
   } catch (const std::exception& e) {
     std::cerr << "hurdle: " << e.what() << "\n";
     return 1;

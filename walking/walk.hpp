@@ -1,0 +1,87 @@
+#pragma once
+
+/// @file
+/// A whole walk of the simulated kinematic Lola: commands -> footsteps (StepPlanner) -> ideal
+/// task-space reference w0 every 2 ms (WalkingPatternGenerator) -> joint motion (RmrcController),
+/// with the measures the walk is judged by.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "walking/collision_model.hpp"
+#include "walking/rmrc.hpp"
+#include "walking/robot_model.hpp"
+#include "walking/step_planner.hpp"
+#include "walking/walking_pattern.hpp"
+
+namespace hurdle::walking {
+
+/// Lola's nominal posture (knees bent 40 degrees, arms slightly out): the posture cost's target
+/// and the start of every walk.
+Eigen::VectorXd nominal_posture(const RobotModel& model);
+
+/// The three-mass model of `model` at the nominal posture: the legs' masses (every body below a
+/// hip) at their centre of mass relative to the sole, the rest as the torso; and the CoM height
+/// above the soles. Written into `pattern` (torso_mass, leg_mass, p_FLeg, com_height).
+void set_three_mass_model(const RobotModel& model, WalkingOptions& pattern);
+
+/// The controller's reference for one pattern sample: soles and CoM as planned; the upper body
+/// upright, facing the mean yaw of the feet.
+TaskReference to_task_reference(const TaskSample& sample);
+
+struct WalkOptions {
+  StepLimits limits;
+  WalkingOptions pattern;
+  ControllerOptions controller;
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+/// One control cycle of the walk.
+struct WalkSample {
+  double t = 0.0;
+  TaskReference ideal;     ///< w0(t)
+  TaskReference achieved;  ///< w(q(t))
+  Eigen::Vector2d zmp_ref = Eigen::Vector2d::Zero();
+  Eigen::Vector2d zmp = Eigen::Vector2d::Zero();  ///< three-mass ZMP of the planned motion
+  double zmp_margin = 0.0;  ///< signed distance of `zmp` inside the support polygon [m]
+  bool double_support = true;
+  CycleReport cycle;
+  double cycle_time_us = 0.0;
+};
+
+struct WalkReport {
+  bool completed = false;  ///< false: a cycle failed and the robot stopped (see stop_reason)
+  std::string stop_reason;
+  int steps = 0;
+  double duration_s = 0.0;
+  double max_task_error_m = 0.0;
+  double max_task_error_rad = 0.0;
+  double min_self_distance_m = 0.0;
+  double min_joint_limit_margin_rad = 0.0;  ///< inside the software limits
+  double min_zmp_margin_m = 0.0;
+  double final_com_speed_mps = 0.0;  ///< achieved CoM speed over the last 100 ms
+  double cycle_time_us = 0.0;        ///< median wall time of one control cycle
+  double cycle_time_max_us = 0.0;
+  double planning_time_ms = 0.0;     ///< footsteps and pattern of the whole walk
+};
+
+struct WalkLog {
+  std::vector<Footstep> footsteps;
+  std::vector<WalkSample> samples;
+  std::vector<RobotState> states;  ///< base pose and joint angles at each sample
+  WalkReport report;
+};
+
+/// Plans and runs the walk. Throws std::invalid_argument for commands or options the planner or
+/// the controller reject (unreachable steps, NaN), before the robot moves.
+WalkLog run_walk(const RobotModel& model, const CollisionModel& collision,
+                 const std::vector<WalkCommand>& commands, const WalkOptions& options);
+
+/// Writes trajectories.csv, joints.csv and report.json into `dir` (created if missing).
+/// Throws std::runtime_error naming a file that cannot be written.
+void write_walk(const WalkLog& log, const RobotModel& model, const std::string& dir);
+
+}  // namespace hurdle::walking
