@@ -35,6 +35,7 @@ endfunction()
 add_subdirectory(geometry)
 add_subdirectory(datasets)
 add_subdirectory(perception)
+add_subdirectory(walking)
 add_subdirectory(tools)
 
 if(HURDLE_BUILD_TESTS)

@@ -40,3 +40,7 @@ hurdle_add_tests(perception
     perception/obstacle_detector_test.cpp
     perception/tracker_test.cpp
     perception/accuracy_test.cpp)
+
+hurdle_add_tests(walking
+  SOURCES
+    walking/preview_control_test.cpp)

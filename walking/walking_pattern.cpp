@@ -1,0 +1,468 @@
+#include "walking/walking_pattern.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+#include "geometry/check.hpp"
+
+namespace hurdle::walking {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
+
+int samples_of(double duration, double dt) { return static_cast<int>(std::lround(duration / dt)); }
+
+// Rest-to-rest blend 0 -> 1 with zero slope and curvature at both ends.
+double smooth(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+}
+
+Vector6d foot_vector(const FootPose& f) {
+  Vector6d w;
+  w << f.x, f.y, 0.0, 0.0, 0.0, f.yaw;
+  return w;
+}
+
+Eigen::Matrix3d rotation(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// Angular velocity and acceleration in W of R = Rz(yaw) Ry(pitch) Rx(roll) from the angle rates.
+void angular_rates(const Eigen::Vector3d& rpy, const Eigen::Vector3d& d, const Eigen::Vector3d& dd,
+                   Eigen::Vector3d* omega, Eigen::Vector3d* alpha) {
+  const double cy = std::cos(rpy.z()), sy = std::sin(rpy.z());
+  const double cp = std::cos(rpy.y()), sp = std::sin(rpy.y());
+  const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d a2(-sy, cy, 0.0);               // Rz e_y
+  const Eigen::Vector3d a3(cy * cp, sy * cp, -sp);      // Rz Ry e_x
+  *omega = d.z() * ez + d.y() * a2 + d.x() * a3;
+  if (alpha) {
+    const Eigen::Vector3d w_zy = d.z() * ez + d.y() * a2;
+    *alpha = dd.z() * ez + dd.y() * a2 + d.y() * (d.z() * ez).cross(a2) + dd.x() * a3 +
+             d.x() * w_zy.cross(a3);
+  }
+}
+
+}  // namespace
+
+void WalkingOptions::validate() const {
+  using geometry::check_in_range;
+  const char* o = "WalkingOptions";
+  check_in_range(o, "sample_time [s]", sample_time, 1e-4, 0.1);
+  check_in_range(o, "com_height [m]", com_height, 0.1, 5.0);
+  check_in_range(o, "gravity [m/s^2]", gravity, 0.1, 100.0);
+  check_in_range(o, "preview_horizon [s]", preview_horizon, 10 * sample_time, 10.0);
+  check_in_range(o, "double_support_time [s]", double_support_time, 2 * sample_time, 5.0);
+  check_in_range(o, "start_hold_time [s] (at least preview_horizon)", start_hold_time,
+                 preview_horizon, 60.0);
+  check_in_range(o, "start_shift_time [s]", start_shift_time, 2 * sample_time, 60.0);
+  check_in_range(o, "end_time [s]", end_time, 0.0, 60.0);
+  check_in_range(o, "foot_length [m]", foot_length, 0.01, 1.0);
+  check_in_range(o, "foot_width [m]", foot_width, 0.01, 1.0);
+  check_in_range(o, "torso_mass [kg]", torso_mass, 1e-3, 1e4);
+  check_in_range(o, "leg_mass [kg]", leg_mass, 0.0, 1e4);
+  for (int i = 0; i < 3; ++i) {
+    const char* n[] = {"p_FLeg.x [m]", "p_FLeg.y [m]", "p_FLeg.z [m]"};
+    check_in_range(o, n[i], p_FLeg(i), i == 2 ? 0.0 : -1.0, i == 2 ? com_height : 1.0);
+  }
+  swing_shape.validate();
+  check_in_range(o, "cart_height() [m] (torso point height from the masses)", cart_height(), 0.05,
+                 10.0);
+}
+
+double WalkingOptions::cart_height() const {
+  const double M = torso_mass + 2.0 * leg_mass;
+  return (M * com_height - 2.0 * leg_mass * p_FLeg.z()) / torso_mass;
+}
+
+namespace {
+PreviewOptions preview_options(const WalkingOptions& o) {
+  o.validate();
+  PreviewOptions p;
+  p.sample_time = o.sample_time;
+  p.height = o.cart_height();
+  p.gravity = o.gravity;
+  p.q_error = o.q_error;
+  p.q_state = o.q_state;
+  p.r_input = o.r_input;
+  p.horizon = o.preview_horizon;
+  return p;
+}
+}  // namespace
+
+WalkingPatternGenerator::WalkingPatternGenerator(const WalkingOptions& options)
+    : options_(options),
+      gains_(preview_gains(preview_options(options))),
+      cart_(gains_),
+      correction_(gains_),
+      n_preview_(static_cast<int>(gains_.Gd.size())) {
+  reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+}
+
+void WalkingPatternGenerator::reset(const FootPose& left, const FootPose& right,
+                                    int expected_steps) {
+  for (const FootPose& f : {left, right}) {
+    if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.yaw)) {
+      std::ostringstream s;
+      s << "WalkingPatternGenerator::reset: feet must be finite, got (" << f.x << ", " << f.y
+        << ", " << f.yaw << ")";
+      fail(s.str());
+    }
+  }
+  if (expected_steps < 0 || expected_steps > 100000) {
+    fail("WalkingPatternGenerator::reset: expected_steps must be in [0, 100000], got " +
+         std::to_string(expected_steps));
+  }
+  feet_end_ = {left, right};
+  midpoint0_ = Eigen::Vector2d(0.5 * (left.x + right.x), 0.5 * (left.y + right.y));
+  steps_.clear();
+  swings_.clear();
+  phases_.clear();
+  finished_ = false;
+  planned_phases_ = 0;
+  ref_x_.clear();
+  ref_y_.clear();
+  cart_state_.clear();
+  err_x_.clear();
+  err_y_.clear();
+  zmp_cart3_.clear();
+  out_.clear();
+
+  const double dt = options_.sample_time;
+  const std::size_t samples =
+      samples_of(options_.start_hold_time + options_.start_shift_time + options_.end_time +
+                     1.5 * expected_steps,
+                 dt) +
+      3 * n_preview_ + 16;
+  steps_.reserve(expected_steps);
+  swings_.reserve(expected_steps);
+  phases_.reserve(expected_steps + 2);
+  for (auto* v : {&ref_x_, &ref_y_, &err_x_, &err_y_}) v->reserve(samples);
+  cart_state_.reserve(samples);
+  zmp_cart3_.reserve(samples);
+  out_.reserve(samples);
+
+  cart_.reset(midpoint0_);
+  correction_.reset(Eigen::Vector2d::Zero());
+  cart_state_.push_back(cart_.state());
+}
+
+void WalkingPatternGenerator::add_footstep(const Footstep& step) {
+  const std::string context =
+      "WalkingPatternGenerator::add_footstep: footstep " + std::to_string(steps_.size());
+  if (finished_) throw std::logic_error(context + ": the walk is finished");
+  const FootPose& t = step.target;
+  if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.yaw)) {
+    std::ostringstream s;
+    s << context << ": target must be finite, got (" << t.x << ", " << t.y << ", " << t.yaw << ")";
+    fail(s.str());
+  }
+  if (step.swing != Side::kLeft && step.swing != Side::kRight) fail(context + ": unknown side");
+  geometry::check_in_range(context.c_str(), "step_height [m]", step.step_height, 0.0, 1.0);
+  const double dt = options_.sample_time;
+  geometry::check_in_range(context.c_str(), "step_time [s]", step.step_time,
+                           options_.double_support_time + 10 * dt, 60.0);
+  Footstep s = step;
+  const FootPose from = feet_end_[index(step.swing)];
+  // A continuous yaw: the target's yaw the shorter way from the lift-off yaw.
+  s.target.yaw = from.yaw + std::remainder(t.yaw - from.yaw, 2.0 * std::numbers::pi);
+  const int n_step = samples_of(s.step_time, dt);
+  const int n_ds = samples_of(options_.double_support_time, dt);
+  const double swing_time = (n_step - n_ds) * dt;
+  swings_.emplace_back(make_swing_points(foot_vector(from), foot_vector(s.target), s.step_height,
+                                         swing_time, options_.swing_shape));
+  steps_.push_back(s);
+  feet_end_[index(s.swing)] = s.target;
+  append_phases();
+}
+
+void WalkingPatternGenerator::finish() {
+  finished_ = true;
+  append_phases();
+}
+
+bool WalkingPatternGenerator::append_phases() {
+  const double dt = options_.sample_time;
+  const int n_steps = static_cast<int>(steps_.size());
+  bool added = false;
+  auto center = [](const FootPose& f) { return Eigen::Vector2d(f.x, f.y); };
+  auto midpoint = [&](const std::array<FootPose, 2>& f) {
+    return Eigen::Vector2d(0.5 * (f[0].x + f[1].x), 0.5 * (f[0].y + f[1].y));
+  };
+  while (true) {
+    const int np = static_cast<int>(phases_.size());
+    Phase ph;
+    if (np == 0) {
+      if (n_steps == 0 && !finished_) break;
+      ph.begin = 0;
+      ph.ramp_begin = samples_of(options_.start_hold_time, dt);
+      ph.end = ph.ramp_begin + samples_of(options_.start_shift_time, dt);
+      ph.swing_end = 0;
+      ph.step = -1;
+      // Before the first step the feet are where reset() put them: feet_end_ minus the steps.
+      std::array<FootPose, 2> feet = feet_end_;
+      for (int i = n_steps - 1; i >= 0; --i) {
+        // Walk back through the queued steps to the starting feet.
+        const Side sw = steps_[i].swing;
+        const SwingSupportPoints& p = swings_[i].points();
+        feet[index(sw)] = {p.w.front()(0), p.w.front()(1), p.w.front()(5)};
+      }
+      ph.feet = feet;
+      ph.zmp_from = midpoint(feet);
+      if (n_steps > 0) {
+        ph.stance = other(steps_[0].swing);
+        ph.zmp_to = center(feet[index(ph.stance)]);
+      } else {
+        ph.stance = Side::kLeft;
+        ph.zmp_to = ph.zmp_from;
+      }
+      ph.support_next = ph.stance;
+    } else if (np - 1 < n_steps) {
+      const int i = np - 1;
+      if (!(i + 1 < n_steps || finished_)) break;
+      const Phase& prev = phases_.back();
+      ph.begin = prev.end;
+      ph.step = i;
+      ph.feet = prev.feet;
+      if (prev.step >= 0) ph.feet[index(steps_[prev.step].swing)] = steps_[prev.step].target;
+      const Footstep& s = steps_[i];
+      ph.end = ph.begin + samples_of(s.step_time, dt);
+      ph.swing_end = ph.end - samples_of(options_.double_support_time, dt);
+      ph.ramp_begin = ph.swing_end;
+      ph.stance = other(s.swing);
+      std::array<FootPose, 2> after = ph.feet;
+      after[index(s.swing)] = s.target;
+      ph.zmp_from = center(ph.feet[index(ph.stance)]);
+      if (i + 1 < n_steps) {
+        ph.support_next = other(steps_[i + 1].swing);
+        ph.zmp_to = center(after[index(ph.support_next)]);
+      } else {
+        ph.support_next = s.swing;  // the foot that landed last
+        ph.zmp_to = midpoint(after);
+      }
+    } else if (np - 1 == n_steps && finished_) {
+      const Phase& prev = phases_.back();
+      ph.begin = prev.end;
+      ph.end = ph.begin + samples_of(options_.end_time, dt);
+      ph.swing_end = ph.begin;
+      ph.ramp_begin = ph.begin;
+      ph.step = n_steps;
+      ph.feet = prev.feet;
+      if (prev.step >= 0) ph.feet[index(steps_[prev.step].swing)] = steps_[prev.step].target;
+      ph.stance = prev.support_next;
+      ph.support_next = ph.stance;
+      ph.zmp_from = ph.zmp_to = midpoint(ph.feet);
+    } else {
+      break;
+    }
+    phases_.push_back(ph);
+    write_reference(ph);
+    added = true;
+    if (ph.step == n_steps && finished_) {
+      // Beyond the end the reference holds: pad two horizons for the previews.
+      for (int k = 0; k < 2 * n_preview_ + 2; ++k) {
+        ref_x_.push_back(ph.zmp_to.x());
+        ref_y_.push_back(ph.zmp_to.y());
+      }
+      break;
+    }
+  }
+  return added;
+}
+
+void WalkingPatternGenerator::write_reference(const Phase& ph) {
+  const int ramp_begin = ph.ramp_begin;
+  const int n_ramp = ph.end - ramp_begin;
+  for (int k = ph.begin; k < ph.end; ++k) {
+    const double s = k < ramp_begin || n_ramp == 0 ? 0.0 : smooth(double(k - ramp_begin + 1) / n_ramp);
+    const Eigen::Vector2d z = ph.zmp_from + s * (ph.zmp_to - ph.zmp_from);
+    ref_x_.push_back(z.x());
+    ref_y_.push_back(z.y());
+  }
+}
+
+int WalkingPatternGenerator::phase_of(int k) const {
+  auto it = std::upper_bound(phases_.begin(), phases_.end(), k,
+                             [](int k, const Phase& p) { return k < p.begin; });
+  return static_cast<int>(it - phases_.begin()) - 1;
+}
+
+void WalkingPatternGenerator::feet_at(int k, std::array<FootState, 2>* feet) const {
+  int p = phase_of(k);
+  if (p < 0) p = 0;
+  const Phase& ph = phases_[std::min<std::size_t>(p, phases_.size() - 1)];
+  for (int f = 0; f < 2; ++f) {
+    (*feet)[f].w = foot_vector(ph.feet[f]);
+    (*feet)[f].dw.setZero();
+    (*feet)[f].ddw.setZero();
+  }
+  if (ph.step >= 0 && ph.step < static_cast<int>(steps_.size())) {
+    const int sw = index(steps_[ph.step].swing);
+    if (k >= ph.end) {
+      (*feet)[sw].w = foot_vector(steps_[ph.step].target);
+    } else if (k < ph.swing_end) {
+      FootState& f = (*feet)[sw];
+      swings_[ph.step].evaluate((k - ph.begin) * options_.sample_time, &f.w, &f.dw, &f.ddw);
+    } else {
+      (*feet)[sw].w = foot_vector(steps_[ph.step].target);
+    }
+  }
+}
+
+Eigen::Vector2d WalkingPatternGenerator::three_mass_zmp(const Eigen::Vector2d& c,
+                                                        const Eigen::Vector2d& ddc,
+                                                        const std::array<FootState, 2>& feet) const {
+  const WalkingOptions& o = options_;
+  const double ml = o.leg_mass, mt = o.torso_mass, M = mt + 2.0 * ml, g = o.gravity;
+  Eigen::Vector3d l[2], ddl[2];
+  for (int f = 0; f < 2; ++f) {
+    const Eigen::Vector3d rpy = feet[f].w.tail<3>();
+    const Eigen::Vector3d r = rotation(rpy) * o.p_FLeg;
+    Eigen::Vector3d omega, alpha;
+    angular_rates(rpy, feet[f].dw.tail<3>(), feet[f].ddw.tail<3>(), &omega, &alpha);
+    l[f] = feet[f].w.head<3>() + r;
+    ddl[f] = feet[f].ddw.head<3>() + alpha.cross(r) + omega.cross(omega.cross(r));
+  }
+  // The torso point keeps the whole CoM on (c, com_height).
+  const Eigen::Vector3d C(c.x(), c.y(), o.com_height), ddC(ddc.x(), ddc.y(), 0.0);
+  const Eigen::Vector3d t = (M * C - ml * (l[0] + l[1])) / mt;
+  const Eigen::Vector3d ddt = (M * ddC - ml * (ddl[0] + ddl[1])) / mt;
+  // ZMP of point masses: sum m (x (z'' + g) - z x'') / sum m (z'' + g).
+  Eigen::Vector2d num = mt * (t.head<2>() * (ddt.z() + g) - t.z() * ddt.head<2>());
+  double den = mt * (ddt.z() + g);
+  for (int f = 0; f < 2; ++f) {
+    num += ml * (l[f].head<2>() * (ddl[f].z() + g) - l[f].z() * ddl[f].head<2>());
+    den += ml * (ddl[f].z() + g);
+  }
+  return num / den;
+}
+
+void WalkingPatternGenerator::compute_error(int k) {
+  std::array<FootState, 2> feet;
+  feet_at(k, &feet);
+  const auto& x = cart_state_[k];
+  const Eigen::Vector2d z3 = three_mass_zmp(x.row(0).transpose(), x.row(2).transpose(), feet);
+  const double ex = ref_x_[k] - z3.x(), ey = ref_y_[k] - z3.y();
+  if (k < static_cast<int>(err_x_.size())) {
+    err_x_[k] = ex;
+    err_y_[k] = ey;
+    zmp_cart3_[k] = z3;
+  } else {
+    err_x_.push_back(ex);
+    err_y_.push_back(ey);
+    zmp_cart3_.push_back(z3);
+  }
+}
+
+std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
+  if (planned_phases_ >= static_cast<int>(phases_.size())) return {};
+  const Phase& ph = phases_[planned_phases_];
+  const int N = n_preview_;
+  if (static_cast<int>(ref_x_.size()) < ph.end + 2 * N + 2) return {};
+
+  // Pass 1: the cart-table CoM one horizon past the phase.
+  while (static_cast<int>(cart_state_.size()) <= ph.end + N) {
+    const int k = static_cast<int>(cart_state_.size()) - 1;
+    cart_.step({ref_x_[k], ref_y_[k]}, &ref_x_[k + 1], &ref_y_[k + 1]);
+    cart_state_.push_back(cart_.state());
+  }
+  // Its three-mass ZMP error over the same range.
+  while (static_cast<int>(err_x_.size()) <= ph.end + N) compute_error(static_cast<int>(err_x_.size()));
+
+  // Pass 2: the correction, and the samples.
+  const std::size_t first = out_.size();
+  const double dt = options_.sample_time;
+  std::array<FootState, 2> feet;
+  for (int k = ph.begin; k < ph.end; ++k) {
+    Eigen::Matrix<double, 3, 2> x = cart_state_[k];
+    if (options_.three_mass_correction) {
+      x += correction_.state();
+      correction_.step({err_x_[k], err_y_[k]}, &err_x_[k + 1], &err_y_[k + 1]);
+    }
+    feet_at(k, &feet);
+    TaskSample s;
+    s.t = k * dt;
+    s.p_WCom = Eigen::Vector3d(x(0, 0), x(0, 1), options_.com_height);
+    s.v_WCom = Eigen::Vector3d(x(1, 0), x(1, 1), 0.0);
+    for (int f = 0; f < 2; ++f) {
+      s.p_WF[f] = feet[f].w.head<3>();
+      s.v_WF[f] = feet[f].dw.head<3>();
+      s.rpy_WF[f] = feet[f].w.tail<3>();
+      angular_rates(s.rpy_WF[f], feet[f].dw.tail<3>(), feet[f].ddw.tail<3>(), &s.w_WF[f], nullptr);
+    }
+    s.zmp_ref = Eigen::Vector2d(ref_x_[k], ref_y_[k]);
+    s.zmp = three_mass_zmp(x.row(0).transpose(), x.row(2).transpose(), feet);
+    s.zmp_uncorrected = zmp_cart3_[k];
+    s.step = ph.step;
+    s.double_support = !(ph.step >= 0 && k < ph.swing_end);
+    s.stance = s.double_support ? ph.support_next : ph.stance;
+    out_.push_back(s);
+  }
+  ++planned_phases_;
+  return {out_.data() + first, out_.size() - first};
+}
+
+bool WalkingPatternGenerator::done() const {
+  return finished_ && !phases_.empty() && phases_.back().step == static_cast<int>(steps_.size()) &&
+         planned_phases_ == static_cast<int>(phases_.size());
+}
+
+const SwingSupportPoints& WalkingPatternGenerator::swing_points(int step) const {
+  if (step < 0 || step >= static_cast<int>(swings_.size())) {
+    throw std::out_of_range("WalkingPatternGenerator::swing_points: step must be in [0, " +
+                            std::to_string(swings_.size()) + "), got " + std::to_string(step));
+  }
+  return swings_[step].points();
+}
+
+void WalkingPatternGenerator::set_swing_points(int step, SwingSupportPoints points) {
+  const SwingSupportPoints& old = swing_points(step);
+  const std::string context =
+      "WalkingPatternGenerator::set_swing_points: step " + std::to_string(step);
+  if (planned_phases_ > step + 1) throw std::logic_error(context + " is already planned");
+  if (points.s.empty() || points.w.size() != points.s.size()) {
+    fail(context + ": expected as many poses as times, at least 2");
+  }
+  if (std::abs(points.duration - old.duration) > 1e-9 ||
+      !points.w.front().isApprox(old.w.front(), 1e-12) ||
+      (points.w.back() - old.w.back()).cwiseAbs().maxCoeff() > 1e-9) {
+    std::ostringstream s;
+    s << context << ": the duration (" << old.duration << " s), lift-off ["
+      << old.w.front().transpose() << "] and touch-down [" << old.w.back().transpose()
+      << "] must stay, got " << points.duration << " s, [" << points.w.front().transpose()
+      << "], [" << points.w.back().transpose() << "]";
+    fail(s.str());
+  }
+  swings_[step] = SwingTrajectory(std::move(points));
+  // Refresh the three-mass error already computed over this swing.
+  if (step + 1 < static_cast<int>(phases_.size())) {
+    const Phase& ph = phases_[step + 1];
+    const int last = std::min<int>(ph.swing_end, static_cast<int>(err_x_.size()));
+    for (int k = ph.begin; k < last; ++k) compute_error(k);
+  }
+}
+
+Eigen::Vector2d WalkingPatternGenerator::cart_zmp(int k) const {
+  return (gains_.C * cart_state_.at(k)).transpose();
+}
+
+ConvexPolygon WalkingPatternGenerator::support_polygon(const TaskSample& s) const {
+  auto foot = [&](int f) {
+    return foot_polygon({s.p_WF[f].x(), s.p_WF[f].y(), s.rpy_WF[f].z()}, options_.foot_length,
+                        options_.foot_width);
+  };
+  if (!s.double_support) return foot(index(s.stance));
+  return convex_hull(foot(0), foot(1));
+}
+
+}  // namespace hurdle::walking

@@ -1,0 +1,158 @@
+#pragma once
+
+/// @file
+/// Walking pattern generator: footsteps to the ideal task-space reference w0(t) and its velocity,
+/// sampled every control cycle (2 ms): a ZMP reference through the support polygons, the centre
+/// of mass from Kajita's preview control of the cart-table model, corrected with a three-mass
+/// model (torso and two legs) in the manner of Kajita's dynamics filter, and the swing feet.
+
+#include <array>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "walking/footstep.hpp"
+#include "walking/preview_control.hpp"
+#include "walking/support_polygon.hpp"
+#include "walking/swing_trajectory.hpp"
+
+namespace hurdle::walking {
+
+/// One 2 ms sample of the ideal task-space reference w0.
+struct TaskSample {
+  double t = 0;                                 ///< [s]
+  Eigen::Vector3d p_WCom, v_WCom;               ///< whole-robot centre of mass and velocity, W
+  std::array<Eigen::Vector3d, 2> p_WF, v_WF;    ///< sole frame origin of each foot (index Side)
+  /// Foot orientation roll-pitch-yaw (R_WF = Rz(yaw) Ry(pitch) Rx(roll)) and angular velocity in W.
+  std::array<Eigen::Vector3d, 2> rpy_WF, w_WF;
+  Eigen::Vector2d zmp_ref, zmp;  ///< ZMP reference; three-mass ZMP of the planned motion
+  Eigen::Vector2d zmp_uncorrected;  ///< three-mass ZMP of the cart-table CoM before correction
+  /// The supporting foot. Single support: the stance foot. Double support: the foot that
+  /// carries the next single support; in the last double support and at the end (no next step),
+  /// the foot that landed last; before the first step, the first step's stance foot.
+  Side stance = Side::kLeft;
+  bool double_support = true;
+  int step = -1;  ///< index of the footstep whose phase this is; -1 before the first, n after the last
+};
+
+/// Settings of the generator. Masses and lengths are estimates for a 1.8 m, 60 kg biped.
+struct WalkingOptions {
+  double sample_time = 0.002;       ///< control cycle [s]
+  double com_height = 0.90;         ///< zc: whole-robot CoM height, constant [m]
+  double gravity = 9.81;            ///< [m/s^2]
+  double preview_horizon = 1.6;     ///< [s] (800 samples at 2 ms)
+  double q_error = 1.0;             ///< preview servo weights (PreviewOptions)
+  double q_state = 0.0;
+  double r_input = 1e-6;
+  double double_support_time = 0.2;  ///< of each step_time [s]
+  /// Standing still before the first step [s]; at least the preview horizon, because a ZMP change
+  /// inside the first horizon makes the preview servo, starting at rest, jerk the CoM at t = 0.
+  double start_hold_time = 1.6;
+  double start_shift_time = 0.6;  ///< then the ZMP shifts onto the first stance foot [s]
+  double end_time = 2.0;    ///< after the last step, the ZMP held between the feet, the CoM settles [s]
+  double foot_length = 0.22;  ///< sole rectangle (estimate) [m]
+  double foot_width = 0.14;   ///< [m]
+  double torso_mass = 46.0;   ///< three-mass model [kg]
+  double leg_mass = 7.0;      ///< each leg [kg]
+  /// Each leg's point mass relative to its sole frame F (moving with the foot) [m].
+  Eigen::Vector3d p_FLeg{0.0, 0.0, 0.30};
+  /// Correct the CoM for the three-mass model's ZMP error (dynamics filter); off: cart-table only.
+  bool three_mass_correction = true;
+  SwingShape swing_shape;
+  /// Throws std::invalid_argument naming the setting, the expected range and the value.
+  void validate() const;
+  /// The cart height of the preview control: the torso point's height when standing, so that
+  /// with the legs at rest the three-mass ZMP equals the cart-table ZMP.
+  double cart_height() const;
+};
+
+/// Plans a walk step by step into preallocated buffers. Usage: reset(), add footsteps (at least
+/// 2 x preview horizon ahead of the phase to plan, or finish()), then plan_step() per phase
+/// (start, each footstep, end) until done(). Deterministic.
+///
+/// Lags: the cart-table pass runs one preview horizon ahead of the correction pass, which needs
+/// the three-mass ZMP error of the planned motion over its own preview; so a phase can be planned
+/// once the ZMP reference is final two horizons past its end.
+class WalkingPatternGenerator {
+ public:
+  explicit WalkingPatternGenerator(const WalkingOptions& options = {});
+
+  /// Starts a walk standing at rest on `left` and `right`, CoM at com_height above their
+  /// midpoint. Reserves buffers for `expected_steps` footsteps. Throws on non-finite feet.
+  void reset(const FootPose& left, const FootPose& right, int expected_steps = 32);
+  /// Queues a footstep. Throws std::invalid_argument on non-finite values, a step height outside
+  /// [0, 1] m or a step time shorter than the double support plus 10 cycles (the geometric
+  /// limits are the step planner's), or after finish().
+  void add_footstep(const Footstep& step);
+  /// No footsteps follow: after the last one the ZMP moves between the feet and the CoM settles.
+  void finish();
+  /// Plans the next phase if the queued footsteps allow it and returns its samples (valid until
+  /// the next call); empty when more footsteps are needed or the walk is done.
+  std::span<const TaskSample> plan_step();
+  bool done() const;
+
+  /// Supporting points of footstep i's swing, for SSTA to edit.
+  const SwingSupportPoints& swing_points(int step) const;
+  /// Replaces footstep i's supporting points (the ends must stay the lift-off and touch-down
+  /// poses). Allowed until the step's phase is planned; throws std::logic_error after that and
+  /// std::invalid_argument on bad points.
+  void set_swing_points(int step, SwingSupportPoints points);
+
+  /// Every sample planned so far.
+  const std::vector<TaskSample>& samples() const { return out_; }
+  const std::vector<Footstep>& footsteps() const { return steps_; }
+  const WalkingOptions& options() const { return options_; }
+  const PreviewGains& gains() const { return gains_; }
+  /// Cart-table ZMP of the first (uncorrected) pass at sample k (for tests).
+  Eigen::Vector2d cart_zmp(int k) const;
+  /// Support polygon at sample k: the stance foot's sole in single support, the hull of both soles
+  /// in double support.
+  ConvexPolygon support_polygon(const TaskSample& s) const;
+
+ private:
+  struct Phase {
+    int begin = 0;     // first sample
+    int swing_end = 0;  // samples [begin, swing_end) in single support (swing), none for start/end
+    int ramp_begin = 0;  // the ZMP reference ramps over [ramp_begin, end)
+    int end = 0;       // one past the last sample
+    int step = -1;     // footstep index, -1 start, n end
+    Side stance = Side::kLeft;
+    Side support_next = Side::kLeft;  // TaskSample::stance in the double support
+    Eigen::Vector2d zmp_from, zmp_to;  // the ramp in the double support
+    std::array<FootPose, 2> feet;  // at the beginning of the phase
+  };
+  struct FootState {
+    Vector6d w, dw, ddw;
+  };
+  bool append_phases();  // appends the phases whose ZMP reference became final
+  void write_reference(const Phase& ph);
+  int phase_of(int k) const;
+  void feet_at(int k, std::array<FootState, 2>* feet) const;
+  Eigen::Vector2d three_mass_zmp(const Eigen::Vector2d& c, const Eigen::Vector2d& ddc,
+                                 const std::array<FootState, 2>& feet) const;
+  void compute_error(int k);
+
+  WalkingOptions options_;
+  PreviewGains gains_;
+  PreviewController cart_;        // pass 1: CoM for the ZMP reference
+  PreviewController correction_;  // pass 2: CoM correction for the three-mass ZMP error
+  int n_preview_ = 0;
+
+  std::vector<Footstep> steps_;
+  std::vector<SwingTrajectory> swings_;
+  std::vector<Phase> phases_;
+  std::array<FootPose, 2> feet_end_;  // after the last queued footstep
+  bool finished_ = false;
+  int planned_phases_ = 0;
+  Eigen::Vector2d midpoint0_;
+
+  std::vector<double> ref_x_, ref_y_;    // ZMP reference, final samples
+  std::vector<Eigen::Matrix<double, 3, 2>> cart_state_;  // pass-1 state at each sample
+  std::vector<double> err_x_, err_y_;    // three-mass ZMP error of the pass-1 motion
+  std::vector<Eigen::Vector2d> zmp_cart3_;  // three-mass ZMP of the pass-1 motion
+  std::vector<TaskSample> out_;
+  int emitted_begin_ = 0;
+};
+
+}  // namespace hurdle::walking
