@@ -43,4 +43,5 @@ hurdle_add_tests(perception
 
 hurdle_add_tests(walking
   SOURCES
-    walking/preview_control_test.cpp)
+    walking/preview_control_test.cpp
+    walking/walking_pattern_test.cpp)

@@ -174,7 +174,7 @@ void StepPlanner::add(const WalkCommand& cmd) {
       const int pairs =
           limits_.max_turn > 0.0 ? static_cast<int>(std::ceil(std::abs(cmd.angle) / limits_.max_turn - 1e-9)) : 0;
       if (pairs == 0 && cmd.angle != 0.0) fail(context + ": max_turn is 0, cannot turn");
-      a.steps = 2 * pairs;
+      a.steps = pairs > 0 ? 2 * pairs + 1 : 0;
       a.delta = pairs > 0 ? cmd.angle / pairs : 0.0;
       a.lead = cmd.angle >= 0.0 ? Side::kLeft : Side::kRight;
       break;
@@ -194,11 +194,13 @@ void StepPlanner::add(const WalkCommand& cmd) {
     case WalkCommand::Kind::kStop:
       break;
   }
+  a.total = a.steps;
   queue_.push_back(a);
 }
 
-Footstep StepPlanner::make(Side swing, double height, double time) const {
-  return {swing, beside(path_, swing, limits_.nominal_step_width), height, time};
+Footstep StepPlanner::make(Side swing, double height, double time, double extra_width) const {
+  return {swing, beside(path_, swing, limits_.nominal_step_width + 2.0 * extra_width), height,
+          time};
 }
 
 std::optional<Footstep> StepPlanner::next() {
@@ -222,16 +224,24 @@ std::optional<Footstep> StepPlanner::next() {
       staggered_ = true;
       --a.steps;
     } else if (a.steps > 0) {
-      const bool leading = a.steps % 2 == 0;
-      if (leading) {
-        if (kind == WalkCommand::Kind::kTurn) {
+      const int j = a.total - a.steps;  // index of this footstep within the command
+      const bool turn = kind == WalkCommand::Kind::kTurn;
+      const bool realign = turn && j == a.total - 1;  // the lead foot back to the nominal width
+      const bool leading = realign || j % 2 == 0;
+      if (leading && !realign) {
+        if (turn) {
           path_.yaw = wrap_angle(path_.yaw + a.delta);
         } else {
           path_.x -= std::sin(path_.yaw) * a.delta;
           path_.y += std::cos(path_.yaw) * a.delta;
         }
       }
-      step = make(leading ? a.lead : other(a.lead), a.height, a.time);
+      // A turning lead foot swings its inner heel towards the stance foot: it lands wider by what
+      // the heel corner moves inwards; the other foot closes at the nominal width, and after the
+      // last pair the lead foot steps back to it.
+      const double widen =
+          leading && turn && !realign ? 0.5 * limits_.foot_length * std::sin(std::abs(a.delta)) : 0.0;
+      step = make(leading ? a.lead : other(a.lead), a.height, a.time, widen);
       --a.steps;
     }
     if (!step) {

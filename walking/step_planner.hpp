@@ -64,7 +64,9 @@ struct WalkCommand {
 /// Plans footsteps from commands. The planner keeps a path frame P (between the feet, heading
 /// along the walk); each footstep puts the swing sole half the nominal width beside P. Walking
 /// advances P by one step length per step (alternating feet), turning rotates it and side steps
-/// shift it (leading foot first, the other closes, which may move one foot twice in a row).
+/// shift it (leading foot first, the other closes, which may move one foot twice in a row; a
+/// turning lead foot lands wider by what its inner heel corner swings inwards, and steps back to
+/// the nominal width after the last pair).
 /// Before a turn, a side step and at a stop the trailing foot closes, so walks end with the feet
 /// side by side. Every footstep is checked against the limits.
 class StepPlanner {
@@ -96,13 +98,15 @@ class StepPlanner {
  private:
   struct Active {
     WalkCommand command;
-    int steps = 0;      // footsteps still to make (walk: steps; turn/side: 2 per pair)
+    int steps = 0;      // footsteps still to make (walk: steps; side: 2 per pair; turn: 2 per
+                        // pair and the lead foot's realignment)
+    int total = 0;      // footsteps of the command
     double delta = 0.0;  // per step (walk: length) or per pair (turn: angle, side: shift)
     Side lead = Side::kLeft;
     double height = 0.0;
     double time = 0.0;
   };
-  Footstep make(Side swing, double height, double time) const;
+  Footstep make(Side swing, double height, double time, double extra_width = 0.0) const;
 
   StepLimits limits_;
   FootPose feet_[2];

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+
 #include <Eigen/LU>
 
 #include "geometry/check.hpp"
@@ -135,51 +136,94 @@ SwingTrajectory::SwingTrajectory(SwingSupportPoints points, double floor_z)
   for (int i = 0; i <= m; ++i) t_[i] = points_.s[i] * points_.duration;
   coeff_.assign(m, Eigen::Matrix<double, 6, 6>::Zero());
 
-  // Unknowns: velocity and acceleration at the m - 1 interior points; conditions: continuous third
-  // and fourth derivatives there. The system is linear; assemble it column by column.
-  const int n = 2 * (m - 1);
-  auto build = [&](const Eigen::VectorXd& y, const Eigen::VectorXd& z, int seg) {
+  auto build = [&](const Eigen::VectorXd& y, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+                   int seg) {
     const double h = t_[seg + 1] - t_[seg];
-    auto va = [&](int knot, double* v, double* a) {
-      *v = (knot == 0 || knot == m) ? 0.0 : z(2 * (knot - 1));
-      *a = (knot == 0 || knot == m) ? 0.0 : z(2 * (knot - 1) + 1);
-    };
-    double v0, a0, v1, a1;
-    va(seg, &v0, &a0);
-    va(seg + 1, &v1, &a1);
-    return hermite5(y(seg), v0 * h, a0 * h * h, y(seg + 1), v1 * h, a1 * h * h);
+    return hermite5(y(seg), v(seg) * h, a(seg) * h * h, y(seg + 1), v(seg + 1) * h,
+                    a(seg + 1) * h * h);
+  };
+
+  // First choice, the smoothest: interior velocities and accelerations that make the third and
+  // fourth derivatives continuous too (a quintic spline at rest at both ends). The conditions are
+  // linear in the unknowns and the same for all six coordinates: assemble the matrix column by
+  // column from unit unknowns and factor it once.
+  const int n = 2 * (m - 1);
+  auto unpack = [&](const Eigen::VectorXd& z, Eigen::VectorXd* v, Eigen::VectorXd* a) {
+    v->setZero(m + 1);
+    a->setZero(m + 1);
+    for (int i = 1; i < m; ++i) {
+      (*v)(i) = z(2 * (i - 1));
+      (*a)(i) = z(2 * (i - 1) + 1);
+    }
   };
   auto residual = [&](const Eigen::VectorXd& y, const Eigen::VectorXd& z) {
-    Eigen::VectorXd r(n);
+    Eigen::VectorXd v, a, r(n);
+    unpack(z, &v, &a);
     for (int k = 1; k < m; ++k) {
-      const Eigen::Vector4d left = end_jerks(build(y, z, k - 1), t_[k] - t_[k - 1]);
-      const Eigen::Vector4d right = end_jerks(build(y, z, k), t_[k + 1] - t_[k]);
+      const Eigen::Vector4d left = end_jerks(build(y, v, a, k - 1), t_[k] - t_[k - 1]);
+      const Eigen::Vector4d right = end_jerks(build(y, v, a, k), t_[k + 1] - t_[k]);
       r(2 * (k - 1)) = left(2) - right(0);
       r(2 * (k - 1) + 1) = left(3) - right(1);
     }
     return r;
   };
-  Eigen::MatrixXd M(n, n);
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   if (n > 0) {
+    Eigen::MatrixXd M(n, n);
     const Eigen::VectorXd zero_y = Eigen::VectorXd::Zero(m + 1);
     for (int j = 0; j < n; ++j) M.col(j) = residual(zero_y, Eigen::VectorXd::Unit(n, j));
     lu.compute(M);
   }
+
   for (int c = 0; c < 6; ++c) {
-    Eigen::VectorXd y(m + 1);
+    Eigen::VectorXd y(m + 1), v, a;
     for (int i = 0; i <= m; ++i) y(i) = points_.w[i](c);
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
-    if (n > 0) z = lu.solve(-residual(y, z));
-    bool ok = z.allFinite();
-    if (ok && c == 2) {
-      for (int seg = 0; seg < m && ok; ++seg) {
-        ok = bernstein_above(build(y, z, seg), floor_z);
+    const double span = y.maxCoeff() - y.minCoeff();
+    unpack(n > 0 ? Eigen::VectorXd(lu.solve(-residual(y, Eigen::VectorXd::Zero(n))))
+                 : Eigen::VectorXd(),
+           &v, &a);
+    // The spline may swing well past its points when they change abruptly (a flat, raised top):
+    // accept it only if no segment leaves the range of its two end values by more than 5 % of
+    // the coordinate's span (checked on 32 samples per segment).
+    bool smooth = v.allFinite() && a.allFinite();
+    for (int seg = 0; seg < m && smooth; ++seg) {
+      const Eigen::Matrix<double, 1, 6> q = build(y, v, a, seg);
+      const double lo = std::min(y(seg), y(seg + 1)) - 0.05 * span;
+      const double hi = std::max(y(seg), y(seg + 1)) + 0.05 * span;
+      for (int i = 1; i < 32 && smooth; ++i) {
+        const double u = i / 32.0;
+        const double val = q(0) + u * (q(1) + u * (q(2) + u * (q(3) + u * (q(4) + u * q(5)))));
+        smooth = val >= lo && val <= hi;
       }
+    }
+    if (!smooth) {
+      // Shape-preserving: the PCHIP weighted harmonic mean of the neighbouring secant slopes,
+      // zero where they change sign (an extremum such as the apex), and the second derivative of
+      // the parabola through the three neighbouring points. Both segments of a point share them,
+      // so velocity and acceleration stay continuous.
+      v.setZero(m + 1);
+      a.setZero(m + 1);
+      for (int i = 1; i < m; ++i) {
+        const double hl = t_[i] - t_[i - 1], hr = t_[i + 1] - t_[i];
+        const double sl = (y(i) - y(i - 1)) / hl, sr = (y(i + 1) - y(i)) / hr;
+        if (sl * sr > 0.0) {
+          const double w1 = 2.0 * hr + hl, w2 = hr + 2.0 * hl;
+          v(i) = (w1 + w2) / (w1 / sl + w2 / sr);
+        }
+        a(i) = 2.0 * (sr - sl) / (hl + hr);
+      }
+      if (c == 2) z_shape_preserving_ = true;
+    }
+    bool ok = v.allFinite() && a.allFinite();
+    if (ok && c == 2) {
+      for (int seg = 0; seg < m && ok; ++seg) ok = bernstein_above(build(y, v, a, seg), floor_z);
       if (!ok) z_fallback_ = true;
     }
-    if (!ok) z.setZero();  // rest-to-rest segments: monotone between the points
-    for (int seg = 0; seg < m; ++seg) coeff_[seg].row(c) = build(y, z, seg);
+    if (!ok) {
+      v.setZero();  // rest-to-rest segments: monotone between the points
+      a.setZero();
+    }
+    for (int seg = 0; seg < m; ++seg) coeff_[seg].row(c) = build(y, v, a, seg);
   }
 }
 

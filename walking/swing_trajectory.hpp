@@ -29,7 +29,7 @@ struct SwingShape {
   double s_lift = 0.15;   ///< first interior point (foot mostly rising)
   double s_apex = 0.50;   ///< apex
   double s_land = 0.85;   ///< last interior point (foot mostly descending)
-  double z_lift = 0.6;    ///< height at s_lift and s_land, as a fraction of the step height
+  double z_lift = 0.3;    ///< height at s_lift and s_land, as a fraction of the step height
   double x_lift = 0.05;   ///< horizontal progress at s_lift (and 1 - x_lift at s_land), fraction
   void validate() const;  ///< throws std::invalid_argument
 };
@@ -40,11 +40,14 @@ struct SwingShape {
 SwingSupportPoints make_swing_points(const Vector6d& from, const Vector6d& to, double step_height,
                                      double duration, const SwingShape& shape = {});
 
-/// The piecewise quintic through the supporting points. Interior velocities and accelerations
-/// make the third and fourth derivatives continuous too (a quintic spline clamped at rest at both
-/// ends). Where that spline could dip below the floor (tested exactly on each segment's
-/// Bernstein coefficients) z uses rest-to-rest quintics between its points instead, which are
-/// monotone per segment, so z never goes below the lowest neighbouring point.
+/// The piecewise quintic through the supporting points, at rest at both ends, with continuous
+/// velocity and acceleration at the interior points. Per coordinate: a quintic spline whose third
+/// and fourth derivatives are continuous too, unless it strays more than 5 % of the coordinate's
+/// span beyond a segment's end values (as for a flat raised top); then shape-preserving
+/// interior derivatives (PCHIP velocities, zero at an extremum such as the apex; three-point
+/// accelerations). If z could still dip below the floor (tested exactly on each segment's
+/// Bernstein coefficients) it uses rest-to-rest quintics between its points, monotone per segment,
+/// so z never goes below the lower of a segment's two points.
 class SwingTrajectory {
  public:
   SwingTrajectory() = default;
@@ -53,6 +56,8 @@ class SwingTrajectory {
 
   const SwingSupportPoints& points() const { return points_; }
   double duration() const { return points_.duration; }
+  /// True when z uses the shape-preserving derivatives (see the class comment).
+  bool z_shape_preserving() const { return z_shape_preserving_; }
   /// True when z fell back to rest-to-rest segments (see the class comment).
   bool z_fallback() const { return z_fallback_; }
 
@@ -64,6 +69,7 @@ class SwingTrajectory {
   SwingSupportPoints points_;
   std::vector<Eigen::Matrix<double, 6, 6>> coeff_;  // per segment: row = coordinate, col = power of u
   std::vector<double> t_;                           // knot times [s]
+  bool z_shape_preserving_ = false;
   bool z_fallback_ = false;
 };
 

@@ -352,7 +352,12 @@ void WalkingPatternGenerator::compute_error(int k) {
   feet_at(k, &feet);
   const auto& x = cart_state_[k];
   const Eigen::Vector2d z3 = three_mass_zmp(x.row(0).transpose(), x.row(2).transpose(), feet);
-  const double ex = ref_x_[k] - z3.x(), ey = ref_y_[k] - z3.y();
+  // Over the first horizon the robot stands (legs at rest: the three-mass ZMP is the cart-table
+  // one, a ~1 mm anticipation error); left out, so that the correction servo, starting at rest,
+  // sees the error enter its preview window gradually instead of all at once (a jerk at t = 0).
+  const bool standing = k < n_preview_;
+  const double ex = standing ? 0.0 : ref_x_[k] - z3.x();
+  const double ey = standing ? 0.0 : ref_y_[k] - z3.y();
   if (k < static_cast<int>(err_x_.size())) {
     err_x_[k] = ex;
     err_y_[k] = ey;

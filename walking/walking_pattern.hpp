@@ -50,7 +50,7 @@ struct WalkingOptions {
   /// inside the first horizon makes the preview servo, starting at rest, jerk the CoM at t = 0.
   double start_hold_time = 1.6;
   double start_shift_time = 0.6;  ///< then the ZMP shifts onto the first stance foot [s]
-  double end_time = 2.0;    ///< after the last step, the ZMP held between the feet, the CoM settles [s]
+  double end_time = 2.5;    ///< after the last step, the ZMP held between the feet, the CoM settles [s]
   double foot_length = 0.22;  ///< sole rectangle (estimate) [m]
   double foot_width = 0.14;   ///< [m]
   double torso_mass = 46.0;   ///< three-mass model [kg]

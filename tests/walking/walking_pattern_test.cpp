@@ -1,0 +1,323 @@
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <gmock/gmock.h>
+#include <Eigen/Geometry>
+
+#include "tests/walking/walk_util.hpp"
+#include "walking/walking_pattern.hpp"
+
+namespace hurdle::walking {
+namespace {
+
+using ::testing::HasSubstr;
+using test::error_of;
+
+struct ZmpErrors {
+  double corrected = 0.0, uncorrected = 0.0, cart = 0.0;
+};
+
+ZmpErrors zmp_errors(const WalkingPatternGenerator& g) {
+  ZmpErrors e;
+  const auto& S = g.samples();
+  for (std::size_t k = 0; k < S.size(); ++k) {
+    e.corrected = std::max(e.corrected, (S[k].zmp - S[k].zmp_ref).norm());
+    e.uncorrected = std::max(e.uncorrected, (S[k].zmp_uncorrected - S[k].zmp_ref).norm());
+    e.cart = std::max(e.cart, (g.cart_zmp(static_cast<int>(k)) - S[k].zmp_ref).norm());
+  }
+  return e;
+}
+
+Eigen::Matrix3d rotation(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+class TenStepWalk : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    steps_ = new std::vector<Footstep>(test::ten_steps());
+    walk_ = new WalkingPatternGenerator();
+    test::plan_all(*walk_, *steps_);
+  }
+  static void TearDownTestSuite() {
+    delete walk_;
+    delete steps_;
+  }
+  static std::vector<Footstep>* steps_;
+  static WalkingPatternGenerator* walk_;
+};
+std::vector<Footstep>* TenStepWalk::steps_ = nullptr;
+WalkingPatternGenerator* TenStepWalk::walk_ = nullptr;
+
+TEST_F(TenStepWalk, SamplesEvery2msWithoutNaN) {
+  const auto& S = walk_->samples();
+  ASSERT_EQ(steps_->size(), 10u);
+  ASSERT_GT(S.size(), 5000u);
+  for (std::size_t k = 0; k < S.size(); ++k) {
+    EXPECT_NEAR(S[k].t, 0.002 * k, 1e-12);
+    bool finite = S[k].p_WCom.allFinite() && S[k].v_WCom.allFinite() && S[k].zmp.allFinite() &&
+                  S[k].zmp_ref.allFinite();
+    for (int f = 0; f < 2; ++f) {
+      finite = finite && S[k].p_WF[f].allFinite() && S[k].v_WF[f].allFinite() &&
+               S[k].rpy_WF[f].allFinite() && S[k].w_WF[f].allFinite();
+    }
+    ASSERT_TRUE(finite) << "sample " << k;
+  }
+}
+
+TEST_F(TenStepWalk, ThreeMassZmpStaysInsideTheSupportPolygonWithMargin) {
+  double margin = std::numeric_limits<double>::infinity();
+  double ref_margin = margin;
+  for (const TaskSample& s : walk_->samples()) {
+    const ConvexPolygon poly = walk_->support_polygon(s);
+    margin = std::min(margin, signed_distance(poly, s.zmp));
+    ref_margin = std::min(ref_margin, signed_distance(poly, s.zmp_ref));
+  }
+  std::printf("10-step walk: min ZMP margin %.1f mm (reference %.1f mm)\n", margin * 1e3,
+              ref_margin * 1e3);
+  EXPECT_GT(margin, 0.04);  // the sole is 0.14 m wide: 7 cm from the centre to the edge
+}
+
+TEST_F(TenStepWalk, ThreeMassCorrectionReducesTheZmpError) {
+  WalkingOptions off;
+  off.three_mass_correction = false;
+  WalkingPatternGenerator plain(off);
+  test::plan_all(plain, *steps_);
+  const ZmpErrors with = zmp_errors(*walk_), without = zmp_errors(plain);
+  std::printf(
+      "three-mass ZMP error, max: %.2f mm corrected, %.2f mm cart-table only (its own cart-table "
+      "ZMP tracks to %.2f mm)\n",
+      with.corrected * 1e3, without.corrected * 1e3, without.cart * 1e3);
+  EXPECT_DOUBLE_EQ(without.corrected, without.uncorrected);
+  EXPECT_DOUBLE_EQ(with.uncorrected, without.uncorrected);  // the same first pass
+  EXPECT_LT(with.corrected, 0.2 * without.corrected);
+  EXPECT_LT(with.corrected, 0.006);
+  EXPECT_LT(without.cart, 0.006);  // cart-table tracking, 1.6 s preview, 1 s steps
+}
+
+// Positions' central differences match the reported velocities (the swing foot, its yaw rate as
+// an angular velocity, and the CoM).
+TEST_F(TenStepWalk, VelocitiesAreTheDerivativesOfThePositions) {
+  const auto& S = walk_->samples();
+  const double dt = 0.002;
+  double worst_com = 0, worst_foot = 0, worst_w = 0;
+  for (std::size_t k = 1; k + 1 < S.size(); ++k) {
+    const Eigen::Vector3d v_com = (S[k + 1].p_WCom - S[k - 1].p_WCom) / (2 * dt);
+    worst_com = std::max(worst_com, (v_com - S[k].v_WCom).norm());
+    for (int f = 0; f < 2; ++f) {
+      const Eigen::Vector3d v = (S[k + 1].p_WF[f] - S[k - 1].p_WF[f]) / (2 * dt);
+      worst_foot = std::max(worst_foot, (v - S[k].v_WF[f]).norm());
+      const Eigen::Matrix3d dR =
+          (rotation(S[k + 1].rpy_WF[f]) - rotation(S[k - 1].rpy_WF[f])) / (2 * dt);
+      const Eigen::Matrix3d W = dR * rotation(S[k].rpy_WF[f]).transpose();
+      const Eigen::Vector3d w(W(2, 1), W(0, 2), W(1, 0));
+      worst_w = std::max(worst_w, (w - S[k].w_WF[f]).norm());
+    }
+  }
+  // Central differences err by O(dt^2) times the third derivative (CoM jerk, swing jerk).
+  EXPECT_LT(worst_com, 1e-4) << worst_com;
+  EXPECT_LT(worst_foot, 2e-3) << worst_foot;
+  EXPECT_LT(worst_w, 1e-3) << worst_w;
+}
+
+TEST_F(TenStepWalk, FeetRestAtLiftOffAndTouchDownAndNeverGoBelowTheFloor) {
+  const auto& S = walk_->samples();
+  double lowest = 1.0;
+  int swings = 0;
+  for (std::size_t k = 1; k < S.size(); ++k) {
+    for (int f = 0; f < 2; ++f) {
+      lowest = std::min(lowest, S[k].p_WF[f].z());
+      const bool was_swing = !S[k - 1].double_support && index(S[k - 1].stance) != f;
+      const bool is_swing = !S[k].double_support && index(S[k].stance) != f;
+      if (was_swing != is_swing) {
+        ++swings;
+        // Zero velocity and acceleration at lift-off and touch-down: the swing's first sample is
+        // at rest, and one cycle inside the swing the velocity is still O(dt^2).
+        const std::size_t inside = is_swing ? k + 1 : k - 1;
+        if (is_swing) {
+          EXPECT_LT(S[k].v_WF[f].norm(), 1e-12) << "sample " << k;
+        }
+        EXPECT_LT(S[inside].v_WF[f].norm(), 2e-3) << "sample " << inside;
+        EXPECT_LT(S[inside].w_WF[f].norm(), 2e-3) << "sample " << inside;
+      }
+    }
+  }
+  EXPECT_EQ(swings, 20);  // lift-off and touch-down of 10 swings
+  EXPECT_GE(lowest, 0.0);
+}
+
+TEST_F(TenStepWalk, EndsAtRestAboveTheFeetMidpoint) {
+  const TaskSample& last = walk_->samples().back();
+  const Eigen::Vector3d mid = 0.5 * (last.p_WF[0] + last.p_WF[1]);
+  EXPECT_LT(last.v_WCom.norm(), 2e-4);
+  EXPECT_LT((last.p_WCom.head<2>() - mid.head<2>()).norm(), 1e-3);
+  EXPECT_NEAR(last.p_WCom.z(), 0.90, 1e-12);
+  EXPECT_NEAR(last.p_WF[0].x(), 2.7, 1e-12);
+  EXPECT_NEAR(last.p_WF[1].x(), 2.7, 1e-12);
+  EXPECT_TRUE(last.double_support);
+  // The first sample stands at rest too.
+  const TaskSample& first = walk_->samples().front();
+  EXPECT_EQ(first.v_WCom.norm(), 0.0);
+  EXPECT_EQ(first.p_WCom.head<2>().norm(), 0.0);
+}
+
+TEST_F(TenStepWalk, StanceFollowsTheDocumentedRule) {
+  for (const TaskSample& s : walk_->samples()) {
+    if (s.step >= 0 && s.step < 10 && !s.double_support) {
+      EXPECT_EQ(s.stance, other((*steps_)[s.step].swing));
+    } else if (s.step >= 0 && s.step < 9) {
+      EXPECT_EQ(s.stance, other((*steps_)[s.step + 1].swing));  // supports next
+    } else if (s.step == -1) {
+      EXPECT_EQ(s.stance, other((*steps_)[0].swing));
+    } else {
+      EXPECT_EQ(s.stance, (*steps_)[9].swing);  // landed last
+    }
+  }
+}
+
+// Feeding footsteps one at a time, just in time, gives exactly the batch result.
+TEST(WalkingPattern, IncrementalPlanningEqualsBatch) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  WalkingPatternGenerator batch;
+  test::plan_all(batch, steps);
+
+  WalkingPatternGenerator g;
+  g.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+  std::size_t next = 0;
+  int phases = 0;
+  while (!g.done()) {
+    auto out = g.plan_step();
+    if (out.empty()) {
+      if (next < steps.size()) {
+        g.add_footstep(steps[next++]);
+      } else {
+        g.finish();
+      }
+      continue;
+    }
+    ++phases;
+  }
+  EXPECT_EQ(phases, 12);  // start, 10 steps, end
+  ASSERT_EQ(g.samples().size(), batch.samples().size());
+  for (std::size_t k = 0; k < g.samples().size(); ++k) {
+    ASSERT_EQ(g.samples()[k].p_WCom, batch.samples()[k].p_WCom) << k;
+    ASSERT_EQ(g.samples()[k].zmp, batch.samples()[k].zmp) << k;
+  }
+}
+
+// SSTA's case: raising one swing's supporting points to 0.161 m changes the three-mass ZMP of the
+// cart-table motion during that swing, and the correction compensates it.
+TEST(WalkingPattern, ASwingEditShowsUpInTheZmpAndIsCompensated) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  WalkingPatternGenerator base;
+  test::plan_all(base, steps);
+
+  WalkingPatternGenerator edited;
+  edited.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+  for (const Footstep& s : steps) edited.add_footstep(s);
+  SwingSupportPoints p = edited.swing_points(4);
+  for (std::size_t i = 1; i + 1 < p.w.size(); ++i) p.w[i](2) = 0.161;  // step over exp1's box
+  p.w[2](2) = 0.20;
+  edited.set_swing_points(4, p);
+  edited.finish();
+  while (!edited.done()) ASSERT_FALSE(edited.plan_step().empty());
+
+  double changed = 0, apex = 0;
+  for (std::size_t k = 0; k < base.samples().size(); ++k) {
+    const TaskSample &a = base.samples()[k], &b = edited.samples()[k];
+    changed = std::max(changed, (a.zmp_uncorrected - b.zmp_uncorrected).norm());
+    if (b.step == 4) apex = std::max(apex, b.p_WF[index(steps[4].swing)].z());
+  }
+  const ZmpErrors e = zmp_errors(edited);
+  std::printf("raised swing: three-mass ZMP moves by up to %.1f mm; error %.2f mm corrected, "
+              "%.2f mm uncorrected\n",
+              changed * 1e3, e.corrected * 1e3, e.uncorrected * 1e3);
+  EXPECT_GE(apex, 0.20 - 1e-9);  // through the raised apex point, not far above it
+  EXPECT_LT(apex, 0.23);
+  EXPECT_GT(changed, 0.005);
+  EXPECT_LT(e.corrected, 0.2 * e.uncorrected);
+}
+
+TEST(WalkingPattern, SwingEditsAfterPlanningAndBadEndsAreRejected) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  WalkingPatternGenerator g;
+  test::plan_all(g, steps);
+  EXPECT_THAT(error_of([&] { g.set_swing_points(2, g.swing_points(2)); }),
+              HasSubstr("logic_error: WalkingPatternGenerator::set_swing_points: step 2 is already planned"));
+  WalkingPatternGenerator h;
+  h.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+  for (const Footstep& s : steps) h.add_footstep(s);
+  SwingSupportPoints p = h.swing_points(3);
+  p.w.back()(0) += 0.05;
+  EXPECT_THAT(error_of([&] { h.set_swing_points(3, p); }), HasSubstr("must stay"));
+  p = h.swing_points(3);
+  p.w[2](2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(error_of([&] { h.set_swing_points(3, p); }), HasSubstr("point 2 must be finite"));
+  p = h.swing_points(3);
+  p.w[1](2) = -0.01;
+  EXPECT_THAT(error_of([&] { h.set_swing_points(3, p); }), HasSubstr("above the floor"));
+}
+
+TEST(WalkingPattern, BadFootstepsAndOptionsThrowNamingTheValue) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  WalkingPatternGenerator g;
+  Footstep s{Side::kRight, {0.3, -0.09, 0.0}, 0.05, 1.0};
+  Footstep bad = s;
+  bad.target.x = nan;
+  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }), HasSubstr("target must be finite, got (nan"));
+  bad = s;
+  bad.step_time = -1.0;
+  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }), HasSubstr("step_time [s] must be in [0.22, 60], got -1"));
+  bad = s;
+  bad.step_height = 2.0;
+  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }), HasSubstr("step_height [m] must be in [0, 1], got 2"));
+  EXPECT_THAT(error_of([&] { g.reset({nan, 0, 0}, {0, 0, 0}); }), HasSubstr("feet must be finite"));
+  g.finish();
+  EXPECT_THAT(error_of([&] { g.add_footstep(s); }), HasSubstr("the walk is finished"));
+
+  auto with = [](auto edit) {
+    WalkingOptions o;
+    edit(o);
+    return error_of([&] { WalkingPatternGenerator x(o); });
+  };
+  EXPECT_THAT(with([](WalkingOptions& o) { o.sample_time = 0; }), HasSubstr("sample_time [s] must be in"));
+  EXPECT_THAT(with([&](WalkingOptions& o) { o.com_height = nan; }), HasSubstr("com_height [m] must be in [0.1, 5], got nan"));
+  EXPECT_THAT(with([](WalkingOptions& o) { o.start_hold_time = 0.5; }), HasSubstr("start_hold_time [s] (at least preview_horizon) must be in [1.6, 60], got 0.5"));
+  EXPECT_THAT(with([](WalkingOptions& o) { o.torso_mass = -1; }), HasSubstr("torso_mass"));
+  EXPECT_THAT(with([](WalkingOptions& o) { o.r_input = 0; }), HasSubstr("r_input"));
+}
+
+TEST(WalkingPattern, StandingStillStaysAtRest) {
+  WalkingPatternGenerator g;
+  test::plan_all(g, {});
+  for (const TaskSample& s : g.samples()) {
+    ASSERT_EQ(s.p_WCom.head<2>().norm(), 0.0);
+    ASSERT_EQ(s.zmp.norm(), 0.0);
+  }
+}
+
+// A walk with turns and side steps: the support-polygon margin and the rest at the end hold too.
+TEST(WalkingPattern, TurnsAndSideStepsKeepTheZmpInside) {
+  const std::vector<Footstep> steps =
+      test::footsteps({WalkCommand::walk(1.2, 0.3), WalkCommand::turn(M_PI / 2),
+                       WalkCommand::side(-0.3), WalkCommand::walk(0.8, 0.4)});
+  WalkingPatternGenerator g;
+  test::plan_all(g, steps);
+  double margin = 1.0;
+  for (const TaskSample& s : g.samples()) {
+    margin = std::min(margin, signed_distance(g.support_polygon(s), s.zmp));
+  }
+  const TaskSample& last = g.samples().back();
+  std::printf("walk-turn-side-walk (%zu footsteps): min ZMP margin %.1f mm, max error %.2f mm\n",
+              steps.size(), margin * 1e3, zmp_errors(g).corrected * 1e3);
+  EXPECT_GT(margin, 0.03);
+  EXPECT_LT(last.v_WCom.norm(), 2e-4);
+  EXPECT_NEAR(last.rpy_WF[0].z(), M_PI / 2, 1e-9);
+}
+
+}  // namespace
+}  // namespace hurdle::walking
