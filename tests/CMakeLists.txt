@@ -46,4 +46,6 @@ hurdle_add_tests(walking
     walking/robot_model_test.cpp
     walking/kinematics_test.cpp
     walking/rmrc_test.cpp
-    walking/walk_test.cpp)
+    walking/walk_test.cpp
+    walking/preview_control_test.cpp
+    walking/walking_pattern_test.cpp)

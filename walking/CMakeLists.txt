@@ -6,6 +6,12 @@ hurdle_add_module(walking
   kinematics.cpp
   collision_model.cpp
   rmrc.cpp
+  preview_control.cpp
+  step_planner.cpp
+  support_polygon.cpp
+  swing_trajectory.cpp
+  walking_pattern.cpp
+  walk.cpp
 )
 target_link_libraries(hurdle_walking
   PUBLIC hurdle::geometry Eigen3::Eigen
