@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "datasets/io.hpp"
+#include "datasets/scene.hpp"
 #include "datasets/synth.hpp"
 #include "perception/obstacle_detector.hpp"
 #include "perception/report.hpp"
