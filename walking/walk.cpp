@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "geometry/check.hpp"
+
 namespace hurdle::walking {
 
 Eigen::VectorXd nominal_posture(const RobotModel& m) {
@@ -68,6 +70,7 @@ void WalkOptions::validate() const {
   limits.validate();
   pattern.validate();
   controller.validate();
+  geometry::check_in_range("WalkOptions", "stop_task_error", stop_task_error, 1e-6, 1.0);
   if (std::abs(pattern.sample_time - controller.dt) > 1e-12) {
     throw std::invalid_argument("WalkOptions: pattern.sample_time (" +
                                 std::to_string(pattern.sample_time) + ") must equal controller.dt (" +
@@ -148,6 +151,14 @@ WalkLog run_walk(const RobotModel& model, const CollisionModel& collision,
       rep.completed = false;
       rep.stop_reason = "control cycle at t = " + std::to_string(s.t) +
                         " s failed (singular task Jacobian or non-finite reference); robot stopped";
+      break;
+    }
+    if (w.cycle.position_error > options.stop_task_error) {
+      rep.completed = false;
+      rep.stop_reason = "task error " + std::to_string(w.cycle.position_error) + " m at t = " +
+                        std::to_string(s.t) + " s exceeds stop_task_error (" +
+                        std::to_string(options.stop_task_error) +
+                        " m): the reference left the legs' reach; robot stopped";
       break;
     }
   }

@@ -35,6 +35,9 @@ struct WalkOptions {
   StepLimits limits;
   WalkingOptions pattern;
   ControllerOptions controller;
+  /// The walk stops (safely: the robot holds its posture) when the task error exceeds this [m],
+  /// e.g. when a reference leaves the legs' reach.
+  double stop_task_error = 0.01;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };

@@ -88,5 +88,19 @@ TEST(Walk, RefusesCommandsTheRobotCannotFollow) {
   expect_refused(fast, "time");
 }
 
+TEST(Walk, AStepBeyondTheLegsReachStopsTheRobotSafely) {
+  // Allow the planner a step the legs cannot reach at this CoM height: the controller's task
+  // error grows as the front knee straightens, and the walk stops before it diverges.
+  WalkOptions options;
+  options.limits.max_step_length = 0.6;
+  const WalkLog log = run_walk(test::lola(), test::lola_collision(),
+                               {WalkCommand::walk_steps(1.2, 0.6)}, options);
+  EXPECT_FALSE(log.report.completed);
+  EXPECT_THAT(log.report.stop_reason, ::testing::HasSubstr("reach"));
+  EXPECT_LE(log.report.max_task_error_m, 2 * options.stop_task_error);
+  for (const RobotState& s : log.states) ASSERT_TRUE(s.q.allFinite());
+  for (const WalkSample& w : log.samples) ASSERT_TRUE(w.achieved.p_WCm.allFinite());
+}
+
 }  // namespace
 }  // namespace hurdle::walking
