@@ -56,6 +56,8 @@ int run_walk_command(const std::string& scene_name, int steps, double step_lengt
   std::printf("  min joint-limit margin %.4f rad (software limits)\n", r.min_joint_limit_margin_rad);
   std::printf("  min ZMP margin        %.4f m (three-mass ZMP inside the support polygon)\n",
               r.min_zmp_margin_m);
+  std::printf("  min achieved ZMP margin %.4f m (multi-body ZMP of the achieved motion)\n",
+              r.min_achieved_zmp_margin_m);
   std::printf("  final CoM speed       %.2g m/s\n", r.final_com_speed_mps);
   std::printf("  control cycle         %.1f us median, %.1f us max; planning %.1f ms\n",
               r.cycle_time_us, r.cycle_time_max_us, r.planning_time_ms);

@@ -63,6 +63,20 @@ RmrcController::RmrcController(const RobotModel& model, const CollisionModel& co
                                 std::to_string(model.joint_count()) + " joint angles, got " +
                                 std::to_string(q_posture.size()));
   }
+  // The null-space step is an explicit gradient step of size dt * gain * curvature per cycle
+  // (W^-1 <= 1 scales it down further): above 1 it overshoots every cycle.
+  double min_range = std::numeric_limits<double>::infinity();
+  for (const Joint& j : model.joints()) min_range = std::min(min_range, j.soft_upper - j.soft_lower);
+  const double curvature = options_.posture_weight / (min_range * min_range) +
+                           options_.limit_weight / (options_.limit_buffer * options_.limit_buffer);
+  const double step_gain = options_.null_space_gain * options_.dt * curvature /
+                           std::min({options_.base_weight, options_.arm_weight, options_.joint_weight, 1.0});
+  if (!(step_gain < 1.0)) {
+    throw std::invalid_argument(
+        "ControllerOptions: null_space_gain * dt * (posture_weight / range^2 + limit_weight / "
+        "limit_buffer^2) must be below 1 for a stable null-space motion, got " +
+        std::to_string(step_gain));
+  }
   sole_ = {model.body_index("left_sole"), model.body_index("right_sole")};
   torso_ = model.body_index("torso");
   geometry::CollisionEnvironment::Options env_options;

@@ -55,7 +55,9 @@ struct ControllerOptions {
   double posture_weight = 20.0;
   /// Joint-limit cost: quadratic in how far a joint is inside the last `limit_buffer` [rad]
   /// before its software limit, scaled by limit_weight.
-  double limit_buffer = 0.15, limit_weight = 50.0;
+  /// The cost's curvature times dt (times null_space_gain) must stay below 1, or the null-space
+  /// motion overshoots and chatters at the cycle rate; the constructor checks it.
+  double limit_buffer = 0.15, limit_weight = 2.0;
   /// Self-collision cost (piecewise cubic and quadratic in the SSV distance d, C2):
   /// s0 (d_a - d)^3 / (3 d_a^2) for 0 <= d < d_a, continued quadratically below 0.
   double self_activation_distance = 0.05, self_cost_scale = 5.0;

@@ -162,6 +162,41 @@ WalkLog run_walk(const RobotModel& model, const CollisionModel& collision,
       break;
     }
   }
+  // The ZMP of the achieved motion: every body a point mass, accelerations by central
+  // differences over the recorded states (interior samples).
+  {
+    const double dt = options.controller.dt, g = options.pattern.gravity;
+    KinematicsData data(model);
+    std::vector<std::vector<Eigen::Vector3d>> com(3, std::vector<Eigen::Vector3d>(model.body_count()));
+    const auto body_coms = [&](std::size_t k, std::vector<Eigen::Vector3d>& out) {
+      forward_kinematics(model, log.states[k], data);
+      for (int i = 0; i < model.body_count(); ++i) out[i] = data.X_WB[i] * model.body(i).p_BCm;
+    };
+    rep.min_achieved_zmp_margin_m = std::numeric_limits<double>::infinity();
+    if (log.states.size() >= 3) {
+      body_coms(0, com[0]);
+      body_coms(1, com[1]);
+      for (std::size_t k = 1; k + 1 < log.states.size(); ++k) {
+        body_coms(k + 1, com[(k + 1) % 3]);
+        const auto& prev = com[(k - 1) % 3];
+        const auto& cur = com[k % 3];
+        const auto& next = com[(k + 1) % 3];
+        double num_x = 0.0, num_y = 0.0, den = 0.0;
+        for (int i = 0; i < model.body_count(); ++i) {
+          const double m = model.body(i).mass;
+          if (m <= 0.0) continue;
+          const Eigen::Vector3d a = (next[i] - 2.0 * cur[i] + prev[i]) / (dt * dt);
+          num_x += m * (cur[i].x() * (a.z() + g) - cur[i].z() * a.x());
+          num_y += m * (cur[i].y() * (a.z() + g) - cur[i].z() * a.y());
+          den += m * (a.z() + g);
+        }
+        WalkSample& w = log.samples[k];
+        w.zmp_achieved = Eigen::Vector2d(num_x / den, num_y / den);
+        w.zmp_achieved_margin = signed_distance(generator.support_polygon(samples[k]), w.zmp_achieved);
+        rep.min_achieved_zmp_margin_m = std::min(rep.min_achieved_zmp_margin_m, w.zmp_achieved_margin);
+      }
+    }
+  }
   // Final rest: the achieved CoM speed over the last 100 ms.
   const std::size_t n = log.samples.size(), back = std::min<std::size_t>(n - 1, 50);
   rep.final_com_speed_mps = (log.samples[n - 1].achieved.p_WCm - log.samples[n - 1 - back].achieved.p_WCm).norm() /
@@ -212,7 +247,8 @@ void write_walk(const WalkLog& log, const RobotModel& model, const std::string& 
     }
     for (const char* c : {"x", "y", "z"}) traj << ',' << kind << "_com_" << c;
   }
-  traj << ",zmp_ref_x,zmp_ref_y,zmp_x,zmp_y,zmp_margin,double_support,task_error_m,"
+  traj << ",zmp_ref_x,zmp_ref_y,zmp_x,zmp_y,zmp_margin,zmp_achieved_x,zmp_achieved_y,"
+          "zmp_achieved_margin,double_support,task_error_m,"
           "task_error_rad,min_self_distance\n";
   for (const WalkSample& w : log.samples) {
     traj << w.t;
@@ -221,7 +257,8 @@ void write_walk(const WalkLog& log, const RobotModel& model, const std::string& 
       traj << ',' << r->p_WCm.x() << ',' << r->p_WCm.y() << ',' << r->p_WCm.z();
     }
     traj << ',' << w.zmp_ref.x() << ',' << w.zmp_ref.y() << ',' << w.zmp.x() << ',' << w.zmp.y()
-         << ',' << w.zmp_margin << ',' << (w.double_support ? 1 : 0) << ','
+         << ',' << w.zmp_margin << ',' << w.zmp_achieved.x() << ',' << w.zmp_achieved.y() << ','
+         << w.zmp_achieved_margin << ',' << (w.double_support ? 1 : 0) << ','
          << w.cycle.position_error << ',' << w.cycle.orientation_error << ','
          << w.cycle.min_self_distance << '\n';
   }
@@ -253,6 +290,7 @@ void write_walk(const WalkLog& log, const RobotModel& model, const std::string& 
       {"min_self_distance_m", r.min_self_distance_m},
       {"min_joint_limit_margin_rad", r.min_joint_limit_margin_rad},
       {"min_zmp_margin_m", r.min_zmp_margin_m},
+      {"min_achieved_zmp_margin_m", r.min_achieved_zmp_margin_m},
       {"final_com_speed_mps", r.final_com_speed_mps},
       {"cycle_time_us", r.cycle_time_us},
       {"cycle_time_max_us", r.cycle_time_max_us},

@@ -50,6 +50,10 @@ struct WalkSample {
   Eigen::Vector2d zmp_ref = Eigen::Vector2d::Zero();
   Eigen::Vector2d zmp = Eigen::Vector2d::Zero();  ///< three-mass ZMP of the planned motion
   double zmp_margin = 0.0;  ///< signed distance of `zmp` inside the support polygon [m]
+  /// ZMP of the achieved motion of the whole model (every body a point mass at its CoM,
+  /// accelerations by central differences of the recorded states) and its margin.
+  Eigen::Vector2d zmp_achieved = Eigen::Vector2d::Zero();
+  double zmp_achieved_margin = 0.0;
   bool double_support = true;
   CycleReport cycle;
   double cycle_time_us = 0.0;
@@ -64,7 +68,8 @@ struct WalkReport {
   double max_task_error_rad = 0.0;
   double min_self_distance_m = 0.0;
   double min_joint_limit_margin_rad = 0.0;  ///< inside the software limits
-  double min_zmp_margin_m = 0.0;
+  double min_zmp_margin_m = 0.0;           ///< three-mass ZMP of the planned motion
+  double min_achieved_zmp_margin_m = 0.0;  ///< multi-body ZMP of the achieved motion
   double final_com_speed_mps = 0.0;  ///< achieved CoM speed over the last 100 ms
   double cycle_time_us = 0.0;        ///< median wall time of one control cycle
   double cycle_time_max_us = 0.0;

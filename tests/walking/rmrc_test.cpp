@@ -148,6 +148,10 @@ TEST_F(Fixture, RejectsBadOptionsAndPostures) {
   bad.dt = 0.0;
   EXPECT_THROW(RmrcController(model, collision, bad, initial, posture(model)),
                std::invalid_argument);
+  ControllerOptions stiff;  // a null-space step that would overshoot every cycle
+  stiff.limit_weight = 50.0;
+  EXPECT_THROW(RmrcController(model, collision, stiff, initial, posture(model)),
+               std::invalid_argument);
   EXPECT_THROW(RmrcController(model, collision, options, initial, Eigen::VectorXd::Zero(3)),
                std::invalid_argument);
 }

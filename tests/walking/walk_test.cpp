@@ -26,6 +26,8 @@ TEST(Walk, TenStepsStayBalancedTrackedAndInsideTheLimits) {
   ASSERT_TRUE(r.completed) << r.stop_reason;
   EXPECT_GE(r.steps, 10);
   EXPECT_GT(r.min_zmp_margin_m, 0.01);  // the three-mass ZMP stays 1 cm inside the support
+  // The whole model's ZMP of the achieved motion (every body a point mass) stays inside too.
+  EXPECT_GT(r.min_achieved_zmp_margin_m, 0.0);
   EXPECT_LT(r.max_task_error_m, 1e-3);
   EXPECT_LT(r.max_task_error_rad, 0.01);
   EXPECT_GT(r.min_joint_limit_margin_rad, 0.0);
