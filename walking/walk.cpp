@@ -153,6 +153,12 @@ WalkLog run_walk(const RobotModel& model, const CollisionModel& collision,
                         " s failed (singular task Jacobian or non-finite reference); robot stopped";
       break;
     }
+    if (w.cycle.min_limit_margin < -kSoftwareLimitInset) {
+      rep.completed = false;
+      rep.stop_reason = "a joint reached its hardware limit at t = " + std::to_string(s.t) +
+                        " s: the reference needs more than the joint range; robot stopped";
+      break;
+    }
     if (w.cycle.position_error > options.stop_task_error) {
       rep.completed = false;
       rep.stop_reason = "task error " + std::to_string(w.cycle.position_error) + " m at t = " +
