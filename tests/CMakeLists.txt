@@ -19,6 +19,7 @@ hurdle_add_tests(geometry
     geometry/ssv_test.cpp
     geometry/distance_test.cpp
     geometry/distance_brute_force_test.cpp
+    geometry/distance_batch_test.cpp
     geometry/fcl_peer_test.cpp
     geometry/collision_environment_test.cpp
     geometry/bounding_box_test.cpp

@@ -1,0 +1,222 @@
+// Cross-checks the batched distances against the scalar distance() on 10,007 seeded random pairs
+// per pair type and instruction set (parallel, collinear, touching, identical and zero-length
+// cases forced in by test::random_pair, plus hand-made degenerate pairs), odd batch sizes for
+// the vector remainders, and the input checks.
+
+#include <gmock/gmock.h>
+
+#include "geometry/distance.hpp"
+#include "geometry/distance_batch.hpp"
+#include "tests/geometry/test_util.hpp"
+
+namespace hurdle::geometry {
+namespace {
+
+using Eigen::Vector3d;
+using test::Random;
+using ::testing::HasSubstr;
+
+constexpr int kPairs = 10007;  // not a multiple of any vector width
+
+struct Batch {
+  std::vector<Ssv> a, b;
+};
+
+// Random pairs of the types (ta, tb) plus degenerate ones: coincident points, zero-length
+// segments (alone, coincident, on the other core), identical and crossing segments, a point on
+// a segment. Those touching make the kernels take the scalar direction rule.
+Batch make_batch(SsvType ta, SsvType tb, int n, unsigned seed) {
+  Random rnd(seed);
+  Batch out;
+  auto make = [&](SsvType t, const Vector3d& p, const Vector3d& q, double r) {
+    return t == SsvType::kPoint ? Ssv::point(p, r) : Ssv::line(p, q, r);
+  };
+  const Vector3d o(1.5, -2.0, 0.25), x(0.3, 0.0, 0.0), y(0.0, 0.4, 0.0);
+  const std::pair<Ssv, Ssv> hand[] = {
+      {make(ta, o, o, 0.1), make(tb, o, o, 0.2)},                // coincident, zero length
+      {make(ta, o, o + x, 0.1), make(tb, o, o + x, 0.0)},        // identical
+      {make(ta, o - x, o + x, 0.0), make(tb, o - y, o + y, 0.1)},  // crossing at o
+      {make(ta, o + 0.5 * x, o, 0.0), make(tb, o, o + x, 0.1)},  // A on B (or touching B)
+      {make(ta, o + y, o + y, 0.1), make(tb, o, o + x, 0.1)},    // zero length beside B
+      {make(ta, o + y, o + y + x, 0.1), make(tb, o, o + x, 0.1)},  // parallel
+      {make(ta, o + x * 2.0, o + x * 3.0, 0.1), make(tb, o, o + x, 0.1)},  // collinear, apart
+  };
+  for (const auto& [a, b] : hand) {
+    out.a.push_back(a);
+    out.b.push_back(b);
+  }
+  while (static_cast<int>(out.a.size()) < n) {
+    std::string kind;
+    auto [a, b] = test::random_pair(rnd, ta, tb, &kind);
+    out.a.push_back(a);
+    out.b.push_back(b);
+  }
+  return out;
+}
+
+void run_batch(SsvType ta, SsvType tb, const SsvArrays& a, const SsvArrays& b,
+               const BatchOutput& out, BatchIsa isa) {
+  if (ta == SsvType::kPoint && tb == SsvType::kPoint) {
+    point_point_distances(a.points(), b.points(), out, isa);
+  } else if (ta == SsvType::kPoint) {
+    point_line_distances(a.points(), b.lines(), out, isa);
+  } else {
+    line_line_distances(a.lines(), b.lines(), out, isa);
+  }
+}
+
+struct Case {
+  SsvType a, b;
+  BatchIsa isa;
+};
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << to_string(c.a) << "-" << to_string(c.b) << " " << to_string(c.isa);
+}
+
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  return std::string(to_string(info.param.a)) + "_" + to_string(info.param.b) + "_" +
+         to_string(info.param.isa);
+}
+
+class BatchVsScalar : public ::testing::TestWithParam<Case> {};
+
+TEST_P(BatchVsScalar, MatchesScalarDistanceOnRandomAndDegeneratePairs) {
+  const Case c = GetParam();
+  if (!batch_isa_supported(c.isa)) GTEST_SKIP() << to_string(c.isa) << " not supported here";
+  const Batch in = make_batch(c.a, c.b, kPairs, 777u + static_cast<unsigned>(c.b) * 3u);
+  SsvArrays a, b;
+  a.assign(c.a, in.a);
+  b.assign(c.b, in.b);
+  BatchResults full, lean;
+  full.resize(in.a.size(), true);
+  lean.resize(in.a.size(), false);
+  run_batch(c.a, c.b, a, b, full.view(), c.isa);
+  run_batch(c.a, c.b, a, b, lean.view(), c.isa);
+
+  int touching = 0, identical = 0;
+  for (std::size_t i = 0; i < in.a.size(); ++i) {
+    const SsvDistance d = distance(in.a[i], in.b[i]);
+    SCOPED_TRACE(::testing::Message() << "pair " << i << ": A " << describe(in.a[i]) << ", B "
+                                      << describe(in.b[i]));
+    const double scale = 1.0 + d.p_core_A.cwiseAbs().maxCoeff() + d.p_core_B.cwiseAbs().maxCoeff();
+    const double tol = 1e-12 * scale;
+    ASSERT_NEAR(full.distance(i), d.distance, tol);
+    ASSERT_LE((full.n_BA(i) - d.n_BA).norm(), 1e-12);
+    ASSERT_LE((full.p_core_A(i) - d.p_core_A).norm(), tol);
+    ASSERT_LE((full.p_core_B(i) - d.p_core_B).norm(), tol);
+    // Without witnesses: the same numbers.
+    ASSERT_EQ(lean.distance(i), full.distance(i));
+    ASSERT_EQ(lean.n_BA(i), full.n_BA(i));
+    if (d.core_distance <= kTouchingDistance) ++touching;
+    if (full.distance(i) == d.distance && full.n_BA(i) == d.n_BA &&
+        full.p_core_A(i) == d.p_core_A && full.p_core_B(i) == d.p_core_B) {
+      ++identical;
+    }
+  }
+  // The scalar direction rule for touching cores was exercised.
+  EXPECT_GE(touching, 3);
+  std::printf("[ %s ] %zu pairs, %d with touching cores, %d bit-identical to distance()\n",
+              case_name({c, 0}).c_str(), in.a.size(), touching, identical);
+}
+
+TEST_P(BatchVsScalar, EverySmallBatchSizeMatches) {
+  const Case c = GetParam();
+  if (!batch_isa_supported(c.isa)) GTEST_SKIP() << to_string(c.isa) << " not supported here";
+  const Batch in = make_batch(c.a, c.b, 40, 99u);
+  SsvArrays a, b;
+  BatchResults out;
+  for (std::size_t n = 0; n <= 40; ++n) {
+    a.assign(c.a, std::span(in.a).first(n));
+    b.assign(c.b, std::span(in.b).first(n));
+    out.resize(n, true);
+    run_batch(c.a, c.b, a, b, out.view(), c.isa);
+    for (std::size_t i = 0; i < n; ++i) {
+      const SsvDistance d = distance(in.a[i], in.b[i]);
+      ASSERT_NEAR(out.distance(i), d.distance, 1e-12 * (1.0 + std::abs(d.distance)))
+          << "size " << n << ", pair " << i;
+      ASSERT_LE((out.n_BA(i) - d.n_BA).norm(), 1e-12) << "size " << n << ", pair " << i;
+    }
+  }
+}
+
+std::vector<Case> all_cases() {
+  std::vector<Case> cases;
+  for (BatchIsa isa : {BatchIsa::kBaseline, BatchIsa::kAvx2, BatchIsa::kAvx512}) {
+    cases.push_back({SsvType::kPoint, SsvType::kPoint, isa});
+    cases.push_back({SsvType::kPoint, SsvType::kLine, isa});
+    cases.push_back({SsvType::kLine, SsvType::kLine, isa});
+  }
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTypes, BatchVsScalar, ::testing::ValuesIn(all_cases()), case_name);
+
+TEST(DistanceBatch, DefaultInstructionSetIsTheBestSupported) {
+  const BatchIsa isa = batch_isa();
+  EXPECT_TRUE(batch_isa_supported(isa));
+  EXPECT_TRUE(batch_isa_supported(BatchIsa::kBaseline));
+  for (BatchIsa better : {BatchIsa::kAvx2, BatchIsa::kAvx512}) {
+    if (static_cast<int>(better) > static_cast<int>(isa)) {
+      EXPECT_FALSE(batch_isa_supported(better));
+    }
+  }
+  // The default overload gives what the explicit one does.
+  const Batch in = make_batch(SsvType::kLine, SsvType::kLine, 100, 5u);
+  SsvArrays a, b;
+  a.assign(SsvType::kLine, in.a);
+  b.assign(SsvType::kLine, in.b);
+  BatchResults r1, r2;
+  r1.resize(100, true);
+  r2.resize(100, true);
+  line_line_distances(a.lines(), b.lines(), r1.view());
+  line_line_distances(a.lines(), b.lines(), r2.view(), isa);
+  for (std::size_t i = 0; i < 100; ++i) EXPECT_EQ(r1.distance(i), r2.distance(i));
+}
+
+TEST(DistanceBatch, RejectsMismatchedSizesNamingTheSpan) {
+  const Batch in = make_batch(SsvType::kPoint, SsvType::kLine, 8, 1u);
+  SsvArrays a, b;
+  a.assign(SsvType::kPoint, in.a);
+  b.assign(SsvType::kLine, std::span(in.b).first(7));
+  BatchResults out;
+  out.resize(8, true);
+  try {
+    point_line_distances(a.points(), b.lines(), out.view());
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("point_line_distances: expected 8 elements in b.x0"));
+    EXPECT_THAT(e.what(), HasSubstr("got 7"));
+  }
+  b.assign(SsvType::kLine, in.b);
+  BatchOutput partial = out.view();
+  partial.b_z = {};  // witnesses are all or nothing
+  EXPECT_THROW(point_line_distances(a.points(), b.lines(), partial), std::invalid_argument);
+  BatchOutput short_out = out.view();
+  short_out.n_y = short_out.n_y.first(3);
+  try {
+    point_line_distances(a.points(), b.lines(), short_out);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("out.n_y"));
+  }
+}
+
+TEST(DistanceBatch, SsvArraysRejectWrongTypes) {
+  const std::vector<Ssv> mixed = {Ssv::point({0, 0, 0}, 0.1), Ssv::line({0, 0, 0}, {1, 0, 0}, 0.1)};
+  SsvArrays arrays;
+  try {
+    arrays.assign(SsvType::kPoint, mixed);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("got a line-SSV at index 1"));
+  }
+  EXPECT_THROW(arrays.assign(SsvType::kTriangle, {}), std::invalid_argument);
+  arrays.assign(SsvType::kPoint, std::span(mixed).first(1));
+  EXPECT_EQ(arrays.size(), 1u);
+  EXPECT_EQ(arrays.points().r[0], 0.1);
+  EXPECT_THROW(arrays.lines(), std::logic_error);
+}
+
+}  // namespace
+}  // namespace hurdle::geometry
