@@ -45,7 +45,7 @@ struct Args {
     const double cd = std::sqrt(dx * dx + dy * dy + dz * dz);          \
     const bool apart = cd > kTouchingDistance;                         \
     const double inv = apart ? 1.0 / cd : 0.0;                         \
-    touching += apart ? 0 : 1;                                         \
+    touching = apart ? touching : touching + 1; /* this form vectorises for SSE2 */ \
     o_d[i] = cd - ra - rb;                                             \
     o_nx[i] = dx * inv;                                                \
     o_ny[i] = dy * inv;                                                \

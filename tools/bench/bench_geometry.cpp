@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <fcl/geometry/shape/capsule.h>
@@ -19,14 +20,18 @@
 
 #include "geometry/collision_environment.hpp"
 #include "geometry/distance.hpp"
+#include "geometry/distance_batch.hpp"
 #include "tools/bench/summary_reporter.hpp"
 
 namespace {
 
 using Eigen::Vector3d;
+using hurdle::geometry::BatchIsa;
+using hurdle::geometry::BatchResults;
 using hurdle::geometry::CollisionEnvironment;
 using hurdle::geometry::CollisionResult;
 using hurdle::geometry::Ssv;
+using hurdle::geometry::SsvArrays;
 using hurdle::geometry::SsvType;
 
 constexpr std::size_t kInputs = 1024;  // a power of two: index by mask
@@ -92,6 +97,79 @@ BENCHMARK(point_triangle);
 BENCHMARK(line_line);
 BENCHMARK(line_triangle);
 BENCHMARK(triangle_triangle);
+
+// The batched kernels on the same inputs. The SoA copies are made beforehand (as FCL's shapes
+// are); one call per iteration computes all kInputs pairs and writes every signed distance,
+// direction and both core witnesses to memory (ten doubles per pair). `copy`: the iteration
+// also fills the SoA arrays from the Ssv objects (what a caller holding Ssvs pays).
+void run_batch(benchmark::State& state, SsvType ta, SsvType tb, BatchIsa isa, bool copy = false) {
+  if (!hurdle::geometry::batch_isa_supported(isa)) {
+    state.SkipWithError("instruction set not supported on this CPU");
+    return;
+  }
+  const Inputs& in = inputs(ta, tb);
+  SsvArrays a, b;
+  a.assign(ta, in.a);
+  b.assign(tb, in.b);
+  BatchResults out;
+  out.resize(kInputs, true);
+  for (auto _ : state) {
+    if (copy) {
+      a.assign(ta, in.a);
+      b.assign(tb, in.b);
+    }
+    if (ta == SsvType::kPoint && tb == SsvType::kPoint) {
+      point_point_distances(a.points(), b.points(), out.view(), isa);
+    } else if (ta == SsvType::kPoint) {
+      point_line_distances(a.points(), b.lines(), out.view(), isa);
+    } else {
+      line_line_distances(a.lines(), b.lines(), out.view(), isa);
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(kInputs));
+  state.SetLabel(to_string(isa));
+  state.counters["pairs"] = static_cast<double>(kInputs);
+}
+
+const BatchIsa kBest = hurdle::geometry::batch_isa();
+void point_point_batch(benchmark::State& s) {
+  run_batch(s, SsvType::kPoint, SsvType::kPoint, kBest);
+}
+void point_line_batch(benchmark::State& s) { run_batch(s, SsvType::kPoint, SsvType::kLine, kBest); }
+void line_line_batch(benchmark::State& s) { run_batch(s, SsvType::kLine, SsvType::kLine, kBest); }
+void line_line_batch_with_copy(benchmark::State& s) {
+  run_batch(s, SsvType::kLine, SsvType::kLine, kBest, true);
+}
+void point_point_batch_avx2(benchmark::State& s) {
+  run_batch(s, SsvType::kPoint, SsvType::kPoint, BatchIsa::kAvx2);
+}
+void point_line_batch_avx2(benchmark::State& s) {
+  run_batch(s, SsvType::kPoint, SsvType::kLine, BatchIsa::kAvx2);
+}
+void line_line_batch_avx2(benchmark::State& s) {
+  run_batch(s, SsvType::kLine, SsvType::kLine, BatchIsa::kAvx2);
+}
+void point_point_batch_baseline(benchmark::State& s) {
+  run_batch(s, SsvType::kPoint, SsvType::kPoint, BatchIsa::kBaseline);
+}
+void point_line_batch_baseline(benchmark::State& s) {
+  run_batch(s, SsvType::kPoint, SsvType::kLine, BatchIsa::kBaseline);
+}
+void line_line_batch_baseline(benchmark::State& s) {
+  run_batch(s, SsvType::kLine, SsvType::kLine, BatchIsa::kBaseline);
+}
+BENCHMARK(point_point_batch);
+BENCHMARK(point_line_batch);
+BENCHMARK(line_line_batch);
+BENCHMARK(line_line_batch_with_copy);
+BENCHMARK(point_point_batch_avx2);
+BENCHMARK(point_line_batch_avx2);
+BENCHMARK(line_line_batch_avx2);
+BENCHMARK(point_point_batch_baseline);
+BENCHMARK(point_line_batch_baseline);
+BENCHMARK(line_line_batch_baseline);
 
 // FCL on the same inputs: spheres at the points, capsules around the segments (FCL's capsule is
 // centred on its frame's origin along its z axis). Shapes and transforms are built beforehand.
@@ -340,6 +418,42 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
                 std::string(ours) == "line_line"
                     ? (b / a >= 3.0 ? "  (target >= 3x: met)" : "  (target >= 3x: MISSED)")
                     : "");
+  }
+  std::printf("\nBatched kernels (%s unless named; SoA in, distance, n_BA and both core witnesses"
+              " out) [ns per pair]:\n",
+              to_string(kBest));
+  const std::tuple<const char*, const char*, double> batches[] = {
+      {"point_point_batch", "point_point", 2.3},
+      {"point_line_batch", "point_line", 4.4},
+      {"line_line_batch", "line_line", 17.0},
+      {"line_line_batch_with_copy", "line_line", 17.0},
+      {"point_point_batch_avx2", "point_point", 2.3},
+      {"point_line_batch_avx2", "point_line", 4.4},
+      {"line_line_batch_avx2", "line_line", 17.0},
+      {"point_point_batch_baseline", "point_point", 2.3},
+      {"point_line_batch_baseline", "point_line", 4.4},
+      {"line_line_batch_baseline", "line_line", 17.0}};
+  for (const auto& [name, scalar, target] : batches) {
+    const double t = get(name), s = get(scalar);
+    if (t <= 0) continue;
+    std::printf("  %-26s %7.2f ns   target <= %5.1f   %-6s   scalar %s %.2f ns: %.1fx faster\n",
+                name, t, target, t <= target ? "met" : "MISSED", scalar, s, s / t);
+  }
+  std::printf("\nBatched vs. FCL 0.7 dedicated routines, same inputs (FCL time / batch time):\n");
+  const std::pair<const char*, const char*> batch_peers[] = {
+      {"point_point_batch", "fcl_sphere_sphere"},
+      {"point_line_batch", "fcl_sphere_capsule"},
+      {"line_line_batch", "fcl_capsule_capsule"},
+      {"line_line_batch_with_copy", "fcl_capsule_capsule"},
+      {"line_line_batch_avx2", "fcl_capsule_capsule"},
+      {"line_line_batch_baseline", "fcl_capsule_capsule"}};
+  for (const auto& [ours, theirs] : batch_peers) {
+    const double a = get(ours), b = get(theirs);
+    if (a <= 0 || b <= 0) continue;
+    const bool capsules = std::string(theirs) == "fcl_capsule_capsule";
+    std::printf("  %-26s %7.2f ns   %-20s %7.2f ns   ratio %5.2fx%s\n", ours, a, theirs, b, b / a,
+                capsules ? (b / a >= 3.0 ? "  (target >= 3x: met)" : "  (target >= 3x: MISSED)")
+                         : "");
   }
   const double culled = get("environment_culled"), all = get("environment_all_pairs");
   if (culled > 0) {
