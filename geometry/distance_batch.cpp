@@ -248,31 +248,33 @@ const Kernels& kernels(BatchIsa isa) {
   return kKernels_baseline;
 }
 
-void check_size(const char* function, const char* name, std::size_t got, std::size_t expected) {
+// `prefix` + `name` names the span in the message (built only when it is thrown).
+void check_size(const char* function, const char* prefix, const char* name, std::size_t got,
+                std::size_t expected) {
   if (got != expected) {
     throw std::invalid_argument(std::string(function) + ": expected " + std::to_string(expected) +
-                                " elements in " + name + " (a.size()), got " +
+                                " elements in " + prefix + name + " (a.size()), got " +
                                 std::to_string(got));
   }
 }
 
-void add_points(const char* function, char side, const PointBatch& p, std::size_t n,
+void add_points(const char* function, const char* side, const PointBatch& p, std::size_t n,
                 const double* (&dst)[7]) {
   const std::span<const double>* spans[4] = {&p.x, &p.y, &p.z, &p.r};
   const char* names[4] = {"x", "y", "z", "r"};
   const int slots[4] = {0, 1, 2, 6};
   for (int j = 0; j < 4; ++j) {
-    check_size(function, (std::string(1, side) + "." + names[j]).c_str(), spans[j]->size(), n);
+    check_size(function, side, names[j], spans[j]->size(), n);
     dst[slots[j]] = spans[j]->data();
   }
 }
 
-void add_lines(const char* function, char side, const LineBatch& l, std::size_t n,
+void add_lines(const char* function, const char* side, const LineBatch& l, std::size_t n,
                const double* (&dst)[7]) {
   const std::span<const double>* spans[7] = {&l.x0, &l.y0, &l.z0, &l.x1, &l.y1, &l.z1, &l.r};
   const char* names[7] = {"x0", "y0", "z0", "x1", "y1", "z1", "r"};
   for (int j = 0; j < 7; ++j) {
-    check_size(function, (std::string(1, side) + "." + names[j]).c_str(), spans[j]->size(), n);
+    check_size(function, side, names[j], spans[j]->size(), n);
     dst[j] = spans[j]->data();
   }
 }
@@ -280,15 +282,15 @@ void add_lines(const char* function, char side, const LineBatch& l, std::size_t 
 void add_output(const char* function, const BatchOutput& out, std::size_t n, Args& k) {
   const std::span<double>* spans[10] = {&out.distance, &out.n_x, &out.n_y, &out.n_z, &out.a_x,
                                         &out.a_y,      &out.a_z, &out.b_x, &out.b_y, &out.b_z};
-  const char* names[10] = {"out.distance", "out.n_x", "out.n_y", "out.n_z", "out.a_x",
-                           "out.a_y",      "out.a_z", "out.b_x", "out.b_y", "out.b_z"};
+  const char* names[10] = {"distance", "n_x", "n_y", "n_z", "a_x",
+                           "a_y",      "a_z", "b_x", "b_y", "b_z"};
   k.witnesses = !out.a_x.empty();
   for (int j = 0; j < 10; ++j) {
     if (j < 4 || k.witnesses) {
-      check_size(function, names[j], spans[j]->size(), n);
+      check_size(function, "out.", names[j], spans[j]->size(), n);
       k.o[j] = spans[j]->data();
     } else {
-      check_size(function, names[j], spans[j]->size(), 0);
+      check_size(function, "out.", names[j], spans[j]->size(), 0);
       k.o[j] = nullptr;
     }
   }
@@ -363,8 +365,8 @@ void point_point_distances(const PointBatch& a, const PointBatch& b, const Batch
   require_supported(kName, isa);
   Args k{};
   k.n = a.size();
-  add_points(kName, 'a', a, k.n, k.a);
-  add_points(kName, 'b', b, k.n, k.b);
+  add_points(kName, "a.", a, k.n, k.a);
+  add_points(kName, "b.", b, k.n, k.b);
   add_output(kName, out, k.n, k);
   if (kernels(isa).point_point(k) > 0) fix_touching(k, SsvType::kPoint, SsvType::kPoint);
 }
@@ -375,8 +377,8 @@ void point_line_distances(const PointBatch& a, const LineBatch& b, const BatchOu
   require_supported(kName, isa);
   Args k{};
   k.n = a.size();
-  add_points(kName, 'a', a, k.n, k.a);
-  add_lines(kName, 'b', b, k.n, k.b);
+  add_points(kName, "a.", a, k.n, k.a);
+  add_lines(kName, "b.", b, k.n, k.b);
   add_output(kName, out, k.n, k);
   if (kernels(isa).point_line(k) > 0) fix_touching(k, SsvType::kPoint, SsvType::kLine);
 }
@@ -387,8 +389,8 @@ void line_line_distances(const LineBatch& a, const LineBatch& b, const BatchOutp
   require_supported(kName, isa);
   Args k{};
   k.n = a.size();
-  add_lines(kName, 'a', a, k.n, k.a);
-  add_lines(kName, 'b', b, k.n, k.b);
+  add_lines(kName, "a.", a, k.n, k.a);
+  add_lines(kName, "b.", b, k.n, k.b);
   add_output(kName, out, k.n, k);
   if (kernels(isa).line_line(k) > 0) fix_touching(k, SsvType::kLine, SsvType::kLine);
 }

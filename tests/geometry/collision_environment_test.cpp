@@ -181,3 +181,90 @@ TEST(CollisionEnvironment, CullingMatchesAllPairsOnRandomConfigurations) {
 
 }  // namespace
 }  // namespace hurdle::geometry
+
+namespace hurdle::geometry {
+namespace {
+
+// evaluate() runs point and line pairs through the batch kernels; every field of every pair must
+// still be exactly what distance() gives for the first closest SSV pair, also for touching
+// cores and line-point pairs (which the batch computes swapped).
+TEST(CollisionEnvironment, EveryPairEqualsScalarDistanceExactly) {
+  test::Random rnd(31337);
+  int touching = 0, compared = 0;
+  for (int config = 0; config < 300; ++config) {
+    CollisionEnvironment::Options opt;
+    opt.culling = false;
+    CollisionEnvironment env(opt);
+    const int segments = rnd.integer(1, 8);
+    std::vector<Eigen::Isometry3d> X;
+    for (int s = 0; s < segments; ++s) {
+      env.add_segment("s", random_ssvs(rnd, Vector3d::Zero(), rnd.uniform(0.05, 0.4)));
+      X.push_back(rnd.pose(0.6));
+    }
+    for (int i = 0; i < segments; ++i) {
+      for (int j = i + 1; j < segments; ++j) {
+        if (rnd.chance(0.6)) env.add_self_pair(i, j);
+      }
+    }
+    const int obstacles = rnd.integer(0, 6);
+    for (int k = 0; k < obstacles; ++k) {
+      std::vector<Ssv> ssvs = random_ssvs(rnd, rnd.in_ball(1.0), rnd.uniform(0.05, 0.5));
+      // Touching cores: a point or a segment end on a posed robot core.
+      const int s = rnd.integer(0, segments - 1);
+      const Ssv& r = env.segment_ssvs(s)[0];
+      const Vector3d on = X[static_cast<std::size_t>(s)] *
+                          (r.vertex(0) + (r.vertex(r.vertex_count() - 1) - r.vertex(0)) * 0.5);
+      ssvs.push_back(rnd.chance(0.5) ? Ssv::point(on, 0.02)
+                                     : Ssv::line(on, on + rnd.unit() * 0.2, 0.02));
+      env.add_obstacle(static_cast<ObstacleId>(k), ssvs);
+    }
+    CollisionResult result;
+    env.evaluate(X, result);
+    auto check = [&](const PairDistance& p, std::span<const Ssv> b, bool posed_b) {
+      SsvDistance best{};
+      best.distance = std::numeric_limits<double>::infinity();
+      int bi = -1, bj = -1;
+      const auto& a = env.segment_ssvs(p.segment);
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        for (std::size_t j = 0; j < b.size(); ++j) {
+          const Ssv other =
+              posed_b ? b[j].transformed(X[static_cast<std::size_t>(p.other)]) : b[j];
+          const SsvDistance d =
+              distance(a[i].transformed(X[static_cast<std::size_t>(p.segment)]), other);
+          if (d.distance < best.distance) {
+            best = d;
+            bi = static_cast<int>(i);
+            bj = static_cast<int>(j);
+          }
+        }
+      }
+      ASSERT_TRUE(p.evaluated);
+      ASSERT_EQ(p.ssv, bi);
+      ASSERT_EQ(p.other_ssv, bj);
+      ASSERT_EQ(p.closest.distance, best.distance);
+      ASSERT_EQ(p.closest.core_distance, best.core_distance);
+      ASSERT_EQ(p.closest.p_core_A, best.p_core_A);
+      ASSERT_EQ(p.closest.p_core_B, best.p_core_B);
+      ASSERT_EQ(p.closest.p_surface_A, best.p_surface_A);
+      ASSERT_EQ(p.closest.p_surface_B, best.p_surface_B);
+      ASSERT_EQ(p.closest.n_BA, best.n_BA);
+      if (best.core_distance <= kTouchingDistance) ++touching;
+      ++compared;
+    };
+    for (const PairDistance& p : result.self_pairs) {
+      SCOPED_TRACE(::testing::Message() << "config " << config << ", self pair " << p.segment
+                                        << "-" << p.other);
+      check(p, env.segment_ssvs(p.other), true);
+    }
+    for (const PairDistance& p : result.obstacle_pairs) {
+      SCOPED_TRACE(::testing::Message() << "config " << config << ", obstacle " << p.obstacle_id
+                                        << ", segment " << p.segment);
+      check(p, env.obstacle_ssvs(p.obstacle_id), false);
+    }
+  }
+  EXPECT_GT(compared, 2000);
+  EXPECT_GT(touching, 50);  // the touching rule was exercised
+}
+
+}  // namespace
+}  // namespace hurdle::geometry
