@@ -237,121 +237,22 @@ std::vector<ObstacleId> CollisionEnvironment::obstacle_ids() const {
   return ids;
 }
 
-void CollisionResult::SsvPairBatch::reserve(std::size_t pairs) {
-  if (pairs <= capacity) return;
-  capacity = pairs;
-  in.assign(14 * capacity, 0.0);
-  out.assign(10 * capacity, 0.0);
-}
-
-namespace {
-
-// Writes an SSV's core (point: columns 0-2; line: 0-5) into a batch's input columns from k0.
-void put_core(CollisionResult::SsvPairBatch& batch, int k0, std::size_t slot, const Ssv& s) {
-  for (int v = 0; v < s.vertex_count(); ++v) {
-    for (int d = 0; d < 3; ++d) batch.column_in(k0 + 3 * v + d)[slot] = s.vertex(v)[d];
-  }
-}
-
-std::span<const double> first(const double* column, std::size_t n) { return {column, n}; }
-
-}  // namespace
-
-// Queues every SSV pair of one collision pair: point and line pairs into the batches (a
-// line-point pair as point-line with A and B swapped), triangle pairs computed right away.
-void CollisionEnvironment::plan_pair(std::span<const Ssv> a, std::span<const Ssv> b,
-                                     PairDistance& out, CollisionResult& result) const {
+void CollisionEnvironment::evaluate_pair(std::span<const Ssv> a, std::span<const Ssv> b,
+                                         PairDistance& out, CollisionResult& result) const {
   out.evaluated = true;
-  result.pending.push_back({&out, a, b, result.ssv_pairs.size()});
-  for (const Ssv& x : a) {
-    for (const Ssv& y : b) {
-      if (x.type() == SsvType::kTriangle || y.type() == SsvType::kTriangle) {
-        result.ssv_pairs.push_back(
-            {static_cast<std::uint32_t>(result.scalar_distances.size()), 3, false});
-        result.scalar_distances.push_back(distance(x, y));
-        continue;
+  out.closest.distance = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (std::size_t j = 0; j < b.size(); ++j) {
+      const SsvDistance d = distance(a[i], b[j]);
+      if (d.distance < out.closest.distance) {
+        out.closest = d;
+        out.ssv = static_cast<int>(i);
+        out.other_ssv = static_cast<int>(j);
       }
-      const bool swapped = x.type() == SsvType::kLine && y.type() == SsvType::kPoint;
-      const int kind = static_cast<int>(x.type()) + static_cast<int>(y.type());  // 0, 1, 2
-      auto& batch = result.batches[kind];
-      const std::size_t slot = batch.n++;
-      put_core(batch, 0, slot, swapped ? y : x);
-      put_core(batch, 7, slot, swapped ? x : y);
-      // Radii in A, B order even when swapped: the kernels subtract r_A first, as distance()
-      // does, so that the distance is bit-identical.
-      batch.column_in(6)[slot] = x.radius();
-      batch.column_in(13)[slot] = y.radius();
-      result.ssv_pairs.push_back({static_cast<std::uint32_t>(slot),
-                                  static_cast<std::uint8_t>(kind), swapped});
     }
   }
   result.ssv_pairs_evaluated += static_cast<int>(a.size() * b.size());
   ++result.pairs_evaluated;
-}
-
-// Runs the batches, then picks each collision pair's closest SSV pair in the order distance()
-// would have been called (the first of equal distances wins, as before).
-void CollisionEnvironment::resolve_pairs(CollisionResult& result) const {
-  for (int kind = 0; kind < 3; ++kind) {
-    auto& batch = result.batches[kind];
-    const std::size_t n = batch.n;
-    if (n == 0) continue;
-    auto col = [&](int k) { return first(batch.column_in(k), n); };
-    auto out = [&](int k) { return std::span<double>(batch.column_out(k), n); };
-    const BatchOutput o{out(0), out(1), out(2), out(3), out(4),
-                        out(5), out(6), out(7), out(8), out(9)};
-    const PointBatch pa{col(0), col(1), col(2), col(6)};
-    const PointBatch pb{col(7), col(8), col(9), col(13)};
-    const LineBatch la{col(0), col(1), col(2), col(3), col(4), col(5), col(6)};
-    const LineBatch lb{col(7), col(8), col(9), col(10), col(11), col(12), col(13)};
-    if (kind == 0) point_point_distances(pa, pb, o);
-    if (kind == 1) point_line_distances(pa, lb, o);
-    if (kind == 2) line_line_distances(la, lb, o);
-  }
-  for (const auto& pending : result.pending) {
-    PairDistance& out = *pending.out;
-    out.closest.distance = std::numeric_limits<double>::infinity();
-    const CollisionResult::SsvPairRef* best = nullptr;
-    std::size_t k = pending.first;
-    for (std::size_t i = 0; i < pending.a.size(); ++i) {
-      for (std::size_t j = 0; j < pending.b.size(); ++j, ++k) {
-        const auto& ref = result.ssv_pairs[k];
-        const double d = ref.batch == 3 ? result.scalar_distances[ref.slot].distance
-                                        : result.batches[ref.batch].column_out(0)[ref.slot];
-        if (d < out.closest.distance) {
-          out.closest.distance = d;
-          out.ssv = static_cast<int>(i);
-          out.other_ssv = static_cast<int>(j);
-          best = &ref;
-        }
-      }
-    }
-    if (best == nullptr) continue;
-    if (best->batch == 3) {
-      out.closest = result.scalar_distances[best->slot];
-      continue;
-    }
-    // The SsvDistance of the winner, as make_ssv_distance() builds it.
-    auto& batch = result.batches[best->batch];
-    const std::size_t s = best->slot;
-    auto vec = [&](int k0) {
-      return Vector3d(batch.column_out(k0)[s], batch.column_out(k0 + 1)[s],
-                      batch.column_out(k0 + 2)[s]);
-    };
-    const Ssv& x = pending.a[static_cast<std::size_t>(out.ssv)];
-    const Ssv& y = pending.b[static_cast<std::size_t>(out.other_ssv)];
-    SsvDistance& d = out.closest;
-    d.p_core_A = vec(best->swapped ? 7 : 4);
-    d.p_core_B = vec(best->swapped ? 4 : 7);
-    d.core_distance = (d.p_core_A - d.p_core_B).norm();
-    d.n_BA = best->swapped ? Vector3d(-vec(1)) : vec(1);
-    if (best->swapped && !(d.core_distance > kTouchingDistance)) {
-      d = distance(x, y);  // the touching rule is not antisymmetric: recompute this one
-      continue;
-    }
-    d.p_surface_A = d.p_core_A - x.radius() * d.n_BA;
-    d.p_surface_B = d.p_core_B + y.radius() * d.n_BA;
-  }
 }
 
 void CollisionEnvironment::evaluate(std::span<const Eigen::Isometry3d> X_WS,
@@ -369,30 +270,6 @@ void CollisionEnvironment::evaluate(std::span<const Eigen::Isometry3d> X_WS,
   result.obstacles_culled = 0;
   result.pairs_evaluated = 0;
   result.ssv_pairs_evaluated = 0;
-  // The batch workspace for the worst case (nothing culled), so that later cycles allocate
-  // nothing whatever culling does.
-  std::size_t max_ssv_pairs = 0;
-  for (const auto& [a, b] : self_pairs_) {
-    max_ssv_pairs += segments_[static_cast<std::size_t>(a)].ssvs_S.size() *
-                     segments_[static_cast<std::size_t>(b)].ssvs_S.size();
-  }
-  std::size_t obstacle_ssvs = 0, obstacle_segment_ssvs = 0;
-  for (const auto& o : obstacles_) obstacle_ssvs += o.ssvs_W.size();
-  for (int j = 0; j < n_obstacle_segments; ++j) {
-    const int s = obstacle_segments_set_ ? obstacle_segments_[static_cast<std::size_t>(j)] : j;
-    obstacle_segment_ssvs += segments_[static_cast<std::size_t>(s)].ssvs_S.size();
-  }
-  max_ssv_pairs += obstacle_ssvs * obstacle_segment_ssvs;
-  for (auto& batch : result.batches) {
-    batch.reserve(max_ssv_pairs);
-    batch.n = 0;
-  }
-  result.scalar_distances.reserve(max_ssv_pairs);
-  result.scalar_distances.clear();
-  result.ssv_pairs.reserve(max_ssv_pairs);
-  result.ssv_pairs.clear();
-  result.pending.reserve(result.self_pairs.size() + result.obstacle_pairs.size());
-  result.pending.clear();
 
   for (std::size_t i = 0; i < segments_.size(); ++i) {
     const Segment& seg = segments_[i];
@@ -421,14 +298,11 @@ void CollisionEnvironment::evaluate(std::span<const Eigen::Isometry3d> X_WS,
     if (options_.culling && gap > options_.self_activation_distance) {
       set_culled(out, gap);
     } else {
-      plan_pair(posed(a), posed(b), out, result);
+      evaluate_pair(posed(a), posed(b), out, result);
     }
   }
 
-  if (segments_.empty()) {
-    resolve_pairs(result);
-    return;
-  }
+  if (segments_.empty()) return;
   result.bounding_line = bounding_line(result.posed_spheres);
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     const Obstacle& obstacle = obstacles_[k];
@@ -453,11 +327,10 @@ void CollisionEnvironment::evaluate(std::span<const Eigen::Isometry3d> X_WS,
       if (options_.culling && gap > options_.obstacle_activation_distance) {
         set_culled(out, gap);
       } else {
-        plan_pair(posed(s), obstacle.ssvs_W, out, result);
+        evaluate_pair(posed(s), obstacle.ssvs_W, out, result);
       }
     }
   }
-  resolve_pairs(result);
 }
 
 }  // namespace hurdle::geometry

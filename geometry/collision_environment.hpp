@@ -12,7 +12,6 @@
 #include <Eigen/Geometry>
 
 #include "geometry/distance.hpp"
-#include "geometry/distance_batch.hpp"
 #include "geometry/ssv.hpp"
 
 namespace hurdle::geometry {
@@ -65,34 +64,6 @@ struct CollisionResult {
   // Workspace: the segments' SSVs and bounding spheres posed in W.
   std::vector<Ssv> posed_ssvs;
   std::vector<BoundingSphere> posed_spheres;
-
-  /// Workspace of the batched SSV pairs: the point-point, point-line and line-line pairs of
-  /// all evaluated collision pairs go through the batch kernels of distance_batch.hpp at once.
-  struct SsvPairBatch {
-    std::size_t capacity = 0;  // pairs per column
-    std::size_t n = 0;
-    std::vector<double> in;   // 14 columns: A's x0 y0 z0 x1 y1 z1 r, then B's
-    std::vector<double> out;  // 10 columns: distance, n_BA, p_core_A, p_core_B
-    void reserve(std::size_t pairs);
-    double* column_in(int k) { return in.data() + static_cast<std::size_t>(k) * capacity; }
-    double* column_out(int k) { return out.data() + static_cast<std::size_t>(k) * capacity; }
-  };
-  /// One SSV pair of a collision pair: which batch (0 point-point, 1 point-line, 2 line-line,
-  /// 3 scalar), its slot there, and whether A and B were swapped to fit the batch.
-  struct SsvPairRef {
-    std::uint32_t slot;
-    std::uint8_t batch;
-    bool swapped;
-  };
-  struct PendingPair {
-    PairDistance* out;
-    std::span<const Ssv> a, b;
-    std::size_t first;  // into ssv_pairs
-  };
-  SsvPairBatch batches[3];
-  std::vector<SsvDistance> scalar_distances;
-  std::vector<SsvPairRef> ssv_pairs;
-  std::vector<PendingPair> pending;
 };
 
 /// Robot segments (rigid bodies holding SSVs in their own frame S), obstacles (SSVs in W,
@@ -167,9 +138,8 @@ class CollisionEnvironment {
   };
 
   std::vector<Obstacle>::const_iterator find(ObstacleId id) const;
-  void plan_pair(std::span<const Ssv> a, std::span<const Ssv> b, PairDistance& out,
-                 CollisionResult& result) const;
-  void resolve_pairs(CollisionResult& result) const;
+  void evaluate_pair(std::span<const Ssv> a, std::span<const Ssv> b, PairDistance& out,
+                     CollisionResult& result) const;
 
   Options options_;
   std::vector<Segment> segments_;

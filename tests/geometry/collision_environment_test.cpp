@@ -185,9 +185,8 @@ TEST(CollisionEnvironment, CullingMatchesAllPairsOnRandomConfigurations) {
 namespace hurdle::geometry {
 namespace {
 
-// evaluate() runs point and line pairs through the batch kernels; every field of every pair must
-// still be exactly what distance() gives for the first closest SSV pair, also for touching
-// cores and line-point pairs (which the batch computes swapped).
+// Every field of every evaluated pair is exactly what distance() gives for the first closest SSV
+// pair, also for touching cores and line-point pairs.
 TEST(CollisionEnvironment, EveryPairEqualsScalarDistanceExactly) {
   test::Random rnd(31337);
   int touching = 0, compared = 0;
