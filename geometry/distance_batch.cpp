@@ -421,13 +421,22 @@ void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
   type_ = type;
   size_ = ssvs.size();
   data_.resize(7 * size_);
-  double* c = data_.data();
+  double* c[7];
+  for (int k = 0; k < 7; ++k) c[k] = data_.data() + static_cast<std::size_t>(k) * size_;
+  const bool line = type == SsvType::kLine;
   for (std::size_t i = 0; i < size_; ++i) {
     const Ssv& s = ssvs[i];
-    for (int v = 0; v < s.vertex_count(); ++v) {
-      for (int d = 0; d < 3; ++d) c[static_cast<std::size_t>(3 * v + d) * size_ + i] = s.vertex(v)[d];
+    const Eigen::Vector3d& v0 = s.vertex(0);
+    c[0][i] = v0.x();
+    c[1][i] = v0.y();
+    c[2][i] = v0.z();
+    if (line) {
+      const Eigen::Vector3d& v1 = s.vertex(1);
+      c[3][i] = v1.x();
+      c[4][i] = v1.y();
+      c[5][i] = v1.z();
     }
-    c[6 * size_ + i] = s.radius();
+    c[6][i] = s.radius();
   }
 }
 

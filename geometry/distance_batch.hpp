@@ -44,7 +44,8 @@ struct LineBatch {
 
 /// Where a batch writes its results, SoA, one element per pair. `distance` and `n_x/n_y/n_z`
 /// (n_BA) are required; the core witnesses p_core_A (`a_x/a_y/a_z`) and p_core_B
-/// (`b_x/b_y/b_z`) are written only if their spans are non-empty (all six or none).
+/// (`b_x/b_y/b_z`) are written only if their spans are non-empty (all six or none). Output spans
+/// must not overlap the inputs or each other.
 struct BatchOutput {
   std::span<double> distance;
   std::span<double> n_x, n_y, n_z;
