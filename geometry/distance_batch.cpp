@@ -40,29 +40,29 @@ struct Args {
 // got n_BA = 0 and are fixed afterwards.
 
 // Signed distance and n_BA from d_BA = p_core_A - p_core_B, as make_ssv_distance() does.
-#define HURDLE_FINISH(i, dx, dy, dz, ra, rb)                           \
-  do {                                                                 \
-    const double cd = std::sqrt(dx * dx + dy * dy + dz * dz);          \
-    const bool apart = cd > kTouchingDistance;                         \
-    const double inv = apart ? 1.0 / cd : 0.0;                         \
+#define HURDLE_FINISH(i, dx, dy, dz, ra, rb)                                        \
+  do {                                                                              \
+    const double cd = std::sqrt(dx * dx + dy * dy + dz * dz);                       \
+    const bool apart = cd > kTouchingDistance;                                      \
+    const double inv = apart ? 1.0 / cd : 0.0;                                      \
     touching = apart ? touching : touching + 1; /* this form vectorises for SSE2 */ \
-    o_d[i] = cd - ra - rb;                                             \
-    o_nx[i] = dx * inv;                                                \
-    o_ny[i] = dy * inv;                                                \
-    o_nz[i] = dz * inv;                                                \
+    o_d[i] = cd - ra - rb;                                                          \
+    o_nx[i] = dx * inv;                                                             \
+    o_ny[i] = dy * inv;                                                             \
+    o_nz[i] = dz * inv;                                                             \
   } while (false)
 
-#define HURDLE_OUTPUTS                             \
-  double* HURDLE_RESTRICT o_d = k.o[0];            \
-  double* HURDLE_RESTRICT o_nx = k.o[1];           \
-  double* HURDLE_RESTRICT o_ny = k.o[2];           \
-  double* HURDLE_RESTRICT o_nz = k.o[3];           \
-  double* HURDLE_RESTRICT o_ax = k.o[4];           \
-  double* HURDLE_RESTRICT o_ay = k.o[5];           \
-  double* HURDLE_RESTRICT o_az = k.o[6];           \
-  double* HURDLE_RESTRICT o_bx = k.o[7];           \
-  double* HURDLE_RESTRICT o_by = k.o[8];           \
-  double* HURDLE_RESTRICT o_bz = k.o[9];           \
+#define HURDLE_OUTPUTS                   \
+  double* HURDLE_RESTRICT o_d = k.o[0];  \
+  double* HURDLE_RESTRICT o_nx = k.o[1]; \
+  double* HURDLE_RESTRICT o_ny = k.o[2]; \
+  double* HURDLE_RESTRICT o_nz = k.o[3]; \
+  double* HURDLE_RESTRICT o_ax = k.o[4]; \
+  double* HURDLE_RESTRICT o_ay = k.o[5]; \
+  double* HURDLE_RESTRICT o_az = k.o[6]; \
+  double* HURDLE_RESTRICT o_bx = k.o[7]; \
+  double* HURDLE_RESTRICT o_by = k.o[8]; \
+  double* HURDLE_RESTRICT o_bz = k.o[9]; \
   (void)o_ax, (void)o_ay, (void)o_az, (void)o_bx, (void)o_by, (void)o_bz
 
 template <bool kWitnesses>
@@ -220,16 +220,16 @@ struct Kernels {
 };
 
 // One set of kernels per instruction set: the same loops, vectorised for the wrapper's target.
-#define HURDLE_KERNELS(name, target)                                                       \
-  target std::size_t point_point_##name(const Args& k) {                                  \
-    return k.witnesses ? point_point_loop<true>(k) : point_point_loop<false>(k);          \
-  }                                                                                        \
-  target std::size_t point_line_##name(const Args& k) {                                   \
-    return k.witnesses ? point_line_loop<true>(k) : point_line_loop<false>(k);            \
-  }                                                                                        \
-  target std::size_t line_line_##name(const Args& k) {                                    \
-    return k.witnesses ? line_line_loop<true>(k) : line_line_loop<false>(k);              \
-  }                                                                                        \
+#define HURDLE_KERNELS(name, target)                                             \
+  target std::size_t point_point_##name(const Args& k) {                         \
+    return k.witnesses ? point_point_loop<true>(k) : point_point_loop<false>(k); \
+  }                                                                              \
+  target std::size_t point_line_##name(const Args& k) {                          \
+    return k.witnesses ? point_line_loop<true>(k) : point_line_loop<false>(k);   \
+  }                                                                              \
+  target std::size_t line_line_##name(const Args& k) {                           \
+    return k.witnesses ? line_line_loop<true>(k) : line_line_loop<false>(k);     \
+  }                                                                              \
   constexpr Kernels kKernels_##name{&point_point_##name, &point_line_##name, &line_line_##name};
 
 HURDLE_KERNELS(baseline, )

@@ -226,8 +226,7 @@ TEST(CollisionEnvironment, EveryPairEqualsScalarDistanceExactly) {
       const auto& a = env.segment_ssvs(p.segment);
       for (std::size_t i = 0; i < a.size(); ++i) {
         for (std::size_t j = 0; j < b.size(); ++j) {
-          const Ssv other =
-              posed_b ? b[j].transformed(X[static_cast<std::size_t>(p.other)]) : b[j];
+          const Ssv other = posed_b ? b[j].transformed(X[static_cast<std::size_t>(p.other)]) : b[j];
           const SsvDistance d =
               distance(a[i].transformed(X[static_cast<std::size_t>(p.segment)]), other);
           if (d.distance < best.distance) {
@@ -251,8 +250,8 @@ TEST(CollisionEnvironment, EveryPairEqualsScalarDistanceExactly) {
       ++compared;
     };
     for (const PairDistance& p : result.self_pairs) {
-      SCOPED_TRACE(::testing::Message() << "config " << config << ", self pair " << p.segment
-                                        << "-" << p.other);
+      SCOPED_TRACE(::testing::Message()
+                   << "config " << config << ", self pair " << p.segment << "-" << p.other);
       check(p, env.segment_ssvs(p.other), true);
     }
     for (const PairDistance& p : result.obstacle_pairs) {

@@ -33,11 +33,11 @@ Batch make_batch(SsvType ta, SsvType tb, int n, unsigned seed) {
   };
   const Vector3d o(1.5, -2.0, 0.25), x(0.3, 0.0, 0.0), y(0.0, 0.4, 0.0);
   const std::pair<Ssv, Ssv> hand[] = {
-      {make(ta, o, o, 0.1), make(tb, o, o, 0.2)},                // coincident, zero length
-      {make(ta, o, o + x, 0.1), make(tb, o, o + x, 0.0)},        // identical
+      {make(ta, o, o, 0.1), make(tb, o, o, 0.2)},                  // coincident, zero length
+      {make(ta, o, o + x, 0.1), make(tb, o, o + x, 0.0)},          // identical
       {make(ta, o - x, o + x, 0.0), make(tb, o - y, o + y, 0.1)},  // crossing at o
-      {make(ta, o + 0.5 * x, o, 0.0), make(tb, o, o + x, 0.1)},  // A on B (or touching B)
-      {make(ta, o + y, o + y, 0.1), make(tb, o, o + x, 0.1)},    // zero length beside B
+      {make(ta, o + 0.5 * x, o, 0.0), make(tb, o, o + x, 0.1)},    // A on B (or touching B)
+      {make(ta, o + y, o + y, 0.1), make(tb, o, o + x, 0.1)},      // zero length beside B
       {make(ta, o + y, o + y + x, 0.1), make(tb, o, o + x, 0.1)},  // parallel
       {make(ta, o + x * 2.0, o + x * 3.0, 0.1), make(tb, o, o + x, 0.1)},  // collinear, apart
   };
@@ -97,8 +97,8 @@ TEST_P(BatchVsScalar, MatchesScalarDistanceOnRandomAndDegeneratePairs) {
   int touching = 0, identical = 0;
   for (std::size_t i = 0; i < in.a.size(); ++i) {
     const SsvDistance d = distance(in.a[i], in.b[i]);
-    SCOPED_TRACE(::testing::Message() << "pair " << i << ": A " << describe(in.a[i]) << ", B "
-                                      << describe(in.b[i]));
+    SCOPED_TRACE(::testing::Message()
+                 << "pair " << i << ": A " << describe(in.a[i]) << ", B " << describe(in.b[i]));
     const double scale = 1.0 + d.p_core_A.cwiseAbs().maxCoeff() + d.p_core_B.cwiseAbs().maxCoeff();
     const double tol = 1e-12 * scale;
     ASSERT_NEAR(full.distance(i), d.distance, tol);

@@ -419,9 +419,10 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
                     ? (b / a >= 3.0 ? "  (target >= 3x: met)" : "  (target >= 3x: MISSED)")
                     : "");
   }
-  std::printf("\nBatched kernels (%s unless named; SoA in, distance, n_BA and both core witnesses"
-              " out) [ns per pair]:\n",
-              to_string(kBest));
+  std::printf(
+      "\nBatched kernels (%s unless named; SoA in, distance, n_BA and both core witnesses"
+      " out) [ns per pair]:\n",
+      to_string(kBest));
   const std::tuple<const char*, const char*, double> batches[] = {
       {"point_point_batch", "point_point", 2.3},
       {"point_line_batch", "point_line", 4.4},
@@ -451,9 +452,9 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
     const double a = get(ours), b = get(theirs);
     if (a <= 0 || b <= 0) continue;
     const bool capsules = std::string(theirs) == "fcl_capsule_capsule";
-    std::printf("  %-26s %7.2f ns   %-20s %7.2f ns   ratio %5.2fx%s\n", ours, a, theirs, b, b / a,
-                capsules ? (b / a >= 3.0 ? "  (target >= 3x: met)" : "  (target >= 3x: MISSED)")
-                         : "");
+    std::printf(
+        "  %-26s %7.2f ns   %-20s %7.2f ns   ratio %5.2fx%s\n", ours, a, theirs, b, b / a,
+        capsules ? (b / a >= 3.0 ? "  (target >= 3x: met)" : "  (target >= 3x: MISSED)") : "");
   }
   const double culled = get("environment_culled"), all = get("environment_all_pairs");
   if (culled > 0) {
