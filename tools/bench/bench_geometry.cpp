@@ -437,7 +437,7 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
   for (const auto& [name, scalar, target] : batches) {
     const double t = get(name), s = get(scalar);
     if (t <= 0) continue;
-    std::printf("  %-26s %7.2f ns   target <= %5.1f   %-6s   scalar %s %.2f ns: %.1fx faster\n",
+    std::printf("  %-26s %7.2f ns   target <= %5.1f   %-6s   scalar %s %.2f ns, speed-up %.1fx\n",
                 name, t, target, t <= target ? "met" : "MISSED", scalar, s, s / t);
   }
   std::printf("\nBatched vs. FCL 0.7 dedicated routines, same inputs (FCL time / batch time):\n");
