@@ -80,6 +80,53 @@ struct ObstacleDetector::Impl {
   std::vector<std::uint8_t> valid;
   std::vector<double> height;
   std::vector<int> parent;
+  std::vector<std::uint8_t> under_cut;  // valid, but not above the floor cut
+  std::vector<int> strip_stamp;         // last cluster that took the pixel into its strip
+  std::vector<std::pair<int, int>> stack;
+
+  // The strip that the floor cut removed at a cluster's foot: from each of the cluster's
+  // lowest points, walk through neighbouring under-cut pixels while the surface keeps
+  // descending (each step lower by at least kDescent, still above the floor, and as close as
+  // cluster neighbours are) for at most kSteps grid steps. The floor itself does not descend,
+  // so it stops the walk; floor noise lets it go a pixel or two at most. Each walked pixel is
+  // added with its foot, and so is its step extended down to the floor (at most one more step):
+  // where the walk ends, the surface meets the floor between that pixel and the next; earlier
+  // on the walk, the extension lies under the surface, inside the obstacle.
+  void add_strip(const std::vector<int>& cluster, int stamp, int gw, int gh, double band,
+                 const FloorPlane& floor, const Vector3d& camera, const DetectorOptions& o,
+                 std::vector<Vector3d>& out) {
+    constexpr double kDescent = 5e-4;  // [m] per grid step
+    constexpr int kSteps = 16;
+    const int n = gw * gh;
+    for (int i0 : cluster) {
+      if (height[static_cast<std::size_t>(i0)] >= band) continue;
+      stack.clear();
+      stack.emplace_back(i0, 0);
+      while (!stack.empty()) {
+        const auto [i, steps] = stack.back();
+        stack.pop_back();
+        const Vector3d& p = points[static_cast<std::size_t>(i)];
+        const double h = height[static_cast<std::size_t>(i)];
+        const double tol = o.cluster_tolerance + 0.02 * (p - camera).norm();
+        const int gu = i % gw;
+        for (const int j : {gu + 1 < gw ? i + 1 : -1, gu > 0 ? i - 1 : -1, i + gw, i - gw}) {
+          if (j < 0 || j >= n || !under_cut[static_cast<std::size_t>(j)]) continue;
+          const double hj = height[static_cast<std::size_t>(j)];
+          const Vector3d& q = points[static_cast<std::size_t>(j)];
+          if (!(hj > 0.0) || hj > h - kDescent || (q - p).squaredNorm() >= tol * tol) continue;
+          if (strip_stamp[static_cast<std::size_t>(j)] == stamp) continue;
+          strip_stamp[static_cast<std::size_t>(j)] = stamp;
+          out.push_back(q);
+          out.push_back(q - floor.normal * hj);
+          if (steps + 1 < kSteps) stack.emplace_back(j, steps + 1);
+          // The walk's end below q: q + (q - p) s reaches the floor at s = hj / (h - hj).
+          const double s = std::min(1.0, hj / (h - hj));
+          const Vector3d end = q + (q - p) * s;
+          out.push_back(end - floor.normal * floor.height(end));
+        }
+      }
+    }
+  }
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};
 
   // RANSAC over every 2nd valid grid point; a known pose constrains the normal near +z.
@@ -204,11 +251,16 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
   }
   out.X_WC = X_WC;
 
-  // Obstacle points: valid and above the floor.
+  // Obstacle points: valid and above the floor. Valid points under the cut are remembered: the
+  // strip at an obstacle's foot is among them.
+  im.under_cut.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (!im.valid[i]) continue;
     im.height[i] = out.floor.height(im.points[i]);
-    if (im.height[i] <= o.min_height) im.valid[i] = 0;
+    if (im.height[i] <= o.min_height) {
+      im.valid[i] = 0;
+      im.under_cut[i] = 1;
+    }
   }
   // Organized connected components: 4-neighbours on the grid join when closer than the
   // tolerance, which grows with depth (noise and pixel footprint).
@@ -241,8 +293,10 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
   }
 
   // Fit each cluster that matters, down to the floor.
-  std::vector<Vector3d> fit_points;
+  std::vector<Vector3d> fit_points, strip;
   std::vector<geometry::Ssv> box_ssvs;
+  im.strip_stamp.assign(n, -1);
+  int stamp = -1;
   for (const auto& c : clusters) {
     if (static_cast<int>(c.size()) < o.min_points) continue;
     double top = 0.0;
@@ -260,6 +314,9 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
       fit_points.push_back(p);
       if (have_floor && h < band) fit_points.push_back(p - out.floor.normal * h);
     }
+    strip.clear();
+    if (have_floor) im.add_strip(c, ++stamp, gw, gh, band, out.floor, camera, o, strip);
+    fit_points.insert(fit_points.end(), strip.begin(), strip.end());
     // Noise margin: the fixed one, or three sigma of the depth noise at the cluster's farthest
     // point, whichever is larger.
     double far = 0.0;
@@ -277,6 +334,7 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
     ob.box = geometry::gravity_aligned_box(box_ssvs);
     if (o.keep_clouds) {
       for (int i : c) ob.cloud.push_back(im.points[static_cast<std::size_t>(i)]);
+      ob.cloud.insert(ob.cloud.end(), strip.begin(), strip.end());
     }
     out.obstacles.push_back(std::move(ob));
   }

@@ -34,7 +34,9 @@ struct DetectedObstacle {
   double volume = 0.0;    ///< of the SSVs [m^3]
   /// Of the points (and feet): height above the floor, width, depth, yaw for step planning.
   geometry::GravityAlignedBox box;
-  std::vector<Eigen::Vector3d> cloud;  ///< the cluster's points (kept if Options::keep_clouds)
+  /// The cluster's points and the strip under the floor cut at its foot (kept if
+  /// DetectorOptions::keep_clouds).
+  std::vector<Eigen::Vector3d> cloud;
 };
 
 struct FrameObstacles {
