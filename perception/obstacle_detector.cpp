@@ -71,6 +71,7 @@ void DetectorOptions::validate() const {
   check("margin", margin, 0.0, 1.0);
   check("floor_band", floor_band, 0.0, 10.0);
   check("noise_sigma_per_z2", noise_sigma_per_z2, 0.0, 1.0);
+  check("max_ssvs", max_ssvs, 1, 3);
 }
 
 struct ObstacleDetector::Impl {
@@ -322,7 +323,9 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
     double far = 0.0;
     for (int i : c) far = std::max(far, (im.points[static_cast<std::size_t>(i)] - camera).norm());
     const double margin = std::max(o.margin, 3.0 * o.noise_sigma_per_z2 * far * far);
-    const SsvFit fit = fit_ssvs(fit_points, margin);
+    // Sets of SSVs: the parts of a split share the points as far apart as cluster neighbours.
+    const double overlap = o.cluster_tolerance + 0.02 * far;
+    const SsvFit fit = fit_ssvs(fit_points, margin, o.max_ssvs, overlap);
     DetectedObstacle ob;
     ob.points = static_cast<int>(c.size());
     ob.ssvs = fit.best().ssvs;

@@ -30,7 +30,7 @@ struct DetectedObstacle {
   int points = 0;  ///< cluster points (at the detector's stride)
   /// Enclose every cluster point, and the lowest ones' feet on the floor.
   std::vector<geometry::Ssv> ssvs;
-  const char* kind = "";  ///< the chosen fit: "point", "line" or "triangle"
+  const char* kind = "";  ///< the chosen fit: "point", "line", "triangle", "2 SSVs", "3 SSVs"
   double volume = 0.0;    ///< of the SSVs [m^3]
   /// Of the points (and feet): height above the floor, width, depth, yaw for step planning.
   geometry::GravityAlignedBox box;
@@ -69,6 +69,8 @@ struct DetectorOptions {
   double noise_sigma_per_z2 = 1.425e-3;
   /// [m] points up to this above the floor cut are also fitted at their foot on the floor
   double floor_band = 0.03;
+  /// Up to this many SSVs per obstacle (1-3): sets after splitting the cluster (fit_ssvs).
+  int max_ssvs = 3;
   bool keep_clouds = false;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;

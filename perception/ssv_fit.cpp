@@ -11,6 +11,7 @@
 #include <CGAL/Min_sphere_of_spheres_d_traits_3.h>
 #include <CGAL/convex_hull_2.h>
 #include <CGAL/linear_least_squares_fitting_3.h>
+#include <Eigen/Eigenvalues>
 
 namespace hurdle::perception {
 namespace {
@@ -186,6 +187,74 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
                 geometry::Ssv::triangle(lift(tri[0]), lift(tri[1]), lift(tri[2]), r + margin));
 }
 
+SsvCandidate best_single(std::span<const Vector3d> points, double margin) {
+  SsvCandidate best = fit_point(points, margin);
+  if (points.size() < 2) return best;
+  const auto cgal = to_cgal(points);
+  SsvCandidate line = fit_line(points, cgal, margin);
+  if (line.volume < best.volume) best = std::move(line);
+  if (points.size() < 3) return best;
+  SsvCandidate tri = fit_triangle(points, cgal, margin);
+  if (tri.volume < best.volume) best = std::move(tri);
+  return best;
+}
+
+// Two parts of a point set, each with its best single SSV.
+struct Split {
+  std::vector<Vector3d> part[2];
+  SsvCandidate fit[2];
+  double volume = std::numeric_limits<double>::infinity();
+};
+
+// The least-volume split of `points` into two along their principal axis (the eigenvector of
+// the largest eigenvalue of their covariance) at a third, half or two thirds of the points.
+// False if there are too few points for two parts.
+constexpr std::size_t kMinPart = 4;
+bool best_split(std::span<const Vector3d> points, double margin, double overlap, Split* out) {
+  if (points.size() < 2 * kMinPart) return false;
+  Vector3d mean = Vector3d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Vector3d axis = eig.eigenvectors().col(2);  // eigenvalues ascend
+  std::vector<std::pair<double, std::size_t>> order(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) order[i] = {axis.dot(points[i] - mean), i};
+  std::sort(order.begin(), order.end());
+  bool any = false;
+  for (const double q : {1.0 / 3.0, 0.5, 2.0 / 3.0}) {
+    const std::size_t k = std::clamp(static_cast<std::size_t>(q * static_cast<double>(points.size())),
+                                     kMinPart, points.size() - kMinPart);
+    // Both parts take the points within `overlap` of the cut, so that the surface between
+    // neighbouring points on either side lies inside one convex SSV.
+    const double cut = 0.5 * (order[k - 1].first + order[k].first);
+    Split s;
+    for (const auto& [t, i] : order) {
+      if (t <= cut + overlap) s.part[0].push_back(points[i]);
+      if (t >= cut - overlap) s.part[1].push_back(points[i]);
+    }
+    s.fit[0] = best_single(s.part[0], margin);
+    s.fit[1] = best_single(s.part[1], margin);
+    s.volume = s.fit[0].volume + s.fit[1].volume;
+    if (s.volume < out->volume) {
+      *out = std::move(s);
+      any = true;
+    }
+  }
+  return any;
+}
+
+SsvCandidate set_of(const char* kind, std::initializer_list<const SsvCandidate*> members) {
+  SsvCandidate c;
+  c.kind = kind;
+  for (const SsvCandidate* m : members) {
+    c.ssvs.insert(c.ssvs.end(), m->ssvs.begin(), m->ssvs.end());
+    c.volume += m->volume;  // the sum: an upper bound of the union's volume
+  }
+  return c;
+}
+
 }  // namespace
 
 double ssv_volume(const geometry::Ssv& s) {
@@ -200,7 +269,16 @@ double ssv_volume(const geometry::Ssv& s) {
   return 2.0 * area * r + M_PI / 2.0 * perimeter * r * r + 4.0 / 3.0 * M_PI * r * r * r;
 }
 
-SsvFit fit_ssvs(std::span<const Vector3d> points, double margin) {
+SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, double overlap) {
+  if (max_ssvs < 1 || max_ssvs > 3) {
+    throw std::invalid_argument("fit_ssvs: max_ssvs must be 1, 2 or 3, got " +
+                                std::to_string(max_ssvs));
+  }
+  if (!std::isfinite(overlap) || overlap < 0.0) {
+    std::ostringstream s;
+    s << "fit_ssvs: overlap must be finite and >= 0 m, got " << overlap;
+    throw std::invalid_argument(s.str());
+  }
   if (!std::isfinite(margin) || margin < 0.0) {
     std::ostringstream s;
     s << "fit_ssvs: margin must be finite and >= 0 m, got " << margin;
@@ -219,11 +297,32 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin) {
     fit.candidates.push_back(fit_line(points, cgal, margin));
     if (points.size() >= 3) fit.candidates.push_back(fit_triangle(points, cgal, margin));
   }
+  // Sets: the best split in two, then the better of splitting either part again.
+  Split two;
+  if (max_ssvs >= 2 && best_split(points, margin, overlap, &two)) {
+    fit.candidates.push_back(set_of("2 SSVs", {&two.fit[0], &two.fit[1]}));
+    if (max_ssvs >= 3) {
+      SsvCandidate best3;
+      best3.volume = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < 2; ++i) {
+        Split sub;
+        if (!best_split(two.part[i], margin, overlap, &sub)) continue;
+        if (two.fit[1 - i].volume + sub.volume < best3.volume)
+          best3 = set_of("3 SSVs", {&two.fit[1 - i], &sub.fit[0], &sub.fit[1]});
+      }
+      if (std::isfinite(best3.volume)) fit.candidates.push_back(std::move(best3));
+    }
+  }
+  // Least volume, an extra SSV having to earn its place: a candidate with more SSVs wins only
+  // below kSetGain times the volume of the best with fewer (each SSV adds pairs to every
+  // collision check, and a split that saves a few percent only follows the noise).
+  constexpr double kSetGain = 0.8;
   fit.chosen = 0;
   for (std::size_t i = 1; i < fit.candidates.size(); ++i) {
-    if (fit.candidates[i].volume < fit.candidates[static_cast<std::size_t>(fit.chosen)].volume) {
-      fit.chosen = static_cast<int>(i);
-    }
+    const SsvCandidate& c = fit.candidates[i];
+    const SsvCandidate& best = fit.candidates[static_cast<std::size_t>(fit.chosen)];
+    const double factor = c.ssvs.size() > best.ssvs.size() ? kSetGain : 1.0;
+    if (c.volume < factor * best.volume) fit.chosen = static_cast<int>(i);
   }
   return fit;
 }

@@ -14,9 +14,11 @@ namespace hurdle::perception {
 
 /// One candidate approximation: SSVs that together enclose every point, and their volume.
 struct SsvCandidate {
-  const char* kind = "";  ///< "point", "line" or "triangle"
+  const char* kind = "";  ///< "point", "line", "triangle", "2 SSVs" or "3 SSVs"
   std::vector<geometry::Ssv> ssvs;
-  double volume = 0.0;  ///< [m^3], exact for one SSV (Steiner's formula)
+  /// [m^3]: exact for one SSV (Steiner's formula); for a set, the sum of its members' volumes,
+  /// an upper bound of the volume of their union.
+  double volume = 0.0;
 };
 
 /// The fit of a point set: every candidate and the chosen one (least volume).
@@ -33,9 +35,18 @@ struct SsvFit {
 /// - triangle-SSV: the least-squares plane, radius the largest distance from it, and a triangle
 ///   enclosing the points' projection (the least-area triangle bounded by three supporting lines
 ///   of its CGAL convex hull: its edges, or tangents in 48 directions for larger hulls).
-/// The least volume wins. Any point set works: one point, collinear or coplanar points give
-/// degenerate but valid cores. Throws std::invalid_argument on non-finite points or margin.
-SsvFit fit_ssvs(std::span<const Eigen::Vector3d> points, double margin);
+/// - sets of two or three SSVs (up to `max_ssvs`): the points split in two along their principal
+///   axis (at a third, half or two thirds of them, the least-volume split), each part fitted with
+///   its best single SSV; for three, the better of splitting either part again the same way.
+///   Each part has at least 4 points, and both parts take the points within `overlap` [m] of
+///   the cut: with the spacing of neighbouring points, the surface between them stays inside.
+/// The least volume wins, a set counted by the sum of its members' volumes (an upper bound of
+/// its union's volume, so a chosen set is surely smaller than the single SSV it beats); a
+/// candidate with more SSVs must be below 0.8 times the best with fewer. Any point set works:
+/// one point, collinear or coplanar points give degenerate but valid cores. Throws
+/// std::invalid_argument on non-finite points, margin or overlap, or max_ssvs outside 1-3.
+SsvFit fit_ssvs(std::span<const Eigen::Vector3d> points, double margin, int max_ssvs = 3,
+                double overlap = 0.0);
 
 /// Volume of one SSV [m^3] (Steiner: 2 A r + (pi/2) P r^2 + 4/3 pi r^3 for a flat core of area A
 /// and perimeter P; a segment's perimeter counts twice its length).

@@ -65,7 +65,9 @@ void refit(TrackedObstacle& t, double margin) {
   for (const auto& p : t.cloud) {
     if (p.z() < 0.05) pts.push_back(Vector3d(p.x(), p.y(), 0.0));  // down to the floor (z = 0)
   }
-  const SsvFit fit = fit_ssvs(pts, margin);
+  // Sets of SSVs: the parts of a split share the points within 5 cm of the cut, about the
+  // spacing of a cluster's neighbours.
+  const SsvFit fit = fit_ssvs(pts, margin, 3, 0.05);
   t.ssvs = fit.best().ssvs;
   std::vector<geometry::Ssv> box;
   for (const auto& p : pts) box.push_back(geometry::Ssv::point(p, 0.0));

@@ -98,6 +98,28 @@ TEST(ObstacleDetector, KinectNoiseStillEncloses999PerMille) {
   }
 }
 
+// Two boxes forming an L on the floor are one cluster: it gets a set of SSVs tighter than the
+// best single SSV, and every visible sample of both boxes stays inside.
+TEST(ObstacleDetector, LShapedObstacleGetsATighterSetThatStillEncloses) {
+  const std::string json =
+      R"({"obstacles": [
+      {"id": 1, "shape": "box", "size": [0.1, 0.6, 0.25], "position": [1.6, 0, 0], "yaw": -0.5},
+      {"id": 2, "shape": "box", "size": [0.5, 0.1, 0.25], "position": [1.9834, 0.0756, 0],
+       "yaw": -0.5}]})";  // an L, turned so that no face is seen edge-on
+  const datasets::EmbreeScene es(datasets::parse_scene(json, "ell", "."));
+  const datasets::Frame f = render(es, kPath.pose_at(0.0), false);
+  ObstacleDetector det;
+  DetectorOptions single_opt;
+  single_opt.max_ssvs = 1;
+  ObstacleDetector single(single_opt);
+  const FrameObstacles r = det.detect(f), r1 = single.detect(f);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  ASSERT_EQ(r1.obstacles.size(), 1u);
+  EXPECT_GE(r.obstacles[0].ssvs.size(), 2u) << r.obstacles[0].kind;
+  EXPECT_LT(r.obstacles[0].volume, 0.8 * r1.obstacles[0].volume);
+  for (int id = 1; id <= 2; ++id) EXPECT_EQ(enclosed_fraction(es, id, f, r), 1.0) << id;
+}
+
 TEST(ObstacleDetector, WithoutAPoseTheFloorDefinesTheFrame) {
   const datasets::EmbreeScene es(datasets::builtin_scene("exp1"));
   datasets::Frame f = render(es, kPath.pose_at(0.0), false);

@@ -18,6 +18,11 @@ bool encloses(const SsvCandidate& c, const Vector3d& p, double tol = 1e-9) {
   return false;
 }
 
+// The selection rule of fit_ssvs: less volume, and below 0.8 times with more SSVs.
+bool beats(const SsvCandidate& c, const SsvCandidate& chosen) {
+  return c.volume < (c.ssvs.size() > chosen.ssvs.size() ? 0.8 : 1.0) * chosen.volume;
+}
+
 std::vector<Vector3d> sample_box(std::mt19937& rng, const Vector3d& size, int n) {
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   std::vector<Vector3d> out;
@@ -37,11 +42,11 @@ TEST(SsvFit, EveryCandidateEnclosesEveryPointAndTheLeastVolumeWins) {
     for (auto& p : pts) p = R * p + Vector3d(3, 1, 0.5);
     const double margin = 0.005;
     const SsvFit fit = fit_ssvs(pts, margin);
-    ASSERT_EQ(fit.candidates.size(), 3u);
+    ASSERT_EQ(fit.candidates.size(), 5u);  // point, line, triangle, 2 SSVs, 3 SSVs
     for (const auto& c : fit.candidates) {
       for (const auto& p : pts) ASSERT_TRUE(encloses(c, p)) << c.kind << " case " << k;
       EXPECT_GT(c.volume, 0.0);
-      EXPECT_LE(fit.best().volume, c.volume);
+      EXPECT_FALSE(beats(c, fit.best())) << c.kind << " beats " << fit.best().kind;
       // The margin is really there: points lie at least `margin` inside.
       for (const auto& p : pts) {
         double inside = 1e9;
@@ -66,6 +71,47 @@ TEST(SsvFit, ShapesPickTheirSsvType) {
   EXPECT_STREQ(fit_ssvs(rod, 0.001).best().kind, "line");
   EXPECT_STREQ(fit_ssvs(plate, 0.001).best().kind, "triangle");
   EXPECT_STREQ(fit_ssvs(ball, 0.001).best().kind, "point");
+}
+
+// An L of two bars and a long obstacle of two parts far apart: a set of SSVs is tighter than any
+// single SSV and still encloses every point with the margin; with a third bar (a U), three.
+TEST(SsvFit, LShapedAndTwoPartObstaclesGetSets) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto bar = [&](const Vector3d& lo, const Vector3d& hi, int n, std::vector<Vector3d>& out) {
+    for (int i = 0; i < n; ++i)
+      out.push_back(lo + Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(hi - lo));
+  };
+  std::vector<Vector3d> ell, pair, yoke;
+  bar({0, 0, 0}, {0.6, 0.08, 0.3}, 600, ell);  // an L seen from above, 30 cm high
+  bar({0, 0.08, 0}, {0.08, 0.6, 0.3}, 600, ell);
+  bar({0, 0, 0}, {0.25, 0.1, 0.1}, 400, pair);  // two low blocks 1 m apart, one cluster
+  bar({1.0, 0, 0}, {1.25, 0.1, 0.1}, 400, pair);
+  yoke = ell;  // a U: the L and a third bar
+  bar({0.52, 0.08, 0}, {0.6, 0.6, 0.3}, 600, yoke);
+  const double margin = 0.01;
+  for (const auto* set : {&ell, &pair, &yoke}) {
+    const SsvFit fit = fit_ssvs(*set, margin);
+    const SsvCandidate& best = fit.best();
+    ASSERT_GE(best.ssvs.size(), 2u) << best.kind;
+    for (const auto& c : fit.candidates) {
+      if (c.ssvs.size() == 1) {
+        EXPECT_LT(best.volume, 0.8 * c.volume) << c.kind;
+      }
+    }
+    for (const auto& p : *set) {
+      double inside = 1e9;
+      for (const auto& s : best.ssvs)
+        inside = std::min(inside, geometry::distance(geometry::Ssv::point(p, 0), s).distance);
+      ASSERT_LE(inside, -margin + 1e-9);
+    }
+    // Single SSVs only when asked.
+    EXPECT_EQ(fit_ssvs(*set, margin, 1).best().ssvs.size(), 1u);
+  }
+  EXPECT_STREQ(fit_ssvs(yoke, margin).best().kind, "3 SSVs");
+  EXPECT_STREQ(fit_ssvs(yoke, margin, 2).best().kind, "2 SSVs");
+  EXPECT_THROW(fit_ssvs(ell, margin, 4), std::invalid_argument);
+  EXPECT_THROW(fit_ssvs(ell, margin, 3, -1.0), std::invalid_argument);
 }
 
 TEST(SsvFit, DegenerateClustersAndBadInput) {
