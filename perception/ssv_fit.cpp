@@ -114,7 +114,10 @@ std::vector<Line2> supporting_lines(const std::vector<Vector2d>& hull) {
 }
 
 // The least-area triangle bounded by three of the supporting lines: each half-plane contains
-// the hull, so a bounded intersection is a triangle enclosing it.
+// the hull, so a bounded intersection is a triangle enclosing it. It is bounded only if the
+// three directions turn by less than half a turn from each to the next (cyclically); as the
+// lines come in angular order, that limits j to less than half a turn after i, and k to more
+// than half a turn after i but less than one after j.
 bool enclosing_triangle(const std::vector<Vector2d>& hull, Vector2d tri[3]) {
   if (hull.size() < 3) return false;
   const std::vector<Line2> lines = supporting_lines(hull);
@@ -124,10 +127,13 @@ bool enclosing_triangle(const std::vector<Vector2d>& hull, Vector2d tri[3]) {
     const Line2& li = lines[i];
     for (std::size_t j = i + 1; j < n; ++j) {
       const Line2& lj = lines[j];
+      if (!(cross2(li.u, lj.u) > 0.0)) break;  // half a turn or more after i
       Vector2d a;
       if (!intersect(li.p, li.u, lj.p, lj.u, &a)) continue;
       for (std::size_t k = j + 1; k < n; ++k) {
         const Line2& lk = lines[k];
+        if (!(cross2(lj.u, lk.u) > 0.0)) break;      // half a turn or more after j
+        if (!(cross2(lk.u, li.u) > 0.0)) continue;  // not yet half a turn after i
         Vector2d b, c;
         if (!intersect(lj.p, lj.u, lk.p, lk.u, &b) || !intersect(lk.p, lk.u, li.p, li.u, &c))
           continue;
