@@ -205,14 +205,34 @@ SsvCandidate best_single(std::span<const Vector3d> points, double margin) {
   return best;
 }
 
-// Two parts of a point set, each with its best single SSV.
+// A plane cutting a point set in two: points with axis . (p - origin) <= t on side 0.
+struct Cut {
+  Vector3d origin = Vector3d::Zero(), axis = Vector3d::UnitX();
+  double t = 0.0;
+};
+
+// The two parts of `points` at `cut`; both take the points within `overlap` of it, so that the
+// surface between neighbouring points on either side lies inside one convex SSV.
+void split_at(std::span<const Vector3d> points, const Cut& cut, double overlap,
+              std::vector<Vector3d> part[2]) {
+  part[0].clear();
+  part[1].clear();
+  for (const auto& p : points) {
+    const double t = cut.axis.dot(p - cut.origin);
+    if (t <= cut.t + overlap) part[0].push_back(p);
+    if (t >= cut.t - overlap) part[1].push_back(p);
+  }
+}
+
+// Two parts of a point set at a cut, each with its best single SSV.
 struct Split {
+  Cut cut;
   std::vector<Vector3d> part[2];
   SsvCandidate fit[2];
   double volume = std::numeric_limits<double>::infinity();
 };
 
-// The least-volume split of `points` into two along their principal axis (the eigenvector of
+// The least-volume split of `points` into two across their principal axis (the eigenvector of
 // the largest eigenvalue of their covariance) at a third, half or two thirds of the points.
 // False if there are too few points for two parts.
 constexpr std::size_t kMinPart = 4;
@@ -224,31 +244,37 @@ bool best_split(std::span<const Vector3d> points, double margin, double overlap,
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  const Vector3d axis = eig.eigenvectors().col(2);  // eigenvalues ascend
-  std::vector<std::pair<double, std::size_t>> order(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) order[i] = {axis.dot(points[i] - mean), i};
-  std::sort(order.begin(), order.end());
+  Cut cut;
+  cut.origin = mean;
+  cut.axis = eig.eigenvectors().col(2);  // eigenvalues ascend
+  std::vector<double> t(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) t[i] = cut.axis.dot(points[i] - mean);
+  std::sort(t.begin(), t.end());
   bool any = false;
+  Split s;
   for (const double q : {1.0 / 3.0, 0.5, 2.0 / 3.0}) {
-    const std::size_t k = std::clamp(static_cast<std::size_t>(q * static_cast<double>(points.size())),
-                                     kMinPart, points.size() - kMinPart);
-    // Both parts take the points within `overlap` of the cut, so that the surface between
-    // neighbouring points on either side lies inside one convex SSV.
-    const double cut = 0.5 * (order[k - 1].first + order[k].first);
-    Split s;
-    for (const auto& [t, i] : order) {
-      if (t <= cut + overlap) s.part[0].push_back(points[i]);
-      if (t >= cut - overlap) s.part[1].push_back(points[i]);
-    }
+    const std::size_t k = std::clamp(static_cast<std::size_t>(q * static_cast<double>(t.size())),
+                                     kMinPart, t.size() - kMinPart);
+    cut.t = 0.5 * (t[k - 1] + t[k]);
+    s.cut = cut;
+    split_at(points, cut, overlap, s.part);
     s.fit[0] = best_single(s.part[0], margin);
     s.fit[1] = best_single(s.part[1], margin);
     s.volume = s.fit[0].volume + s.fit[1].volume;
     if (s.volume < out->volume) {
-      *out = std::move(s);
+      std::swap(*out, s);
       any = true;
     }
   }
   return any;
+}
+
+// Every `stride`-th point: where the cuts of a set are chosen when the points are many.
+std::vector<Vector3d> every(std::span<const Vector3d> points, std::size_t stride) {
+  std::vector<Vector3d> out;
+  out.reserve(points.size() / stride + 1);
+  for (std::size_t i = 0; i < points.size(); i += stride) out.push_back(points[i]);
+  return out;
 }
 
 SsvCandidate set_of(const char* kind, std::initializer_list<const SsvCandidate*> members) {
@@ -303,20 +329,42 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
     fit.candidates.push_back(fit_line(points, cgal, margin));
     if (points.size() >= 3) fit.candidates.push_back(fit_triangle(points, cgal, margin));
   }
-  // Sets: the best split in two, then the better of splitting either part again.
+  // Sets: the best split in two, then the better of splitting either part again. The cuts are
+  // chosen on at most kSearchPoints of the points (every k-th), and the parts of all points at
+  // those cuts are fitted, so every point is enclosed.
+  constexpr std::size_t kSearchPoints = 256;
+  const std::size_t stride = (points.size() + kSearchPoints - 1) / kSearchPoints;
+  const std::vector<Vector3d> sample = stride > 1 ? every(points, stride) : std::vector<Vector3d>();
+  const std::span<const Vector3d> search = stride > 1 ? std::span<const Vector3d>(sample) : points;
   Split two;
-  if (max_ssvs >= 2 && best_split(points, margin, overlap, &two)) {
-    fit.candidates.push_back(set_of("2 SSVs", {&two.fit[0], &two.fit[1]}));
-    if (max_ssvs >= 3) {
-      SsvCandidate best3;
-      best3.volume = std::numeric_limits<double>::infinity();
-      for (int i = 0; i < 2; ++i) {
-        Split sub;
+  if (max_ssvs >= 2 && best_split(search, margin, overlap, &two)) {
+    std::vector<Vector3d> part[2];
+    SsvCandidate fit2[2];
+    split_at(points, two.cut, overlap, part);
+    if (!part[0].empty() && !part[1].empty()) {
+      for (int i = 0; i < 2; ++i) fit2[i] = best_single(part[i], margin);
+      fit.candidates.push_back(set_of("2 SSVs", {&fit2[0], &fit2[1]}));
+      // Three: split the part whose further split saves more (judged on the search points).
+      int which = -1;
+      Split sub, best_sub;
+      for (int i = 0; max_ssvs >= 3 && i < 2; ++i) {
+        sub = Split();
         if (!best_split(two.part[i], margin, overlap, &sub)) continue;
-        if (two.fit[1 - i].volume + sub.volume < best3.volume)
-          best3 = set_of("3 SSVs", {&two.fit[1 - i], &sub.fit[0], &sub.fit[1]});
+        if (which < 0 || two.fit[1 - i].volume + sub.volume <
+                             two.fit[1 - which].volume + best_sub.volume) {
+          which = i;
+          std::swap(best_sub, sub);
+        }
       }
-      if (std::isfinite(best3.volume)) fit.candidates.push_back(std::move(best3));
+      if (which >= 0) {
+        std::vector<Vector3d> sub_part[2];
+        split_at(part[which], best_sub.cut, overlap, sub_part);
+        if (!sub_part[0].empty() && !sub_part[1].empty()) {
+          const SsvCandidate a = best_single(sub_part[0], margin);
+          const SsvCandidate b = best_single(sub_part[1], margin);
+          fit.candidates.push_back(set_of("3 SSVs", {&fit2[1 - which], &a, &b}));
+        }
+      }
     }
   }
   // Least volume, an extra SSV having to earn its place: a candidate with more SSVs wins only

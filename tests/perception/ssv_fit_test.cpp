@@ -69,8 +69,13 @@ TEST(SsvFit, ShapesPickTheirSsvType) {
     ball.push_back(b.normalized() * 0.2);
   }
   EXPECT_STREQ(fit_ssvs(rod, 0.001).best().kind, "line");
-  EXPECT_STREQ(fit_ssvs(plate, 0.001).best().kind, "triangle");
   EXPECT_STREQ(fit_ssvs(ball, 0.001).best().kind, "point");
+  EXPECT_STREQ(fit_ssvs(plate, 0.001, 1).best().kind, "triangle");
+  // A square plate: a triangle enclosing it has twice its area, two triangles cut along a
+  // diagonal as little as the square; whichever wins, its SSVs are triangles.
+  const SsvFit fit = fit_ssvs(plate, 0.001);
+  for (const auto& s : fit.best().ssvs) EXPECT_EQ(s.type(), geometry::SsvType::kTriangle);
+  EXPECT_LE(fit.best().volume, fit_ssvs(plate, 0.001, 1).best().volume);
 }
 
 // An L of two bars and a long obstacle of two parts far apart: a set of SSVs is tighter than any
