@@ -52,6 +52,21 @@ void hurdle_exp1(benchmark::State& state) {
 }
 BENCHMARK(hurdle_exp1)->Unit(benchmark::kMillisecond);
 
+// The same with single-SSV fits only (no sets after splitting): what the sets cost.
+void hurdle_exp1_single_ssv(benchmark::State& state) {
+  hurdle::perception::DetectorOptions options;
+  options.max_ssvs = 1;
+  hurdle::perception::ObstacleDetector detector(options);
+  std::size_t obstacles = 0;
+  for (auto _ : state) {
+    auto r = detector.detect(exp1_frame());
+    obstacles = r.obstacles.size();
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["obstacles"] = static_cast<double>(obstacles);
+}
+BENCHMARK(hurdle_exp1_single_ssv)->Unit(benchmark::kMillisecond);
+
 // The plain PCL pipeline: world-frame cloud, VoxelGrid 1 cm, RANSAC plane (200 iterations,
 // 4 cm), floor removed, EuclideanClusterExtraction (3 cm, 100..25000 points).
 void pcl_exp1(benchmark::State& state) {
@@ -105,7 +120,7 @@ void pcl_exp1(benchmark::State& state) {
 }
 BENCHMARK(pcl_exp1)->Unit(benchmark::kMillisecond);
 
-void hurdle_real(benchmark::State& state) {
+void hurdle_real(benchmark::State& state, int max_ssvs) {
   const std::filesystem::path dir =
       std::filesystem::path(HURDLE_SOURCE_DIR) / ".." / "shared" / "fixtures" / "real";
   const std::filesystem::path pcd = dir / "frame_20121214T142255.814212.pcd";
@@ -114,7 +129,9 @@ void hurdle_real(benchmark::State& state) {
     return;
   }
   const Frame f = hurdle::datasets::read_pcd(pcd);
-  hurdle::perception::ObstacleDetector detector;
+  hurdle::perception::DetectorOptions options;
+  options.max_ssvs = max_ssvs;
+  hurdle::perception::ObstacleDetector detector(options);
   std::size_t obstacles = 0;
   for (auto _ : state) {
     auto r = detector.detect(f);
@@ -123,7 +140,8 @@ void hurdle_real(benchmark::State& state) {
   }
   state.counters["obstacles"] = static_cast<double>(obstacles);
 }
-BENCHMARK(hurdle_real)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(hurdle_real, sets, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(hurdle_real, single_ssv, 1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
