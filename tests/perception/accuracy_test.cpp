@@ -59,6 +59,7 @@ struct MethodStats {
 
 struct Study {
   int truths = 0, found = 0, detections = 0, matched = 0, split = 0, fitted = 0, tighter = 0;
+  int sets = 0;  // obstacles our fit gave a set of SSVs
   MethodStats ours, tum;
   double height_error = 0.0, height_error_abs = 0.0;  // box top - true height, summed
   double fraction(const Enclosure& e) const { return e.sum / fitted; }
@@ -142,6 +143,7 @@ Study run_study(bool noise) {
       ++st.matched;
       ++parts;
       top = std::max(top, ob.box.top());
+      st.sets += ob.ssvs.size() > 1;
       ours.insert(ours.end(), ob.ssvs.begin(), ob.ssvs.end());
       // The baseline gets the same points and margin as our fit.
       std::vector<Vector3d> pts;
@@ -201,8 +203,10 @@ Study run_study(bool noise) {
                 st.fraction(m.observable), m.observable.worst, m.observable.full, st.fitted,
                 m.tightness / st.fitted);
   }
-  std::printf("  hurdle tighter on %d of %d; box height - true height: mean %+.4f m, |mean| %.4f m\n",
-              st.tighter, st.fitted, st.height_error / st.fitted, st.height_error_abs / st.fitted);
+  std::printf(
+      "  hurdle tighter on %d of %d, a set of SSVs on %d; box height - true height: mean %+.4f m, "
+      "|mean| %.4f m\n",
+      st.tighter, st.fitted, st.sets, st.height_error / st.fitted, st.height_error_abs / st.fitted);
   return st;
 }
 
