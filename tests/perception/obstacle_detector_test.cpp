@@ -98,6 +98,24 @@ TEST(ObstacleDetector, KinectNoiseStillEncloses999PerMille) {
   }
 }
 
+// A low prism with faces sloping 14 degrees: the floor cut (2 cm) removes an 8 cm strip at the
+// foot of each slope, which the walk down the strip restores. Before it, this prism (case 79 of
+// the accuracy study) had 95.8 % of its visible surface inside and a 0.316 m wide box.
+TEST(ObstacleDetector, LowSlopedPrismEnclosedDownToItsFoot) {
+  const std::string json =
+      R"({"obstacles": [{"id": 1, "shape": "prism", "size": [0.118, 0.469, 0.062],
+      "position": [1.98, -0.31, 0], "yaw": 0.791}]})";
+  const datasets::EmbreeScene es(datasets::parse_scene(json, "low prism", "."));
+  const datasets::CameraPath head;  // as in the accuracy study
+  const datasets::Frame f = render(es, head.pose_at(0.0), false);
+  ObstacleDetector det;
+  const FrameObstacles r = det.detect(f);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  EXPECT_EQ(enclosed_fraction(es, 1, f, r), 1.0);
+  // The box's footprint reaches the foot of the slopes: the prism is 0.469 m wide.
+  EXPECT_GT(std::max(r.obstacles[0].box.size.x(), r.obstacles[0].box.size.y()), 0.46);
+}
+
 // Two boxes forming an L on the floor are one cluster: it gets a set of SSVs tighter than the
 // best single SSV, and every visible sample of both boxes stays inside.
 TEST(ObstacleDetector, LShapedObstacleGetsATighterSetThatStillEncloses) {
