@@ -132,7 +132,7 @@ bool enclosing_triangle(const std::vector<Vector2d>& hull, Vector2d tri[3]) {
       if (!intersect(li.p, li.u, lj.p, lj.u, &a)) continue;
       for (std::size_t k = j + 1; k < n; ++k) {
         const Line2& lk = lines[k];
-        if (!(cross2(lj.u, lk.u) > 0.0)) break;      // half a turn or more after j
+        if (!(cross2(lj.u, lk.u) > 0.0)) break;     // half a turn or more after j
         if (!(cross2(lk.u, li.u) > 0.0)) continue;  // not yet half a turn after i
         Vector2d b, c;
         if (!intersect(lj.p, lj.u, lk.p, lk.u, &b) || !intersect(lk.p, lk.u, li.p, li.u, &c))
@@ -350,8 +350,8 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
       for (int i = 0; max_ssvs >= 3 && i < 2; ++i) {
         sub = Split();
         if (!best_split(two.part[i], margin, overlap, &sub)) continue;
-        if (which < 0 || two.fit[1 - i].volume + sub.volume <
-                             two.fit[1 - which].volume + best_sub.volume) {
+        if (which < 0 ||
+            two.fit[1 - i].volume + sub.volume < two.fit[1 - which].volume + best_sub.volume) {
           which = i;
           std::swap(best_sub, sub);
         }

@@ -52,8 +52,8 @@ struct Enclosure {
 };
 
 struct MethodStats {
-  Enclosure visible;     // every unoccluded surface sample in the image
-  Enclosure observable;  // of those, the ones on faces seen obliquely enough to be measured
+  Enclosure visible;       // every unoccluded surface sample in the image
+  Enclosure observable;    // of those, the ones on faces seen obliquely enough to be measured
   double tightness = 0.0;  // sum of SSV volume / true volume
 };
 
@@ -196,8 +196,9 @@ Study run_study(bool noise) {
               max_incidence_deg, "SSV volume /");
   std::printf("  %-14s %-9s %-8s %-8s  %-9s %-8s %-8s  %s\n", "method", "mean", "worst", "full",
               "mean", "worst", "full", "true volume");
-  for (const auto& [name, m] : {std::pair<const char*, const MethodStats&>{"hurdle", st.ours},
-                                std::pair<const char*, const MethodStats&>{"TUM heuristic", st.tum}}) {
+  for (const auto& [name, m] :
+       {std::pair<const char*, const MethodStats&>{"hurdle", st.ours},
+        std::pair<const char*, const MethodStats&>{"TUM heuristic", st.tum}}) {
     std::printf("  %-14s %-9.5f %-8.4f %3d/%-4d  %-9.5f %-8.4f %3d/%-4d  %.2f\n", name,
                 st.fraction(m.visible), m.visible.worst, m.visible.full, st.fitted,
                 st.fraction(m.observable), m.observable.worst, m.observable.full, st.fitted,
