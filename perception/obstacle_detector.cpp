@@ -337,7 +337,7 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
     ob.box = geometry::gravity_aligned_box(box_ssvs);
     if (o.keep_clouds) {
       for (int i : c) ob.cloud.push_back(im.points[static_cast<std::size_t>(i)]);
-      ob.cloud.insert(ob.cloud.end(), strip.begin(), strip.end());
+      ob.strip = strip;
     }
     out.obstacles.push_back(std::move(ob));
   }

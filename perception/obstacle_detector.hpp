@@ -34,9 +34,11 @@ struct DetectedObstacle {
   double volume = 0.0;    ///< of the SSVs [m^3]
   /// Of the points (and feet): height above the floor, width, depth, yaw for step planning.
   geometry::GravityAlignedBox box;
-  /// The cluster's points and the strip under the floor cut at its foot (kept if
-  /// DetectorOptions::keep_clouds).
-  std::vector<Eigen::Vector3d> cloud;
+  std::vector<Eigen::Vector3d> cloud;  ///< the cluster's points (kept if Options::keep_clouds)
+  /// The strip under the floor cut at its foot: the pixels walked, their feet and the steps
+  /// extended to the floor (kept if Options::keep_clouds). Kept apart from the cloud because
+  /// near the floor it holds floor noise too, which merged views would pile up.
+  std::vector<Eigen::Vector3d> strip;
 };
 
 struct FrameObstacles {

@@ -65,6 +65,7 @@ void refit(TrackedObstacle& t, double margin) {
   for (const auto& p : t.cloud) {
     if (p.z() < 0.05) pts.push_back(Vector3d(p.x(), p.y(), 0.0));  // down to the floor (z = 0)
   }
+  pts.insert(pts.end(), t.strip.begin(), t.strip.end());
   // Sets of SSVs: the parts of a split share the points within 5 cm of the cut, about the
   // spacing of a cluster's neighbours.
   const SsvFit fit = fit_ssvs(pts, margin, 3, 0.05);
@@ -153,8 +154,10 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       t.box = det.box;
       t.points = det.points;
       t.cloud = det.cloud;
+      t.strip = det.strip;
     } else {
       merge_cells(t.cloud, det.cloud, options_.max_points);
+      t.strip = det.strip;
       refit(t, options_.margin);
     }
     ++t.hits;
@@ -177,6 +180,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     t.box = det.box;
     t.points = det.points;
     t.cloud = det.cloud;
+    t.strip = det.strip;
     if (!t.cloud.empty()) merge_cells(t.cloud, {}, options_.max_points);
     t.hits = 1;
     t.last_seen = frame.timestamp;
@@ -201,6 +205,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
         shift.translation() = tr.velocity * dt;
         for (auto& s : tr.ssvs) s = s.transformed(shift);
         for (auto& p : tr.cloud) p += tr.velocity * dt;
+        for (auto& p : tr.strip) p += tr.velocity * dt;
       }
       const bool near_feet =
           !moving && (tr.box.center - foot).head<2>().norm() < options_.keep_near_feet;

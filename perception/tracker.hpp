@@ -27,6 +27,7 @@ struct TrackedObstacle {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   std::vector<std::pair<double, Eigen::Vector3d>> history;  ///< (time, detected centre)
   std::vector<Eigen::Vector3d> cloud;  ///< merged views (1 cm cells), for refits
+  std::vector<Eigen::Vector3d> strip;  ///< the newest view's strip at the foot, for refits
 };
 
 /// What changed in one frame, in the form CollisionEnvironment takes.

@@ -153,6 +153,7 @@ Study run_study(bool noise) {
         if (p.z() < dopt.min_height + dopt.floor_band) pts.push_back(Vector3d(p.x(), p.y(), 0.0));
         far = std::max(far, (p - X_WC.translation()).norm());
       }
+      pts.insert(pts.end(), ob.strip.begin(), ob.strip.end());
       const double margin = std::max(dopt.margin, 3.0 * dopt.noise_sigma_per_z2 * far * far);
       const SsvCandidate tum = fit_tum_heuristic(pts, margin);
       theirs.insert(theirs.end(), tum.ssvs.begin(), tum.ssvs.end());

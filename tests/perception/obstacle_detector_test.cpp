@@ -174,11 +174,13 @@ TEST(ObstacleDetector, RealFramesLaptopAndBoxOnTheCarpet) {
       if (near && std::abs(h - 0.24) < 0.03) ++laptops;
       if (near && std::abs(h - 0.09) < 0.02) ++boxes;
       EXPECT_GT(h, 0.03);  // the carpet is never an obstacle
-      for (const auto& p : ob.cloud) {
-        bool in = false;
-        for (const auto& s : ob.ssvs)
-          in = in || geometry::distance(geometry::Ssv::point(p, 0), s).distance <= 1e-9;
-        ASSERT_TRUE(in);
+      for (const auto* set : {&ob.cloud, &ob.strip}) {
+        for (const auto& p : *set) {
+          bool in = false;
+          for (const auto& s : ob.ssvs)
+            in = in || geometry::distance(geometry::Ssv::point(p, 0), s).distance <= 1e-9;
+          ASSERT_TRUE(in);
+        }
       }
     }
     EXPECT_EQ(laptops, 1) << stem;
