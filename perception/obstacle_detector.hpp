@@ -28,7 +28,7 @@ struct FloorPlane {
 /// One obstacle of one frame, in the detector's world frame.
 struct DetectedObstacle {
   int points = 0;  ///< cluster points (at the detector's stride)
-  /// Enclose every cluster point, and the lowest ones' feet on the floor.
+  /// Enclose every cluster point, the lowest ones' feet on the floor and the strip.
   std::vector<geometry::Ssv> ssvs;
   const char* kind = "";  ///< the chosen fit: "point", "line", "triangle", "2 SSVs", "3 SSVs"
   double volume = 0.0;    ///< of the SSVs [m^3]

@@ -38,6 +38,8 @@ struct SsvFit {
 /// - sets of two or three SSVs (up to `max_ssvs`): the points split in two along their principal
 ///   axis (at a third, half or two thirds of them, the least-volume split), each part fitted with
 ///   its best single SSV; for three, the better of splitting either part again the same way.
+///   The cuts are chosen on at most 256 of the points (every k-th); the parts of all of them
+///   are fitted.
 ///   Each part has at least 4 points, and both parts take the points within `overlap` [m] of
 ///   the cut: with the spacing of neighbouring points, the surface between them stays inside.
 /// The least volume wins, a set counted by the sum of its members' volumes (an upper bound of
