@@ -28,13 +28,17 @@ struct FloorPlane {
 /// One obstacle of one frame, in the detector's world frame.
 struct DetectedObstacle {
   int points = 0;  ///< cluster points (at the detector's stride)
-  /// Enclose every cluster point, and the lowest ones' feet on the floor.
+  /// Enclose every cluster point, the lowest ones' feet on the floor and the strip.
   std::vector<geometry::Ssv> ssvs;
-  const char* kind = "";  ///< the chosen fit: "point", "line" or "triangle"
+  const char* kind = "";  ///< the chosen fit: "point", "line", "triangle", "2 SSVs", "3 SSVs"
   double volume = 0.0;    ///< of the SSVs [m^3]
   /// Of the points (and feet): height above the floor, width, depth, yaw for step planning.
   geometry::GravityAlignedBox box;
   std::vector<Eigen::Vector3d> cloud;  ///< the cluster's points (kept if Options::keep_clouds)
+  /// The strip under the floor cut at its foot: the pixels walked, their feet and the steps
+  /// extended to the floor (kept if Options::keep_clouds). Kept apart from the cloud because
+  /// near the floor it holds floor noise too, which merged views would pile up.
+  std::vector<Eigen::Vector3d> strip;
 };
 
 struct FrameObstacles {
@@ -67,6 +71,8 @@ struct DetectorOptions {
   double noise_sigma_per_z2 = 1.425e-3;
   /// [m] points up to this above the floor cut are also fitted at their foot on the floor
   double floor_band = 0.03;
+  /// Up to this many SSVs per obstacle (1-3): sets after splitting the cluster (fit_ssvs).
+  int max_ssvs = 3;
   bool keep_clouds = false;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;

@@ -11,6 +11,7 @@
 #include <CGAL/Min_sphere_of_spheres_d_traits_3.h>
 #include <CGAL/convex_hull_2.h>
 #include <CGAL/linear_least_squares_fitting_3.h>
+#include <Eigen/Eigenvalues>
 
 namespace hurdle::perception {
 namespace {
@@ -113,7 +114,10 @@ std::vector<Line2> supporting_lines(const std::vector<Vector2d>& hull) {
 }
 
 // The least-area triangle bounded by three of the supporting lines: each half-plane contains
-// the hull, so a bounded intersection is a triangle enclosing it.
+// the hull, so a bounded intersection is a triangle enclosing it. It is bounded only if the
+// three directions turn by less than half a turn from each to the next (cyclically); as the
+// lines come in angular order, that limits j to less than half a turn after i, and k to more
+// than half a turn after i but less than one after j.
 bool enclosing_triangle(const std::vector<Vector2d>& hull, Vector2d tri[3]) {
   if (hull.size() < 3) return false;
   const std::vector<Line2> lines = supporting_lines(hull);
@@ -123,10 +127,13 @@ bool enclosing_triangle(const std::vector<Vector2d>& hull, Vector2d tri[3]) {
     const Line2& li = lines[i];
     for (std::size_t j = i + 1; j < n; ++j) {
       const Line2& lj = lines[j];
+      if (!(cross2(li.u, lj.u) > 0.0)) break;  // half a turn or more after i
       Vector2d a;
       if (!intersect(li.p, li.u, lj.p, lj.u, &a)) continue;
       for (std::size_t k = j + 1; k < n; ++k) {
         const Line2& lk = lines[k];
+        if (!(cross2(lj.u, lk.u) > 0.0)) break;     // half a turn or more after j
+        if (!(cross2(lk.u, li.u) > 0.0)) continue;  // not yet half a turn after i
         Vector2d b, c;
         if (!intersect(lj.p, lj.u, lk.p, lk.u, &b) || !intersect(lk.p, lk.u, li.p, li.u, &c))
           continue;
@@ -186,6 +193,100 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
                 geometry::Ssv::triangle(lift(tri[0]), lift(tri[1]), lift(tri[2]), r + margin));
 }
 
+SsvCandidate best_single(std::span<const Vector3d> points, double margin) {
+  SsvCandidate best = fit_point(points, margin);
+  if (points.size() < 2) return best;
+  const auto cgal = to_cgal(points);
+  SsvCandidate line = fit_line(points, cgal, margin);
+  if (line.volume < best.volume) best = std::move(line);
+  if (points.size() < 3) return best;
+  SsvCandidate tri = fit_triangle(points, cgal, margin);
+  if (tri.volume < best.volume) best = std::move(tri);
+  return best;
+}
+
+// A plane cutting a point set in two: points with axis . (p - origin) <= t on side 0.
+struct Cut {
+  Vector3d origin = Vector3d::Zero(), axis = Vector3d::UnitX();
+  double t = 0.0;
+};
+
+// The two parts of `points` at `cut`; both take the points within `overlap` of it, so that the
+// surface between neighbouring points on either side lies inside one convex SSV.
+void split_at(std::span<const Vector3d> points, const Cut& cut, double overlap,
+              std::vector<Vector3d> part[2]) {
+  part[0].clear();
+  part[1].clear();
+  for (const auto& p : points) {
+    const double t = cut.axis.dot(p - cut.origin);
+    if (t <= cut.t + overlap) part[0].push_back(p);
+    if (t >= cut.t - overlap) part[1].push_back(p);
+  }
+}
+
+// Two parts of a point set at a cut, each with its best single SSV.
+struct Split {
+  Cut cut;
+  std::vector<Vector3d> part[2];
+  SsvCandidate fit[2];
+  double volume = std::numeric_limits<double>::infinity();
+};
+
+// The least-volume split of `points` into two across their principal axis (the eigenvector of
+// the largest eigenvalue of their covariance) at a third, half or two thirds of the points.
+// False if there are too few points for two parts.
+constexpr std::size_t kMinPart = 4;
+bool best_split(std::span<const Vector3d> points, double margin, double overlap, Split* out) {
+  if (points.size() < 2 * kMinPart) return false;
+  Vector3d mean = Vector3d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Cut cut;
+  cut.origin = mean;
+  cut.axis = eig.eigenvectors().col(2);  // eigenvalues ascend
+  std::vector<double> t(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) t[i] = cut.axis.dot(points[i] - mean);
+  std::sort(t.begin(), t.end());
+  bool any = false;
+  Split s;
+  for (const double q : {1.0 / 3.0, 0.5, 2.0 / 3.0}) {
+    const std::size_t k = std::clamp(static_cast<std::size_t>(q * static_cast<double>(t.size())),
+                                     kMinPart, t.size() - kMinPart);
+    cut.t = 0.5 * (t[k - 1] + t[k]);
+    s.cut = cut;
+    split_at(points, cut, overlap, s.part);
+    s.fit[0] = best_single(s.part[0], margin);
+    s.fit[1] = best_single(s.part[1], margin);
+    s.volume = s.fit[0].volume + s.fit[1].volume;
+    if (s.volume < out->volume) {
+      std::swap(*out, s);
+      any = true;
+    }
+  }
+  return any;
+}
+
+// Every `stride`-th point: where the cuts of a set are chosen when the points are many.
+std::vector<Vector3d> every(std::span<const Vector3d> points, std::size_t stride) {
+  std::vector<Vector3d> out;
+  out.reserve(points.size() / stride + 1);
+  for (std::size_t i = 0; i < points.size(); i += stride) out.push_back(points[i]);
+  return out;
+}
+
+SsvCandidate set_of(const char* kind, std::initializer_list<const SsvCandidate*> members) {
+  SsvCandidate c;
+  c.kind = kind;
+  for (const SsvCandidate* m : members) {
+    c.ssvs.insert(c.ssvs.end(), m->ssvs.begin(), m->ssvs.end());
+    c.volume += m->volume;  // the sum: an upper bound of the union's volume
+  }
+  return c;
+}
+
 }  // namespace
 
 double ssv_volume(const geometry::Ssv& s) {
@@ -200,7 +301,16 @@ double ssv_volume(const geometry::Ssv& s) {
   return 2.0 * area * r + M_PI / 2.0 * perimeter * r * r + 4.0 / 3.0 * M_PI * r * r * r;
 }
 
-SsvFit fit_ssvs(std::span<const Vector3d> points, double margin) {
+SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, double overlap) {
+  if (max_ssvs < 1 || max_ssvs > 3) {
+    throw std::invalid_argument("fit_ssvs: max_ssvs must be 1, 2 or 3, got " +
+                                std::to_string(max_ssvs));
+  }
+  if (!std::isfinite(overlap) || overlap < 0.0) {
+    std::ostringstream s;
+    s << "fit_ssvs: overlap must be finite and >= 0 m, got " << overlap;
+    throw std::invalid_argument(s.str());
+  }
   if (!std::isfinite(margin) || margin < 0.0) {
     std::ostringstream s;
     s << "fit_ssvs: margin must be finite and >= 0 m, got " << margin;
@@ -219,11 +329,54 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin) {
     fit.candidates.push_back(fit_line(points, cgal, margin));
     if (points.size() >= 3) fit.candidates.push_back(fit_triangle(points, cgal, margin));
   }
+  // Sets: the best split in two, then the better of splitting either part again. The cuts are
+  // chosen on at most kSearchPoints of the points (every k-th), and the parts of all points at
+  // those cuts are fitted, so every point is enclosed.
+  constexpr std::size_t kSearchPoints = 256;
+  const std::size_t stride = (points.size() + kSearchPoints - 1) / kSearchPoints;
+  const std::vector<Vector3d> sample = stride > 1 ? every(points, stride) : std::vector<Vector3d>();
+  const std::span<const Vector3d> search = stride > 1 ? std::span<const Vector3d>(sample) : points;
+  Split two;
+  if (max_ssvs >= 2 && best_split(search, margin, overlap, &two)) {
+    std::vector<Vector3d> part[2];
+    SsvCandidate fit2[2];
+    split_at(points, two.cut, overlap, part);
+    if (!part[0].empty() && !part[1].empty()) {
+      for (int i = 0; i < 2; ++i) fit2[i] = best_single(part[i], margin);
+      fit.candidates.push_back(set_of("2 SSVs", {&fit2[0], &fit2[1]}));
+      // Three: split the part whose further split saves more (judged on the search points).
+      int which = -1;
+      Split sub, best_sub;
+      for (int i = 0; max_ssvs >= 3 && i < 2; ++i) {
+        sub = Split();
+        if (!best_split(two.part[i], margin, overlap, &sub)) continue;
+        if (which < 0 ||
+            two.fit[1 - i].volume + sub.volume < two.fit[1 - which].volume + best_sub.volume) {
+          which = i;
+          std::swap(best_sub, sub);
+        }
+      }
+      if (which >= 0) {
+        std::vector<Vector3d> sub_part[2];
+        split_at(part[which], best_sub.cut, overlap, sub_part);
+        if (!sub_part[0].empty() && !sub_part[1].empty()) {
+          const SsvCandidate a = best_single(sub_part[0], margin);
+          const SsvCandidate b = best_single(sub_part[1], margin);
+          fit.candidates.push_back(set_of("3 SSVs", {&fit2[1 - which], &a, &b}));
+        }
+      }
+    }
+  }
+  // Least volume, an extra SSV having to earn its place: a candidate with more SSVs wins only
+  // below kSetGain times the volume of the best with fewer (each SSV adds pairs to every
+  // collision check, and a split that saves a few percent only follows the noise).
+  constexpr double kSetGain = 0.8;
   fit.chosen = 0;
   for (std::size_t i = 1; i < fit.candidates.size(); ++i) {
-    if (fit.candidates[i].volume < fit.candidates[static_cast<std::size_t>(fit.chosen)].volume) {
-      fit.chosen = static_cast<int>(i);
-    }
+    const SsvCandidate& c = fit.candidates[i];
+    const SsvCandidate& best = fit.candidates[static_cast<std::size_t>(fit.chosen)];
+    const double factor = c.ssvs.size() > best.ssvs.size() ? kSetGain : 1.0;
+    if (c.volume < factor * best.volume) fit.chosen = static_cast<int>(i);
   }
   return fit;
 }

@@ -98,6 +98,46 @@ TEST(ObstacleDetector, KinectNoiseStillEncloses999PerMille) {
   }
 }
 
+// A low prism with faces sloping 14 degrees: the floor cut (2 cm) removes an 8 cm strip at the
+// foot of each slope, which the walk down the strip restores. Before it, this prism (case 79 of
+// the accuracy study) had 95.8 % of its visible surface inside and a 0.316 m wide box.
+TEST(ObstacleDetector, LowSlopedPrismEnclosedDownToItsFoot) {
+  const std::string json =
+      R"({"obstacles": [{"id": 1, "shape": "prism", "size": [0.118, 0.469, 0.062],
+      "position": [1.98, -0.31, 0], "yaw": 0.791}]})";
+  const datasets::EmbreeScene es(datasets::parse_scene(json, "low prism", "."));
+  const datasets::CameraPath head;  // as in the accuracy study
+  const datasets::Frame f = render(es, head.pose_at(0.0), false);
+  ObstacleDetector det;
+  const FrameObstacles r = det.detect(f);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  EXPECT_EQ(enclosed_fraction(es, 1, f, r), 1.0);
+  // The box's footprint reaches the foot of the slopes: the prism is 0.469 m wide.
+  EXPECT_GT(std::max(r.obstacles[0].box.size.x(), r.obstacles[0].box.size.y()), 0.46);
+}
+
+// Two boxes forming an L on the floor are one cluster: it gets a set of SSVs tighter than the
+// best single SSV, and every visible sample of both boxes stays inside.
+TEST(ObstacleDetector, LShapedObstacleGetsATighterSetThatStillEncloses) {
+  const std::string json =
+      R"({"obstacles": [
+      {"id": 1, "shape": "box", "size": [0.1, 0.6, 0.25], "position": [1.6, 0, 0], "yaw": -0.5},
+      {"id": 2, "shape": "box", "size": [0.5, 0.1, 0.25], "position": [1.9834, 0.0756, 0],
+       "yaw": -0.5}]})";  // an L, turned so that no face is seen edge-on
+  const datasets::EmbreeScene es(datasets::parse_scene(json, "ell", "."));
+  const datasets::Frame f = render(es, kPath.pose_at(0.0), false);
+  ObstacleDetector det;
+  DetectorOptions single_opt;
+  single_opt.max_ssvs = 1;
+  ObstacleDetector single(single_opt);
+  const FrameObstacles r = det.detect(f), r1 = single.detect(f);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  ASSERT_EQ(r1.obstacles.size(), 1u);
+  EXPECT_GE(r.obstacles[0].ssvs.size(), 2u) << r.obstacles[0].kind;
+  EXPECT_LT(r.obstacles[0].volume, 0.8 * r1.obstacles[0].volume);
+  for (int id = 1; id <= 2; ++id) EXPECT_EQ(enclosed_fraction(es, id, f, r), 1.0) << id;
+}
+
 TEST(ObstacleDetector, WithoutAPoseTheFloorDefinesTheFrame) {
   const datasets::EmbreeScene es(datasets::builtin_scene("exp1"));
   datasets::Frame f = render(es, kPath.pose_at(0.0), false);
@@ -134,11 +174,13 @@ TEST(ObstacleDetector, RealFramesLaptopAndBoxOnTheCarpet) {
       if (near && std::abs(h - 0.24) < 0.03) ++laptops;
       if (near && std::abs(h - 0.09) < 0.02) ++boxes;
       EXPECT_GT(h, 0.03);  // the carpet is never an obstacle
-      for (const auto& p : ob.cloud) {
-        bool in = false;
-        for (const auto& s : ob.ssvs)
-          in = in || geometry::distance(geometry::Ssv::point(p, 0), s).distance <= 1e-9;
-        ASSERT_TRUE(in);
+      for (const auto* set : {&ob.cloud, &ob.strip}) {
+        for (const auto& p : *set) {
+          bool in = false;
+          for (const auto& s : ob.ssvs)
+            in = in || geometry::distance(geometry::Ssv::point(p, 0), s).distance <= 1e-9;
+          ASSERT_TRUE(in);
+        }
       }
     }
     EXPECT_EQ(laptops, 1) << stem;
