@@ -44,4 +44,7 @@ hurdle_add_tests(perception
 hurdle_add_tests(walking
   SOURCES
     walking/preview_control_test.cpp
+    walking/step_planner_test.cpp
+    walking/support_polygon_test.cpp
+    walking/swing_trajectory_test.cpp
     walking/walking_pattern_test.cpp)

@@ -129,7 +129,7 @@ SwingSupportPoints make_swing_points(const Vector6d& from, const Vector6d& to, d
 }
 
 SwingTrajectory::SwingTrajectory(SwingSupportPoints points, double floor_z)
-    : points_(std::move(points)) {
+    : points_(std::move(points)), floor_z_(floor_z) {
   points_.validate(floor_z);
   const int m = static_cast<int>(points_.s.size()) - 1;  // segments
   t_.resize(m + 1);
@@ -241,7 +241,10 @@ void SwingTrajectory::evaluate(double tau, Vector6d* w, Vector6d* dw, Vector6d* 
   const double u = std::clamp((tau - t_[seg]) / h, 0.0, 1.0);
   const Eigen::Matrix<double, 6, 6>& c = coeff_[seg];
   const double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
-  if (w) *w = c.col(0) + c.col(1) * u + c.col(2) * u2 + c.col(3) * u3 + c.col(4) * u4 + c.col(5) * u5;
+  if (w) {
+    *w = c.col(0) + c.col(1) * u + c.col(2) * u2 + c.col(3) * u3 + c.col(4) * u4 + c.col(5) * u5;
+    (*w)(2) = std::max((*w)(2), floor_z_);  // rounding (1e-17) where z touches the floor
+  }
   if (dw) {
     *dw = (c.col(1) + 2 * c.col(2) * u + 3 * c.col(3) * u2 + 4 * c.col(4) * u3 +
            5 * c.col(5) * u4) /

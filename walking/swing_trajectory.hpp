@@ -69,6 +69,7 @@ class SwingTrajectory {
   SwingSupportPoints points_;
   std::vector<Eigen::Matrix<double, 6, 6>> coeff_;  // per segment: row = coordinate, col = power of u
   std::vector<double> t_;                           // knot times [s]
+  double floor_z_ = 0.0;
   bool z_shape_preserving_ = false;
   bool z_fallback_ = false;
 };
