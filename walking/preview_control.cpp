@@ -4,6 +4,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
@@ -12,6 +16,67 @@
 namespace hurdle::walking {
 
 namespace {
+
+// The preview sums sum_j Gd(j) p_ref(k + j) of both axes, the cost of a planning cycle (two
+// 800-term dot products per sample and pass). AVX2 + FMA where the CPU has them (chosen once at
+// run time; the build flags stay generic), four independent accumulators otherwise.
+void preview_sums_generic(const double* g, const double* x, const double* y, int n, double* sx,
+                          double* sy) {
+  double ax[4] = {0, 0, 0, 0}, ay[4] = {0, 0, 0, 0};
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    for (int i = 0; i < 4; ++i) {
+      ax[i] += g[j + i] * x[j + i];
+      ay[i] += g[j + i] * y[j + i];
+    }
+  }
+  for (; j < n; ++j) {
+    ax[0] += g[j] * x[j];
+    ay[0] += g[j] * y[j];
+  }
+  *sx = (ax[0] + ax[1]) + (ax[2] + ax[3]);
+  *sy = (ay[0] + ay[1]) + (ay[2] + ay[3]);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2,fma"))) void preview_sums_avx2(const double* g, const double* x,
+                                                           const double* y, int n, double* sx,
+                                                           double* sy) {
+  __m256d ax0 = _mm256_setzero_pd(), ax1 = _mm256_setzero_pd();
+  __m256d ay0 = _mm256_setzero_pd(), ay1 = _mm256_setzero_pd();
+  int j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const __m256d g0 = _mm256_loadu_pd(g + j), g1 = _mm256_loadu_pd(g + j + 4);
+    ax0 = _mm256_fmadd_pd(g0, _mm256_loadu_pd(x + j), ax0);
+    ax1 = _mm256_fmadd_pd(g1, _mm256_loadu_pd(x + j + 4), ax1);
+    ay0 = _mm256_fmadd_pd(g0, _mm256_loadu_pd(y + j), ay0);
+    ay1 = _mm256_fmadd_pd(g1, _mm256_loadu_pd(y + j + 4), ay1);
+  }
+  alignas(32) double bx[4], by[4];
+  _mm256_store_pd(bx, _mm256_add_pd(ax0, ax1));
+  _mm256_store_pd(by, _mm256_add_pd(ay0, ay1));
+  double rx = (bx[0] + bx[1]) + (bx[2] + bx[3]), ry = (by[0] + by[1]) + (by[2] + by[3]);
+  for (; j < n; ++j) {
+    rx += g[j] * x[j];
+    ry += g[j] * y[j];
+  }
+  *sx = rx;
+  *sy = ry;
+}
+
+bool use_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return yes;
+}
+#endif
+
+void preview_sums(const double* g, const double* x, const double* y, int n, double* sx,
+                  double* sy) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (use_avx2()) return preview_sums_avx2(g, x, y, n, sx, sy);
+#endif
+  preview_sums_generic(g, x, y, n, sx, sy);
+}
 
 using Mat4 = Eigen::Matrix<long double, 4, 4>;
 using Vec4 = Eigen::Matrix<long double, 4, 1>;
@@ -138,8 +203,8 @@ void PreviewController::step(const Eigen::Vector2d& ref_now, const double* ref_x
   const Eigen::Index n = gains_.Gd.size();
   const Eigen::RowVector2d p = gains_.C * x_;
   error_sum_ += p - ref_now.transpose();
-  const double preview_x = gains_.Gd.dot(Eigen::Map<const Eigen::VectorXd>(ref_x, n));
-  const double preview_y = gains_.Gd.dot(Eigen::Map<const Eigen::VectorXd>(ref_y, n));
+  double preview_x, preview_y;
+  preview_sums(gains_.Gd.data(), ref_x, ref_y, static_cast<int>(n), &preview_x, &preview_y);
   const Eigen::RowVector2d u =
       -gains_.Gi * error_sum_ - gains_.Gx * x_ - Eigen::RowVector2d(preview_x, preview_y);
   x_ = gains_.A * x_ + gains_.B * u;

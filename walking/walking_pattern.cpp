@@ -40,6 +40,13 @@ Eigen::Matrix3d rotation(const Eigen::Vector3d& rpy) {
 // Angular velocity and acceleration in W of R = Rz(yaw) Ry(pitch) Rx(roll) from the angle rates.
 void angular_rates(const Eigen::Vector3d& rpy, const Eigen::Vector3d& d, const Eigen::Vector3d& dd,
                    Eigen::Vector3d* omega, Eigen::Vector3d* alpha) {
+  const Eigen::Vector3d ez0 = Eigen::Vector3d::UnitZ();
+  if (d.x() == 0.0 && d.y() == 0.0 && (!alpha || (dd.x() == 0.0 && dd.y() == 0.0))) {
+    // Only the yaw moves (feet flat on the floor): exact without trigonometry.
+    *omega = d.z() * ez0;
+    if (alpha) *alpha = dd.z() * ez0;
+    return;
+  }
   const double cy = std::cos(rpy.z()), sy = std::sin(rpy.z());
   const double cp = std::cos(rpy.y()), sp = std::sin(rpy.y());
   const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
@@ -327,7 +334,10 @@ Eigen::Vector2d WalkingPatternGenerator::three_mass_zmp(const Eigen::Vector2d& c
   Eigen::Vector3d l[2], ddl[2];
   for (int f = 0; f < 2; ++f) {
     const Eigen::Vector3d rpy = feet[f].w.tail<3>();
-    const Eigen::Vector3d r = rotation(rpy) * o.p_FLeg;
+    // A vertical offset turned by yaw alone stays put (the usual flat foot): skip the rotation.
+    const bool vertical = rpy.x() == 0.0 && rpy.y() == 0.0 && o.p_FLeg.x() == 0.0 &&
+                          o.p_FLeg.y() == 0.0;
+    const Eigen::Vector3d r = vertical ? o.p_FLeg : Eigen::Vector3d(rotation(rpy) * o.p_FLeg);
     Eigen::Vector3d omega, alpha;
     angular_rates(rpy, feet[f].dw.tail<3>(), feet[f].ddw.tail<3>(), &omega, &alpha);
     l[f] = feet[f].w.head<3>() + r;

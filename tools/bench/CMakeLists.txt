@@ -12,3 +12,6 @@ add_executable(hurdle_bench_perception bench_perception.cpp)
 target_include_directories(hurdle_bench_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(hurdle_bench_perception PRIVATE HURDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(hurdle_bench_perception PRIVATE hurdle::perception benchmark::benchmark ${PCL_LIBRARIES})
+
+add_executable(hurdle_bench_walking bench_walking.cpp)
+target_link_libraries(hurdle_bench_walking PRIVATE hurdle::walking benchmark::benchmark)

@@ -1,0 +1,108 @@
+// Walking benchmarks: planning one step (the next footstep from the step planner and the walking
+// pattern of that step: ZMP reference, both preview passes, three-mass ZMP, swing feet, 500
+// samples at 2 ms), a whole 10-step plan from a command, and the preview gains.
+
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <string>
+
+#include "tools/bench/summary_reporter.hpp"
+#include "walking/step_planner.hpp"
+#include "walking/walking_pattern.hpp"
+
+namespace {
+
+using namespace hurdle::walking;
+
+constexpr FootPose kLeft{0.0, 0.09, 0.0}, kRight{0.0, -0.09, 0.0};
+
+// A long straight walk, planned step by step in steady state: each iteration takes the next
+// footstep from the planner, queues it and plans one phase (one 1 s step). The generator keeps
+// the footsteps 2 preview horizons ahead (4 steps). Every 40 steps the walk restarts outside the
+// timed region, so the buffers stay within what reset() reserved.
+void plan_step(benchmark::State& state) {
+  WalkingPatternGenerator g;
+  StepPlanner planner;
+  auto restart = [&] {
+    planner = StepPlanner();
+    planner.add(WalkCommand::walk(1000.0, 0.3));
+    g.reset(kLeft, kRight, 64);
+    // Prime: queue footsteps until the start phase and the first steps can be planned.
+    while (g.plan_step().empty()) g.add_footstep(*planner.next());
+    for (int i = 0; i < 3; ++i) {
+      while (g.plan_step().empty()) g.add_footstep(*planner.next());
+    }
+  };
+  restart();
+  int planned = 0;
+  std::size_t samples = 0;
+  for (auto _ : state) {
+    if (planned == 40) {
+      state.PauseTiming();
+      restart();
+      planned = 0;
+      state.ResumeTiming();
+    }
+    std::span<const TaskSample> out;
+    while ((out = g.plan_step()).empty()) g.add_footstep(*planner.next());
+    samples += out.size();
+    benchmark::DoNotOptimize(out.back().p_WCom.data());
+    ++planned;
+  }
+  state.counters["samples_per_step"] =
+      static_cast<double>(samples) / static_cast<double>(state.iterations());
+}
+BENCHMARK(plan_step)->Unit(benchmark::kMicrosecond);
+
+// The seed's experiment length: a command to 10 footsteps (9 steps of 0.3 m and the closing step)
+// and their whole walking pattern (start, steps, end: 7,350 samples).
+void plan_ten_steps(benchmark::State& state) {
+  WalkingPatternGenerator g;
+  const WalkCommand cmd[] = {WalkCommand::walk_steps(2.7, 0.3)};
+  for (auto _ : state) {
+    StepPlanner planner;
+    const std::vector<Footstep> steps = planner.plan(cmd);
+    g.reset(kLeft, kRight, static_cast<int>(steps.size()));
+    for (const Footstep& s : steps) g.add_footstep(s);
+    g.finish();
+    while (!g.done()) g.plan_step();
+    benchmark::DoNotOptimize(g.samples().back().p_WCom.data());
+  }
+}
+BENCHMARK(plan_ten_steps)->Unit(benchmark::kMillisecond);
+
+// Start-up cost: the Riccati solution and 800 preview gains at 2 ms.
+void preview_gains_2ms(benchmark::State& state) {
+  const PreviewOptions o;
+  for (auto _ : state) {
+    PreviewGains g = preview_gains(o);
+    benchmark::DoNotOptimize(g.Gd.data());
+  }
+}
+BENCHMARK(preview_gains_2ms)->Unit(benchmark::kMicrosecond);
+
+void print_summary(const hurdle::bench::SummaryReporter& reporter) {
+  const double step = reporter.ns("plan_step"), ten = reporter.ns("plan_ten_steps");
+  const double gains = reporter.ns("preview_gains_2ms");
+  std::printf("\nWalking pattern generation (2 ms samples, 1.6 s preview, three-mass correction):\n");
+  if (step > 0) {
+    std::printf("  plan one step (planner + pattern, 500 samples)  %8.1f us   target < 1000 us: %s"
+                "   (seed: 20 ms)\n",
+                step / 1e3, step < 1e6 ? "met" : "MISSED");
+  }
+  if (ten > 0) std::printf("  whole 10-step plan (7,350 samples)              %8.2f ms\n", ten / 1e6);
+  if (gains > 0) std::printf("  preview gains (Riccati + 800 gains)             %8.1f us\n", gains / 1e3);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  hurdle::bench::SummaryReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  print_summary(reporter);
+  benchmark::Shutdown();
+  return 0;
+}
