@@ -155,18 +155,20 @@ PreviewGains preview_gains(const PreviewOptions& o) {
   const Mat4 P = Hk;
   const long double den = R + Bt.dot(P * Bt);
   const Eigen::Matrix<long double, 1, 4> K = (Bt.transpose() * P * At) / den;
-  const Mat4 residual = At.transpose() * P * At - P -
-                        At.transpose() * P * Bt * (Bt.transpose() * P * At) / den + Q;
+  const Mat4 residual =
+      At.transpose() * P * At - P - At.transpose() * P * Bt * (Bt.transpose() * P * At) / den + Q;
   const long double rel = max_abs(residual) / std::max(max_abs(P), 1e-300L);
   const Mat4 Ac = At - Bt * K;
   // The closed loop must be stable.
-  const double radius = P.allFinite() ? Eigen::Matrix4d(Ac.cast<double>()).eigenvalues().cwiseAbs().maxCoeff() : 2.0;
+  const double radius =
+      P.allFinite() ? Eigen::Matrix4d(Ac.cast<double>()).eigenvalues().cwiseAbs().maxCoeff() : 2.0;
   if (!converged || !(rel < 1e-8L) || !(radius < 1.0)) {
     std::ostringstream s;
     s << "preview_gains: the Riccati equation did not converge to a stabilising solution for "
       << "T = " << o.sample_time << " s, zc = " << o.height << " m, Qe = " << o.q_error
-      << ", Qx = " << o.q_state << ", R = " << o.r_input << " (residual " << static_cast<double>(rel)
-      << " after " << doublings << " doublings, closed-loop spectral radius " << radius << ")";
+      << ", Qx = " << o.q_state << ", R = " << o.r_input << " (residual "
+      << static_cast<double>(rel) << " after " << doublings
+      << " doublings, closed-loop spectral radius " << radius << ")";
     throw std::invalid_argument(s.str());
   }
 

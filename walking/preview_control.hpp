@@ -33,14 +33,14 @@ struct PreviewOptions {
 
 /// The discretised cart-table model and the preview gains.
 struct PreviewGains {
-  Eigen::Matrix3d A;     ///< x(k+1) = A x(k) + B u(k)
+  Eigen::Matrix3d A;  ///< x(k+1) = A x(k) + B u(k)
   Eigen::Vector3d B;
-  Eigen::RowVector3d C;  ///< p(k) = C x(k)
-  double Gi = 0.0;       ///< gain on the integrated ZMP error
+  Eigen::RowVector3d C;   ///< p(k) = C x(k)
+  double Gi = 0.0;        ///< gain on the integrated ZMP error
   Eigen::RowVector3d Gx;  ///< state feedback gain
-  Eigen::VectorXd Gd;    ///< preview gains: Gd[j - 1] = Gd(j), j = 1..N
-  Eigen::Matrix4d P;     ///< solution of the discrete algebraic Riccati equation (augmented)
-  int doublings = 0;     ///< iterations of the doubling algorithm to convergence
+  Eigen::VectorXd Gd;     ///< preview gains: Gd[j - 1] = Gd(j), j = 1..N
+  Eigen::Matrix4d P;      ///< solution of the discrete algebraic Riccati equation (augmented)
+  int doublings = 0;      ///< iterations of the doubling algorithm to convergence
   double riccati_residual = 0.0;  ///< |Riccati residual| / |P| (max norm) of the returned P
 };
 

@@ -107,8 +107,8 @@ StepPlanner::StepPlanner(const StepLimits& limits, FootPose left, FootPose right
 void StepPlanner::check(const StepLimits& limits, const Footstep& step, const FootPose& stance,
                         const std::string& context) {
   const FootPose& t = step.target;
-  for (const auto& [v, n] : {std::pair{t.x, "target x"}, std::pair{t.y, "target y"},
-                             std::pair{t.yaw, "target yaw"}}) {
+  for (const auto& [v, n] :
+       {std::pair{t.x, "target x"}, std::pair{t.y, "target y"}, std::pair{t.yaw, "target yaw"}}) {
     if (!std::isfinite(v)) {
       std::ostringstream s;
       s << context << ": " << n << " must be finite, got " << v;
@@ -132,8 +132,8 @@ void StepPlanner::check(const StepLimits& limits, const Footstep& step, const Fo
                                 foot_polygon(stance, limits.foot_length, limits.foot_width));
   if (gap < limits.min_foot_clearance - kSlack) {
     std::ostringstream m;
-    m << context << ": the soles must be at least " << limits.min_foot_clearance
-      << " m apart, got " << gap << " m";
+    m << context << ": the soles must be at least " << limits.min_foot_clearance << " m apart, got "
+      << gap << " m";
     fail(m.str());
   }
 }
@@ -172,7 +172,9 @@ void StepPlanner::add(const WalkCommand& cmd) {
     case WalkCommand::Kind::kTurn: {
       check_range(context, "angle", cmd.angle, -100.0, 100.0, "rad");
       const int pairs =
-          limits_.max_turn > 0.0 ? static_cast<int>(std::ceil(std::abs(cmd.angle) / limits_.max_turn - 1e-9)) : 0;
+          limits_.max_turn > 0.0
+              ? static_cast<int>(std::ceil(std::abs(cmd.angle) / limits_.max_turn - 1e-9))
+              : 0;
       if (pairs == 0 && cmd.angle != 0.0) fail(context + ": max_turn is 0, cannot turn");
       a.steps = pairs > 0 ? 2 * pairs + 1 : 0;
       a.delta = pairs > 0 ? cmd.angle / pairs : 0.0;
@@ -182,10 +184,11 @@ void StepPlanner::add(const WalkCommand& cmd) {
     case WalkCommand::Kind::kSide: {
       check_range(context, "distance", cmd.distance, -1e3, 1e3, "m");
       const int pairs = limits_.max_lateral_step > 0.0
-                            ? static_cast<int>(std::ceil(std::abs(cmd.distance) /
-                                                         limits_.max_lateral_step - 1e-9))
+                            ? static_cast<int>(std::ceil(
+                                  std::abs(cmd.distance) / limits_.max_lateral_step - 1e-9))
                             : 0;
-      if (pairs == 0 && cmd.distance != 0.0) fail(context + ": max_lateral_step is 0, cannot side-step");
+      if (pairs == 0 && cmd.distance != 0.0)
+        fail(context + ": max_lateral_step is 0, cannot side-step");
       a.steps = 2 * pairs;
       a.delta = pairs > 0 ? cmd.distance / pairs : 0.0;
       a.lead = cmd.distance >= 0.0 ? Side::kLeft : Side::kRight;
@@ -239,8 +242,9 @@ std::optional<Footstep> StepPlanner::next() {
       // A turning lead foot swings its inner heel towards the stance foot: it lands wider by what
       // the heel corner moves inwards; the other foot closes at the nominal width, and after the
       // last pair the lead foot steps back to it.
-      const double widen =
-          leading && turn && !realign ? 0.5 * limits_.foot_length * std::sin(std::abs(a.delta)) : 0.0;
+      const double widen = leading && turn && !realign
+                               ? 0.5 * limits_.foot_length * std::sin(std::abs(a.delta))
+                               : 0.0;
       step = make(leading ? a.lead : other(a.lead), a.height, a.time, widen);
       --a.steps;
     }

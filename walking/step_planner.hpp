@@ -18,20 +18,20 @@ namespace hurdle::walking {
 /// are measured in the stance foot's sole frame: the step length is the forward offset of the
 /// landing sole centre, the step width its lateral offset, the turn the yaw difference.
 struct StepLimits {
-  double max_step_length = 0.45;    ///< forward [m]
-  double max_backward_step = 0.20;  ///< backward [m]
+  double max_step_length = 0.45;     ///< forward [m]
+  double max_backward_step = 0.20;   ///< backward [m]
   double nominal_step_width = 0.18;  ///< between the sole centres when walking [m]
-  double min_step_width = 0.16;     ///< [m]
-  double max_step_width = 0.36;     ///< [m]
-  double max_lateral_step = 0.15;   ///< side-step per step, beyond the nominal width [m]
-  double max_turn = 0.35;           ///< yaw per step [rad] (20 degrees)
-  double step_height = 0.05;        ///< default apex of the swing sole above the floor [m]
-  double max_step_height = 0.25;    ///< [m]
-  double step_time = 1.0;           ///< default (the seed's) [s]
-  double min_step_time = 0.5;       ///< [s]
-  double max_step_time = 3.0;       ///< [s]
-  double foot_length = 0.22;        ///< sole rectangle (estimate) [m]
-  double foot_width = 0.14;         ///< [m]
+  double min_step_width = 0.16;      ///< [m]
+  double max_step_width = 0.36;      ///< [m]
+  double max_lateral_step = 0.15;    ///< side-step per step, beyond the nominal width [m]
+  double max_turn = 0.35;            ///< yaw per step [rad] (20 degrees)
+  double step_height = 0.05;         ///< default apex of the swing sole above the floor [m]
+  double max_step_height = 0.25;     ///< [m]
+  double step_time = 1.0;            ///< default (the seed's) [s]
+  double min_step_time = 0.5;        ///< [s]
+  double max_step_time = 3.0;        ///< [s]
+  double foot_length = 0.22;         ///< sole rectangle (estimate) [m]
+  double foot_width = 0.14;          ///< [m]
   double min_foot_clearance = 0.01;  ///< between the two sole rectangles [m]
   /// Throws std::invalid_argument naming the limit, the expected range and the value.
   void validate() const;
@@ -41,10 +41,10 @@ struct StepLimits {
 struct WalkCommand {
   enum class Kind { kWalk, kTurn, kSide, kStop };
   Kind kind = Kind::kStop;
-  double distance = 0.0;     ///< kWalk: forward [m], >= 0; kSide: lateral [m], + = left
-  double velocity = 0.0;     ///< kWalk: [m/s]; the step length is velocity x step time
-  double step_length = 0.0;  ///< kWalk, if velocity is 0: the longest step to use [m]
-  double angle = 0.0;        ///< kTurn: [rad], + = counter-clockwise (left)
+  double distance = 0.0;              ///< kWalk: forward [m], >= 0; kSide: lateral [m], + = left
+  double velocity = 0.0;              ///< kWalk: [m/s]; the step length is velocity x step time
+  double step_length = 0.0;           ///< kWalk, if velocity is 0: the longest step to use [m]
+  double angle = 0.0;                 ///< kTurn: [rad], + = counter-clockwise (left)
   std::optional<double> step_height;  ///< overrides StepLimits::step_height [m]
   std::optional<double> step_time;    ///< overrides StepLimits::step_time [s]
 
@@ -98,9 +98,9 @@ class StepPlanner {
  private:
   struct Active {
     WalkCommand command;
-    int steps = 0;      // footsteps still to make (walk: steps; side: 2 per pair; turn: 2 per
-                        // pair and the lead foot's realignment)
-    int total = 0;      // footsteps of the command
+    int steps = 0;       // footsteps still to make (walk: steps; side: 2 per pair; turn: 2 per
+                         // pair and the lead foot's realignment)
+    int total = 0;       // footsteps of the command
     double delta = 0.0;  // per step (walk: length) or per pair (turn: angle, side: shift)
     Side lead = Side::kLeft;
     double height = 0.0;

@@ -5,7 +5,6 @@
 #include <sstream>
 #include <stdexcept>
 
-
 #include <Eigen/LU>
 
 #include "geometry/check.hpp"
@@ -66,8 +65,8 @@ void SwingSupportPoints::validate(double floor_z) const {
   }
   if (s.front() != 0.0 || s.back() != 1.0) {
     std::ostringstream m;
-    m << "SwingSupportPoints: times must run from 0 (lift-off) to 1 (touch-down), got "
-      << s.front() << " .. " << s.back();
+    m << "SwingSupportPoints: times must run from 0 (lift-off) to 1 (touch-down), got " << s.front()
+      << " .. " << s.back();
     fail(m.str());
   }
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -79,8 +78,7 @@ void SwingSupportPoints::validate(double floor_z) const {
     }
     if (!w[i].allFinite()) {
       std::ostringstream m;
-      m << "SwingSupportPoints: point " << i << " must be finite, got [" << w[i].transpose()
-        << "]";
+      m << "SwingSupportPoints: point " << i << " must be finite, got [" << w[i].transpose() << "]";
       fail(m.str());
     }
     if (w[i](2) < floor_z) {
@@ -246,9 +244,9 @@ void SwingTrajectory::evaluate(double tau, Vector6d* w, Vector6d* dw, Vector6d* 
     (*w)(2) = std::max((*w)(2), floor_z_);  // rounding (1e-17) where z touches the floor
   }
   if (dw) {
-    *dw = (c.col(1) + 2 * c.col(2) * u + 3 * c.col(3) * u2 + 4 * c.col(4) * u3 +
-           5 * c.col(5) * u4) /
-          h;
+    *dw =
+        (c.col(1) + 2 * c.col(2) * u + 3 * c.col(3) * u2 + 4 * c.col(4) * u3 + 5 * c.col(5) * u4) /
+        h;
   }
   if (ddw) {
     *ddw = (2 * c.col(2) + 6 * c.col(3) * u + 12 * c.col(4) * u2 + 20 * c.col(5) * u3) / (h * h);

@@ -16,8 +16,9 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 /// rebuilds the trajectory. Coordinates w = (x, y, z, roll, pitch, yaw) of the sole frame F in W
 /// [m, rad], with R_WF = Rz(yaw) Ry(pitch) Rx(roll).
 struct SwingSupportPoints {
-  double duration = 0.8;    ///< swing (single-support) time [s]
-  std::vector<double> s;    ///< normalised times: s[0] = 0 (lift-off) < ... < s.back() = 1 (touch-down)
+  double duration = 0.8;  ///< swing (single-support) time [s]
+  std::vector<double>
+      s;  ///< normalised times: s[0] = 0 (lift-off) < ... < s.back() = 1 (touch-down)
   std::vector<Vector6d> w;  ///< the sole frame at each s (same size as s)
   /// Throws std::invalid_argument unless duration > 0, 2 <= size <= 16, s strictly increasing
   /// from 0 to 1, every value finite and every z >= floor_z.
@@ -67,8 +68,9 @@ class SwingTrajectory {
 
  private:
   SwingSupportPoints points_;
-  std::vector<Eigen::Matrix<double, 6, 6>> coeff_;  // per segment: row = coordinate, col = power of u
-  std::vector<double> t_;                           // knot times [s]
+  std::vector<Eigen::Matrix<double, 6, 6>>
+      coeff_;              // per segment: row = coordinate, col = power of u
+  std::vector<double> t_;  // knot times [s]
   double floor_z_ = 0.0;
   bool z_shape_preserving_ = false;
   bool z_fallback_ = false;

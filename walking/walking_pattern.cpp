@@ -50,8 +50,8 @@ void angular_rates(const Eigen::Vector3d& rpy, const Eigen::Vector3d& d, const E
   const double cy = std::cos(rpy.z()), sy = std::sin(rpy.z());
   const double cp = std::cos(rpy.y()), sp = std::sin(rpy.y());
   const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d a2(-sy, cy, 0.0);               // Rz e_y
-  const Eigen::Vector3d a3(cy * cp, sy * cp, -sp);      // Rz Ry e_x
+  const Eigen::Vector3d a2(-sy, cy, 0.0);           // Rz e_y
+  const Eigen::Vector3d a3(cy * cp, sy * cp, -sp);  // Rz Ry e_x
   *omega = d.z() * ez + d.y() * a2 + d.x() * a3;
   if (alpha) {
     const Eigen::Vector3d w_zy = d.z() * ez + d.y() * a2;
@@ -146,11 +146,10 @@ void WalkingPatternGenerator::reset(const FootPose& left, const FootPose& right,
   out_.clear();
 
   const double dt = options_.sample_time;
-  const std::size_t samples =
-      samples_of(options_.start_hold_time + options_.start_shift_time + options_.end_time +
-                     1.5 * expected_steps,
-                 dt) +
-      3 * n_preview_ + 16;
+  const std::size_t samples = samples_of(options_.start_hold_time + options_.start_shift_time +
+                                             options_.end_time + 1.5 * expected_steps,
+                                         dt) +
+                              3 * n_preview_ + 16;
   steps_.reserve(expected_steps);
   swings_.reserve(expected_steps);
   phases_.reserve(expected_steps + 2);
@@ -291,7 +290,8 @@ void WalkingPatternGenerator::write_reference(const Phase& ph) {
   const int ramp_begin = ph.ramp_begin;
   const int n_ramp = ph.end - ramp_begin;
   for (int k = ph.begin; k < ph.end; ++k) {
-    const double s = k < ramp_begin || n_ramp == 0 ? 0.0 : smooth(double(k - ramp_begin + 1) / n_ramp);
+    const double s =
+        k < ramp_begin || n_ramp == 0 ? 0.0 : smooth(double(k - ramp_begin + 1) / n_ramp);
     const Eigen::Vector2d z = ph.zmp_from + s * (ph.zmp_to - ph.zmp_from);
     ref_x_.push_back(z.x());
     ref_y_.push_back(z.y());
@@ -326,17 +326,17 @@ void WalkingPatternGenerator::feet_at(int k, std::array<FootState, 2>* feet) con
   }
 }
 
-Eigen::Vector2d WalkingPatternGenerator::three_mass_zmp(const Eigen::Vector2d& c,
-                                                        const Eigen::Vector2d& ddc,
-                                                        const std::array<FootState, 2>& feet) const {
+Eigen::Vector2d WalkingPatternGenerator::three_mass_zmp(
+    const Eigen::Vector2d& c, const Eigen::Vector2d& ddc,
+    const std::array<FootState, 2>& feet) const {
   const WalkingOptions& o = options_;
   const double ml = o.leg_mass, mt = o.torso_mass, M = mt + 2.0 * ml, g = o.gravity;
   Eigen::Vector3d l[2], ddl[2];
   for (int f = 0; f < 2; ++f) {
     const Eigen::Vector3d rpy = feet[f].w.tail<3>();
     // A vertical offset turned by yaw alone stays put (the usual flat foot): skip the rotation.
-    const bool vertical = rpy.x() == 0.0 && rpy.y() == 0.0 && o.p_FLeg.x() == 0.0 &&
-                          o.p_FLeg.y() == 0.0;
+    const bool vertical =
+        rpy.x() == 0.0 && rpy.y() == 0.0 && o.p_FLeg.x() == 0.0 && o.p_FLeg.y() == 0.0;
     const Eigen::Vector3d r = vertical ? o.p_FLeg : Eigen::Vector3d(rotation(rpy) * o.p_FLeg);
     Eigen::Vector3d omega, alpha;
     angular_rates(rpy, feet[f].dw.tail<3>(), feet[f].ddw.tail<3>(), &omega, &alpha);
@@ -392,7 +392,8 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
     cart_state_.push_back(cart_.state());
   }
   // Its three-mass ZMP error over the same range.
-  while (static_cast<int>(err_x_.size()) <= ph.end + N) compute_error(static_cast<int>(err_x_.size()));
+  while (static_cast<int>(err_x_.size()) <= ph.end + N)
+    compute_error(static_cast<int>(err_x_.size()));
 
   // Pass 2: the correction, and the samples.
   const std::size_t first = out_.size();
@@ -454,8 +455,8 @@ void WalkingPatternGenerator::set_swing_points(int step, SwingSupportPoints poin
     std::ostringstream s;
     s << context << ": the duration (" << old.duration << " s), lift-off ["
       << old.w.front().transpose() << "] and touch-down [" << old.w.back().transpose()
-      << "] must stay, got " << points.duration << " s, [" << points.w.front().transpose()
-      << "], [" << points.w.back().transpose() << "]";
+      << "] must stay, got " << points.duration << " s, [" << points.w.front().transpose() << "], ["
+      << points.w.back().transpose() << "]";
     fail(s.str());
   }
   swings_[step] = SwingTrajectory(std::move(points));

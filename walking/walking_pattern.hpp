@@ -21,28 +21,29 @@ namespace hurdle::walking {
 
 /// One 2 ms sample of the ideal task-space reference w0.
 struct TaskSample {
-  double t = 0;                                 ///< [s]
-  Eigen::Vector3d p_WCom, v_WCom;               ///< whole-robot centre of mass and velocity, W
-  std::array<Eigen::Vector3d, 2> p_WF, v_WF;    ///< sole frame origin of each foot (index Side)
+  double t = 0;                               ///< [s]
+  Eigen::Vector3d p_WCom, v_WCom;             ///< whole-robot centre of mass and velocity, W
+  std::array<Eigen::Vector3d, 2> p_WF, v_WF;  ///< sole frame origin of each foot (index Side)
   /// Foot orientation roll-pitch-yaw (R_WF = Rz(yaw) Ry(pitch) Rx(roll)) and angular velocity in W.
   std::array<Eigen::Vector3d, 2> rpy_WF, w_WF;
-  Eigen::Vector2d zmp_ref, zmp;  ///< ZMP reference; three-mass ZMP of the planned motion
+  Eigen::Vector2d zmp_ref, zmp;     ///< ZMP reference; three-mass ZMP of the planned motion
   Eigen::Vector2d zmp_uncorrected;  ///< three-mass ZMP of the cart-table CoM before correction
   /// The supporting foot. Single support: the stance foot. Double support: the foot that
   /// carries the next single support; in the last double support and at the end (no next step),
   /// the foot that landed last; before the first step, the first step's stance foot.
   Side stance = Side::kLeft;
   bool double_support = true;
-  int step = -1;  ///< index of the footstep whose phase this is; -1 before the first, n after the last
+  int step =
+      -1;  ///< index of the footstep whose phase this is; -1 before the first, n after the last
 };
 
 /// Settings of the generator. Masses and lengths are estimates for a 1.8 m, 60 kg biped.
 struct WalkingOptions {
-  double sample_time = 0.002;       ///< control cycle [s]
-  double com_height = 0.90;         ///< zc: whole-robot CoM height, constant [m]
-  double gravity = 9.81;            ///< [m/s^2]
-  double preview_horizon = 1.6;     ///< [s] (800 samples at 2 ms)
-  double q_error = 1.0;             ///< preview servo weights (PreviewOptions)
+  double sample_time = 0.002;    ///< control cycle [s]
+  double com_height = 0.90;      ///< zc: whole-robot CoM height, constant [m]
+  double gravity = 9.81;         ///< [m/s^2]
+  double preview_horizon = 1.6;  ///< [s] (800 samples at 2 ms)
+  double q_error = 1.0;          ///< preview servo weights (PreviewOptions)
   double q_state = 0.0;
   double r_input = 1e-6;
   double double_support_time = 0.2;  ///< of each step_time [s]
@@ -50,7 +51,8 @@ struct WalkingOptions {
   /// inside the first horizon makes the preview servo, starting at rest, jerk the CoM at t = 0.
   double start_hold_time = 1.6;
   double start_shift_time = 0.6;  ///< then the ZMP shifts onto the first stance foot [s]
-  double end_time = 2.5;    ///< after the last step, the ZMP held between the feet, the CoM settles [s]
+  double end_time =
+      2.5;  ///< after the last step, the ZMP held between the feet, the CoM settles [s]
   double foot_length = 0.22;  ///< sole rectangle (estimate) [m]
   double foot_width = 0.14;   ///< [m]
   double torso_mass = 46.0;   ///< three-mass model [kg]
@@ -112,15 +114,15 @@ class WalkingPatternGenerator {
 
  private:
   struct Phase {
-    int begin = 0;     // first sample
-    int swing_end = 0;  // samples [begin, swing_end) in single support (swing), none for start/end
+    int begin = 0;       // first sample
+    int swing_end = 0;   // samples [begin, swing_end) in single support (swing), none for start/end
     int ramp_begin = 0;  // the ZMP reference ramps over [ramp_begin, end)
-    int end = 0;       // one past the last sample
-    int step = -1;     // footstep index, -1 start, n end
+    int end = 0;         // one past the last sample
+    int step = -1;       // footstep index, -1 start, n end
     Side stance = Side::kLeft;
-    Side support_next = Side::kLeft;  // TaskSample::stance in the double support
+    Side support_next = Side::kLeft;   // TaskSample::stance in the double support
     Eigen::Vector2d zmp_from, zmp_to;  // the ramp in the double support
-    std::array<FootPose, 2> feet;  // at the beginning of the phase
+    std::array<FootPose, 2> feet;      // at the beginning of the phase
   };
   struct FootState {
     Vector6d w, dw, ddw;
@@ -147,9 +149,9 @@ class WalkingPatternGenerator {
   int planned_phases_ = 0;
   Eigen::Vector2d midpoint0_;
 
-  std::vector<double> ref_x_, ref_y_;    // ZMP reference, final samples
+  std::vector<double> ref_x_, ref_y_;                    // ZMP reference, final samples
   std::vector<Eigen::Matrix<double, 3, 2>> cart_state_;  // pass-1 state at each sample
-  std::vector<double> err_x_, err_y_;    // three-mass ZMP error of the pass-1 motion
+  std::vector<double> err_x_, err_y_;       // three-mass ZMP error of the pass-1 motion
   std::vector<Eigen::Vector2d> zmp_cart3_;  // three-mass ZMP of the pass-1 motion
   std::vector<TaskSample> out_;
   int emitted_begin_ = 0;

@@ -10,8 +10,8 @@
 namespace hurdle::walking {
 namespace {
 
-using ::testing::HasSubstr;
 using test::error_of;
+using ::testing::HasSubstr;
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -179,18 +179,21 @@ TEST(StepPlanner, FootstepCheckNamesWhatIsOutOfRange) {
   EXPECT_THAT(check(step(0.6, -0.09, 0.0)),
               HasSubstr("test: step length (forward, in the stance foot's frame) must be in [-0.2, "
                         "0.45] m, got 0.6"));
-  EXPECT_THAT(check(step(0.3, -0.40, 0.0)),
-              HasSubstr("step width (between the sole centres) must be in [0.16, 0.36] m, got 0.49"));
+  EXPECT_THAT(
+      check(step(0.3, -0.40, 0.0)),
+      HasSubstr("step width (between the sole centres) must be in [0.16, 0.36] m, got 0.49"));
   EXPECT_THAT(check(step(0.3, 0.20, 0.0)), HasSubstr("step width"));  // crossing over
-  EXPECT_THAT(check(step(0.3, -0.09, 0.5)),
-              HasSubstr("turn (yaw relative to the stance foot) must be in [-0.35, 0.35] rad, got 0.5"));
+  EXPECT_THAT(
+      check(step(0.3, -0.09, 0.5)),
+      HasSubstr("turn (yaw relative to the stance foot) must be in [-0.35, 0.35] rad, got 0.5"));
   EXPECT_THAT(check(step(0.3, -0.09, 0.0, 0.26)),
               HasSubstr("step height must be in [0, 0.25] m, got 0.26"));
   EXPECT_THAT(check(step(0.3, -0.09, 0.0, 0.05, 0.1)),
               HasSubstr("step time must be in [0.5, 3] s, got 0.1"));
   EXPECT_THAT(check(step(kNan, -0.09, 0.0)), HasSubstr("target x must be finite, got nan"));
   // Soles too close: a turned foot whose heel reaches the stance foot.
-  EXPECT_THAT(check(step(0.0, -0.09 + 0.005, -0.35)), HasSubstr("the soles must be at least 0.01 m apart"));
+  EXPECT_THAT(check(step(0.0, -0.09 + 0.005, -0.35)),
+              HasSubstr("the soles must be at least 0.01 m apart"));
 }
 
 TEST(StepLimits, ValidateNamesTheLimit) {
@@ -206,15 +209,17 @@ TEST(StepLimits, ValidateNamesTheLimit) {
   EXPECT_THAT(with([](StepLimits& L) { L.step_height = 0.3; }),
               HasSubstr("step_height [m] must be in [0, 0.25], got 0.3"));
   EXPECT_THAT(with([](StepLimits& L) { L.step_time = -1; }), HasSubstr("step_time [s]"));
-  EXPECT_THAT(error_of([] { StepPlanner p({}, {0, 0.5, 0}, {0, -0.09, 0}); }),
+  EXPECT_THAT(error_of([] {
+                StepPlanner p({}, {0, 0.5, 0}, {0, -0.09, 0});
+              }),
               HasSubstr("the starting stance: step width (between the sole centres) must be in "
                         "[0.16, 0.36] m, got 0.59"));
 }
 
 // Planned footsteps, any shape, go through the pattern generator without NaN.
 TEST(StepPlanner, PlansFeedTheGenerator) {
-  const std::vector<Footstep> steps =
-      test::footsteps({WalkCommand::side(0.2), WalkCommand::turn(-1.0), WalkCommand::walk(0.5, 0.25)});
+  const std::vector<Footstep> steps = test::footsteps(
+      {WalkCommand::side(0.2), WalkCommand::turn(-1.0), WalkCommand::walk(0.5, 0.25)});
   WalkingPatternGenerator g;
   test::plan_all(g, steps);
   for (const TaskSample& s : g.samples()) ASSERT_TRUE(s.p_WCom.allFinite() && s.zmp.allFinite());

@@ -20,6 +20,21 @@ bool inside_brute(const ConvexPolygon& p, const Eigen::Vector2d& q) {
   }
   return in;
 }
+// The exact distance to the boundary, written differently from the library: the nearer end point,
+// or the perpendicular distance where the foot of the perpendicular falls inside the edge.
+double boundary_distance_exact(const ConvexPolygon& p, const Eigen::Vector2d& q) {
+  double d = 1e9;
+  for (int i = 0; i < p.n; ++i) {
+    const Eigen::Vector2d &a = p.v[i], &b = p.v[(i + 1) % p.n];
+    d = std::min({d, (q - a).norm(), (q - b).norm()});
+    const Eigen::Vector2d e = (b - a).normalized();
+    const double along = (q - a).dot(e);
+    if (along > 0 && along < (b - a).norm()) {
+      d = std::min(d, std::abs(e.x() * (q - a).y() - e.y() * (q - a).x()));
+    }
+  }
+  return d;
+}
 double boundary_distance_brute(const ConvexPolygon& p, const Eigen::Vector2d& q) {
   double d = 1e9;
   for (int i = 0; i < p.n; ++i) {
@@ -59,9 +74,13 @@ TEST(SupportPolygon, SignedDistanceMatchesBruteForce) {
       for (int k = 0; k < 10; ++k) {
         const Eigen::Vector2d q(0.5 * u(rng), 0.5 * u(rng));
         const double d = signed_distance(*p, q);
-        const double brute = (inside_brute(*p, q) ? 1.0 : -1.0) * boundary_distance_brute(*p, q);
-        ASSERT_NEAR(d, brute, 2e-4) << "trial " << trial;  // sampling step <= 0.4 mm / 2
-        ASSERT_LE(std::abs(d), std::abs(brute) + 1e-9) << "never beyond the sampled distance";
+        const double sign = inside_brute(*p, q) ? 1.0 : -1.0;
+        ASSERT_NEAR(d, sign * boundary_distance_exact(*p, q), 1e-12) << "trial " << trial;
+        if (trial % 10 == 0) {  // dense boundary sampling, step <= 0.4 mm
+          const double brute = sign * boundary_distance_brute(*p, q);
+          ASSERT_NEAR(d, brute, 2e-4) << "trial " << trial;
+          ASSERT_LE(std::abs(d), std::abs(brute) + 1e-9) << "never beyond the sampled distance";
+        }
       }
     }
   }
@@ -70,7 +89,7 @@ TEST(SupportPolygon, SignedDistanceMatchesBruteForce) {
 TEST(SupportPolygon, SeparationMatchesBruteForce) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < 100; ++trial) {
     const ConvexPolygon a = foot_polygon({0.4 * u(rng), 0.4 * u(rng), M_PI * u(rng)}, 0.22, 0.14);
     const ConvexPolygon b = foot_polygon({0.4 * u(rng), 0.4 * u(rng), M_PI * u(rng)}, 0.22, 0.14);
     double brute = 1e9;

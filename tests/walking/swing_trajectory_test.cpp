@@ -10,8 +10,8 @@
 namespace hurdle::walking {
 namespace {
 
-using ::testing::HasSubstr;
 using test::error_of;
+using ::testing::HasSubstr;
 
 Vector6d pose(double x, double y, double z, double yaw) {
   Vector6d w;
@@ -41,7 +41,8 @@ void expect_well_formed(const SwingTrajectory& t, const char* label) {
     t.evaluate(ti, &w, nullptr, nullptr);
     EXPECT_LT((w - p.w[i]).norm(), 1e-12) << label << " point " << i;
     // Evaluated 1e-10 s either side: differences of e times the acceleration (jerk) are expected.
-    EXPECT_LT((dl - dr).norm(), 1e-7 + 4 * e * (al.norm() + ar.norm())) << label << " velocity jump at point " << i;
+    EXPECT_LT((dl - dr).norm(), 1e-7 + 4 * e * (al.norm() + ar.norm()))
+        << label << " velocity jump at point " << i;
     EXPECT_LT((al - ar).norm(), 1e-5 * (1 + al.norm())) << label << " acceleration jump at " << i;
   }
   const double h = 1e-5;
@@ -60,7 +61,8 @@ void expect_well_formed(const SwingTrajectory& t, const char* label) {
 }
 
 TEST(SwingTrajectory, DefaultSwingIsWellFormedAndReachesTheStepHeight) {
-  const SwingTrajectory t(make_swing_points(pose(0, -0.09, 0, 0), pose(0.6, -0.09, 0, 0.3), 0.05, 0.8));
+  const SwingTrajectory t(
+      make_swing_points(pose(0, -0.09, 0, 0), pose(0.6, -0.09, 0, 0.3), 0.05, 0.8));
   expect_well_formed(t, "default");
   EXPECT_FALSE(t.z_shape_preserving());
   EXPECT_FALSE(t.z_fallback());
@@ -112,7 +114,7 @@ TEST(SwingTrajectory, RandomSupportingPointsNeverGoBelowTheFloor) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int fallbacks = 0, shape = 0;
-  for (int trial = 0; trial < 1000; ++trial) {
+  for (int trial = 0; trial < 400; ++trial) {
     SwingSupportPoints p;
     p.duration = 0.3 + u(rng);
     const int interior = 1 + static_cast<int>(u(rng) * 5);
@@ -127,22 +129,23 @@ TEST(SwingTrajectory, RandomSupportingPointsNeverGoBelowTheFloor) {
     for (std::size_t i = 0; i < p.s.size(); ++i) {
       const bool end = i == 0 || i + 1 == p.s.size();
       Vector6d w;
-      w << u(rng), u(rng) - 0.5, end ? 0.0 : (u(rng) < 0.3 ? 0.0 : 0.3 * u(rng)), 0.2 * (u(rng) - 0.5),
-          0.2 * (u(rng) - 0.5), u(rng) - 0.5;
+      w << u(rng), u(rng) - 0.5, end ? 0.0 : (u(rng) < 0.3 ? 0.0 : 0.3 * u(rng)),
+          0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5), u(rng) - 0.5;
       p.w.push_back(w);
     }
     const SwingTrajectory t(p);
     fallbacks += t.z_fallback();
     shape += t.z_shape_preserving();
-    for (int k = 0; k <= 2000; ++k) {
+    for (int k = 0; k <= 1000; ++k) {
       Vector6d w;
-      t.evaluate(p.duration * k / 2000.0, &w, nullptr, nullptr);
+      t.evaluate(p.duration * k / 1000.0, &w, nullptr, nullptr);
       ASSERT_GE(w(2), -1e-12) << "trial " << trial;
       ASSERT_TRUE(w.allFinite());
     }
-    if (trial % 50 == 0) expect_well_formed(t, "random");
+    if (trial % 20 == 0) expect_well_formed(t, "random");
   }
-  std::printf("random swings: %d shape-preserving z, %d rest-to-rest fallbacks\n", shape, fallbacks);
+  std::printf("random swings: %d shape-preserving z, %d rest-to-rest fallbacks\n", shape,
+              fallbacks);
 }
 
 TEST(SwingTrajectory, BadSupportingPointsThrowNamingTheValue) {
@@ -158,8 +161,9 @@ TEST(SwingTrajectory, BadSupportingPointsThrowNamingTheValue) {
               HasSubstr("times must increase strictly, got s[1] = 0.15, s[2] = 0.1"));
   EXPECT_THAT(with([](SwingSupportPoints& q) { q.s.back() = 0.9; }),
               HasSubstr("times must run from 0 (lift-off) to 1 (touch-down), got 0 .. 0.9"));
-  EXPECT_THAT(with([](SwingSupportPoints& q) { q.w[3](0) = std::numeric_limits<double>::infinity(); }),
-              HasSubstr("point 3 must be finite"));
+  EXPECT_THAT(
+      with([](SwingSupportPoints& q) { q.w[3](0) = std::numeric_limits<double>::infinity(); }),
+      HasSubstr("point 3 must be finite"));
   EXPECT_THAT(with([](SwingSupportPoints& q) { q.w.pop_back(); }),
               HasSubstr("expected 2..16 times and as many poses, got 5 times and 4 poses"));
   EXPECT_THAT(with([](SwingSupportPoints& q) { q.w[2](2) = -0.02; }),

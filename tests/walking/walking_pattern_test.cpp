@@ -11,8 +11,8 @@
 namespace hurdle::walking {
 namespace {
 
-using ::testing::HasSubstr;
 using test::error_of;
+using ::testing::HasSubstr;
 
 struct ZmpErrors {
   double corrected = 0.0, uncorrected = 0.0, cart = 0.0;
@@ -233,9 +233,10 @@ TEST(WalkingPattern, ASwingEditShowsUpInTheZmpAndIsCompensated) {
     if (b.step == 4) apex = std::max(apex, b.p_WF[index(steps[4].swing)].z());
   }
   const ZmpErrors e = zmp_errors(edited);
-  std::printf("raised swing: three-mass ZMP moves by up to %.1f mm; error %.2f mm corrected, "
-              "%.2f mm uncorrected\n",
-              changed * 1e3, e.corrected * 1e3, e.uncorrected * 1e3);
+  std::printf(
+      "raised swing: three-mass ZMP moves by up to %.1f mm; error %.2f mm corrected, "
+      "%.2f mm uncorrected\n",
+      changed * 1e3, e.corrected * 1e3, e.uncorrected * 1e3);
   EXPECT_GE(apex, 0.20 - 1e-9);  // through the raised apex point, not far above it
   EXPECT_LT(apex, 0.23);
   EXPECT_GT(changed, 0.005);
@@ -246,8 +247,10 @@ TEST(WalkingPattern, SwingEditsAfterPlanningAndBadEndsAreRejected) {
   const std::vector<Footstep> steps = test::ten_steps();
   WalkingPatternGenerator g;
   test::plan_all(g, steps);
-  EXPECT_THAT(error_of([&] { g.set_swing_points(2, g.swing_points(2)); }),
-              HasSubstr("logic_error: WalkingPatternGenerator::set_swing_points: step 2 is already planned"));
+  EXPECT_THAT(
+      error_of([&] { g.set_swing_points(2, g.swing_points(2)); }),
+      HasSubstr(
+          "logic_error: WalkingPatternGenerator::set_swing_points: step 2 is already planned"));
   WalkingPatternGenerator h;
   h.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
   for (const Footstep& s : steps) h.add_footstep(s);
@@ -271,10 +274,12 @@ TEST(WalkingPattern, BadFootstepsAndOptionsThrowNamingTheValue) {
   EXPECT_THAT(error_of([&] { g.add_footstep(bad); }), HasSubstr("target must be finite, got (nan"));
   bad = s;
   bad.step_time = -1.0;
-  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }), HasSubstr("step_time [s] must be in [0.22, 60], got -1"));
+  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }),
+              HasSubstr("step_time [s] must be in [0.22, 60], got -1"));
   bad = s;
   bad.step_height = 2.0;
-  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }), HasSubstr("step_height [m] must be in [0, 1], got 2"));
+  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }),
+              HasSubstr("step_height [m] must be in [0, 1], got 2"));
   EXPECT_THAT(error_of([&] { g.reset({nan, 0, 0}, {0, 0, 0}); }), HasSubstr("feet must be finite"));
   g.finish();
   EXPECT_THAT(error_of([&] { g.add_footstep(s); }), HasSubstr("the walk is finished"));
@@ -284,9 +289,13 @@ TEST(WalkingPattern, BadFootstepsAndOptionsThrowNamingTheValue) {
     edit(o);
     return error_of([&] { WalkingPatternGenerator x(o); });
   };
-  EXPECT_THAT(with([](WalkingOptions& o) { o.sample_time = 0; }), HasSubstr("sample_time [s] must be in"));
-  EXPECT_THAT(with([&](WalkingOptions& o) { o.com_height = nan; }), HasSubstr("com_height [m] must be in [0.1, 5], got nan"));
-  EXPECT_THAT(with([](WalkingOptions& o) { o.start_hold_time = 0.5; }), HasSubstr("start_hold_time [s] (at least preview_horizon) must be in [1.6, 60], got 0.5"));
+  EXPECT_THAT(with([](WalkingOptions& o) { o.sample_time = 0; }),
+              HasSubstr("sample_time [s] must be in"));
+  EXPECT_THAT(with([&](WalkingOptions& o) { o.com_height = nan; }),
+              HasSubstr("com_height [m] must be in [0.1, 5], got nan"));
+  EXPECT_THAT(
+      with([](WalkingOptions& o) { o.start_hold_time = 0.5; }),
+      HasSubstr("start_hold_time [s] (at least preview_horizon) must be in [1.6, 60], got 0.5"));
   EXPECT_THAT(with([](WalkingOptions& o) { o.torso_mass = -1; }), HasSubstr("torso_mass"));
   EXPECT_THAT(with([](WalkingOptions& o) { o.r_input = 0; }), HasSubstr("r_input"));
 }

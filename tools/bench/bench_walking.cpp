@@ -85,14 +85,18 @@ BENCHMARK(preview_gains_2ms)->Unit(benchmark::kMicrosecond);
 void print_summary(const hurdle::bench::SummaryReporter& reporter) {
   const double step = reporter.ns("plan_step"), ten = reporter.ns("plan_ten_steps");
   const double gains = reporter.ns("preview_gains_2ms");
-  std::printf("\nWalking pattern generation (2 ms samples, 1.6 s preview, three-mass correction):\n");
+  std::printf(
+      "\nWalking pattern generation (2 ms samples, 1.6 s preview, three-mass correction):\n");
   if (step > 0) {
-    std::printf("  plan one step (planner + pattern, 500 samples)  %8.1f us   target < 1000 us: %s"
-                "   (seed: 20 ms)\n",
-                step / 1e3, step < 1e6 ? "met" : "MISSED");
+    std::printf(
+        "  plan one step (planner + pattern, 500 samples)  %8.1f us   target < 1000 us: %s"
+        "   (seed: 20 ms)\n",
+        step / 1e3, step < 1e6 ? "met" : "MISSED");
   }
-  if (ten > 0) std::printf("  whole 10-step plan (7,350 samples)              %8.2f ms\n", ten / 1e6);
-  if (gains > 0) std::printf("  preview gains (Riccati + 800 gains)             %8.1f us\n", gains / 1e3);
+  if (ten > 0)
+    std::printf("  whole 10-step plan (7,350 samples)              %8.2f ms\n", ten / 1e6);
+  if (gains > 0)
+    std::printf("  preview gains (Riccati + 800 gains)             %8.1f us\n", gains / 1e3);
 }
 
 }  // namespace
