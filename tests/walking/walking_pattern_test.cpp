@@ -233,10 +233,15 @@ TEST(WalkingPattern, ASwingEditShowsUpInTheZmpAndIsCompensated) {
     if (b.step == 4) apex = std::max(apex, b.p_WF[index(steps[4].swing)].z());
   }
   const ZmpErrors e = zmp_errors(edited);
+  double margin = 1.0;
+  for (const TaskSample& s : edited.samples()) {
+    margin = std::min(margin, signed_distance(edited.support_polygon(s), s.zmp));
+  }
   std::printf(
       "raised swing: three-mass ZMP moves by up to %.1f mm; error %.2f mm corrected, "
-      "%.2f mm uncorrected\n",
-      changed * 1e3, e.corrected * 1e3, e.uncorrected * 1e3);
+      "%.2f mm uncorrected; min ZMP margin %.1f mm\n",
+      changed * 1e3, e.corrected * 1e3, e.uncorrected * 1e3, margin * 1e3);
+  EXPECT_GT(margin, 0.03);
   EXPECT_GE(apex, 0.20 - 1e-9);  // through the raised apex point, not far above it
   EXPECT_LT(apex, 0.23);
   EXPECT_GT(changed, 0.005);
