@@ -82,6 +82,10 @@ void WalkingOptions::validate() const {
     const char* n[] = {"p_FLeg.x [m]", "p_FLeg.y [m]", "p_FLeg.z [m]"};
     check_in_range(o, n[i], p_FLeg(i), i == 2 ? 0.0 : -1.0, i == 2 ? com_height : 1.0);
   }
+  if (correction_passes < 1 || correction_passes > 4) {
+    throw std::invalid_argument("WalkingOptions: correction_passes must be in [1, 4], got " +
+                                std::to_string(correction_passes));
+  }
   swing_shape.validate();
   check_in_range(o, "cart_height() [m] (torso point height from the masses)", cart_height(), 0.05,
                  10.0);
@@ -110,9 +114,8 @@ PreviewOptions preview_options(const WalkingOptions& o) {
 WalkingPatternGenerator::WalkingPatternGenerator(const WalkingOptions& options)
     : options_(options),
       gains_(preview_gains(preview_options(options))),
-      cart_(gains_),
-      correction_(gains_),
       n_preview_(static_cast<int>(gains_.Gd.size())) {
+  for (int s = 0; s <= options_.correction_passes; ++s) stages_.emplace_back(gains_);
   reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
 }
 
@@ -139,28 +142,32 @@ void WalkingPatternGenerator::reset(const FootPose& left, const FootPose& right,
   planned_phases_ = 0;
   ref_x_.clear();
   ref_y_.clear();
-  cart_state_.clear();
-  err_x_.clear();
-  err_y_.clear();
-  zmp_cart3_.clear();
   out_.clear();
 
   const double dt = options_.sample_time;
   const std::size_t samples = samples_of(options_.start_hold_time + options_.start_shift_time +
                                              options_.end_time + 1.5 * expected_steps,
                                          dt) +
-                              3 * n_preview_ + 16;
+                              (passes() + 2) * n_preview_ + 16;
   steps_.reserve(expected_steps);
   swings_.reserve(expected_steps);
   phases_.reserve(expected_steps + 2);
-  for (auto* v : {&ref_x_, &ref_y_, &err_x_, &err_y_}) v->reserve(samples);
-  cart_state_.reserve(samples);
-  zmp_cart3_.reserve(samples);
+  ref_x_.reserve(samples);
+  ref_y_.reserve(samples);
   out_.reserve(samples);
-
-  cart_.reset(midpoint0_);
-  correction_.reset(Eigen::Vector2d::Zero());
-  cart_state_.push_back(cart_.state());
+  for (std::size_t s = 0; s < stages_.size(); ++s) {
+    Stage& st = stages_[s];
+    for (auto* v : {&st.err_x, &st.err_y}) {
+      v->clear();
+      v->reserve(samples);
+    }
+    st.state.clear();
+    st.state.reserve(samples);
+    st.zmp3.clear();
+    st.zmp3.reserve(samples);
+    st.servo.reset(s == 0 ? midpoint0_ : Eigen::Vector2d::Zero());
+  }
+  stages_[0].state.push_back(stages_[0].servo.state());
 }
 
 void WalkingPatternGenerator::add_footstep(const Footstep& step) {
@@ -275,8 +282,8 @@ bool WalkingPatternGenerator::append_phases() {
     write_reference(ph);
     added = true;
     if (ph.step == n_steps && finished_) {
-      // Beyond the end the reference holds: pad two horizons for the previews.
-      for (int k = 0; k < 2 * n_preview_ + 2; ++k) {
+      // Beyond the end the reference holds: pad (passes + 1) horizons for the previews.
+      for (int k = 0; k < (passes() + 1) * n_preview_ + 2; ++k) {
         ref_x_.push_back(ph.zmp_to.x());
         ref_y_.push_back(ph.zmp_to.y());
       }
@@ -357,54 +364,67 @@ Eigen::Vector2d WalkingPatternGenerator::three_mass_zmp(
   return num / den;
 }
 
-void WalkingPatternGenerator::compute_error(int k) {
+int WalkingPatternGenerator::passes() const {
+  return options_.three_mass_correction ? options_.correction_passes : 0;
+}
+
+void WalkingPatternGenerator::compute_error(Stage& stage, int k) {
   std::array<FootState, 2> feet;
   feet_at(k, &feet);
-  const auto& x = cart_state_[k];
+  const auto& x = stage.state[k];
   const Eigen::Vector2d z3 = three_mass_zmp(x.row(0).transpose(), x.row(2).transpose(), feet);
   // Over the first horizon the robot stands (legs at rest: the three-mass ZMP is the cart-table
-  // one, a ~1 mm anticipation error); left out, so that the correction servo, starting at rest,
+  // one, a few mm of anticipation error); left out, so that a correction servo, starting at rest,
   // sees the error enter its preview window gradually instead of all at once (a jerk at t = 0).
   const bool standing = k < n_preview_;
   const double ex = standing ? 0.0 : ref_x_[k] - z3.x();
   const double ey = standing ? 0.0 : ref_y_[k] - z3.y();
-  if (k < static_cast<int>(err_x_.size())) {
-    err_x_[k] = ex;
-    err_y_[k] = ey;
-    zmp_cart3_[k] = z3;
+  if (k < static_cast<int>(stage.err_x.size())) {
+    stage.err_x[k] = ex;
+    stage.err_y[k] = ey;
+    stage.zmp3[k] = z3;
   } else {
-    err_x_.push_back(ex);
-    err_y_.push_back(ey);
-    zmp_cart3_.push_back(z3);
+    stage.err_x.push_back(ex);
+    stage.err_y.push_back(ey);
+    stage.zmp3.push_back(z3);
   }
 }
 
 std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
   if (planned_phases_ >= static_cast<int>(phases_.size())) return {};
   const Phase& ph = phases_[planned_phases_];
-  const int N = n_preview_;
-  if (static_cast<int>(ref_x_.size()) < ph.end + 2 * N + 2) return {};
+  const int N = n_preview_, P = passes();
+  if (static_cast<int>(ref_x_.size()) < ph.end + (P + 1) * N + 2) return {};
 
-  // Pass 1: the cart-table CoM one horizon past the phase.
-  while (static_cast<int>(cart_state_.size()) <= ph.end + N) {
-    const int k = static_cast<int>(cart_state_.size()) - 1;
-    cart_.step({ref_x_[k], ref_y_[k]}, &ref_x_[k + 1], &ref_y_[k + 1]);
-    cart_state_.push_back(cart_.state());
+  // Stage 0, the cart-table CoM, P horizons past the phase; stage s, s horizons behind it. Each
+  // stage's three-mass ZMP error feeds the next one's preview.
+  for (int s = 0; s <= P; ++s) {
+    Stage& st = stages_[s];
+    const int last = ph.end + (P - s) * N;
+    while (static_cast<int>(st.state.size()) <= last) {
+      if (s == 0) {
+        const int k = static_cast<int>(st.state.size()) - 1;
+        st.servo.step({ref_x_[k], ref_y_[k]}, &ref_x_[k + 1], &ref_y_[k + 1]);
+        st.state.push_back(st.servo.state());
+      } else {
+        const int k = static_cast<int>(st.state.size());
+        const Stage& prev = stages_[s - 1];
+        st.state.push_back(prev.state[k] + st.servo.state());
+        st.servo.step({prev.err_x[k], prev.err_y[k]}, &prev.err_x[k + 1], &prev.err_y[k + 1]);
+      }
+    }
+    while (static_cast<int>(st.err_x.size()) <= last) {
+      compute_error(st, static_cast<int>(st.err_x.size()));
+    }
   }
-  // Its three-mass ZMP error over the same range.
-  while (static_cast<int>(err_x_.size()) <= ph.end + N)
-    compute_error(static_cast<int>(err_x_.size()));
 
-  // Pass 2: the correction, and the samples.
+  // The samples.
   const std::size_t first = out_.size();
+  const Stage& final_stage = stages_[P];
   const double dt = options_.sample_time;
   std::array<FootState, 2> feet;
   for (int k = ph.begin; k < ph.end; ++k) {
-    Eigen::Matrix<double, 3, 2> x = cart_state_[k];
-    if (options_.three_mass_correction) {
-      x += correction_.state();
-      correction_.step({err_x_[k], err_y_[k]}, &err_x_[k + 1], &err_y_[k + 1]);
-    }
+    const Eigen::Matrix<double, 3, 2>& x = final_stage.state[k];
     feet_at(k, &feet);
     TaskSample s;
     s.t = k * dt;
@@ -417,8 +437,8 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
       angular_rates(s.rpy_WF[f], feet[f].dw.tail<3>(), feet[f].ddw.tail<3>(), &s.w_WF[f], nullptr);
     }
     s.zmp_ref = Eigen::Vector2d(ref_x_[k], ref_y_[k]);
-    s.zmp = three_mass_zmp(x.row(0).transpose(), x.row(2).transpose(), feet);
-    s.zmp_uncorrected = zmp_cart3_[k];
+    s.zmp = final_stage.zmp3[k];
+    s.zmp_uncorrected = stages_[0].zmp3[k];
     s.step = ph.step;
     s.double_support = !(ph.step >= 0 && k < ph.swing_end);
     s.stance = s.double_support ? ph.support_next : ph.stance;
@@ -463,13 +483,15 @@ void WalkingPatternGenerator::set_swing_points(int step, SwingSupportPoints poin
   // Refresh the three-mass error already computed over this swing.
   if (step + 1 < static_cast<int>(phases_.size())) {
     const Phase& ph = phases_[step + 1];
-    const int last = std::min<int>(ph.swing_end, static_cast<int>(err_x_.size()));
-    for (int k = ph.begin; k < last; ++k) compute_error(k);
+    for (Stage& st : stages_) {
+      const int last = std::min<int>(ph.swing_end, static_cast<int>(st.err_x.size()));
+      for (int k = ph.begin; k < last; ++k) compute_error(st, k);
+    }
   }
 }
 
 Eigen::Vector2d WalkingPatternGenerator::cart_zmp(int k) const {
-  return (gains_.C * cart_state_.at(k)).transpose();
+  return (gains_.C * stages_[0].state.at(k)).transpose();
 }
 
 ConvexPolygon WalkingPatternGenerator::support_polygon(const TaskSample& s) const {

@@ -61,6 +61,10 @@ struct WalkingOptions {
   Eigen::Vector3d p_FLeg{0.0, 0.0, 0.30};
   /// Correct the CoM for the three-mass model's ZMP error (dynamics filter); off: cart-table only.
   bool three_mass_correction = true;
+  /// Passes of the correction, each a preview servo on the three-mass ZMP error left by the
+  /// previous ones [1, 4]; each pass adds one preview horizon of look-ahead to what plan_step
+  /// needs.
+  int correction_passes = 1;
   SwingShape swing_shape;
   /// Throws std::invalid_argument naming the setting, the expected range and the value.
   void validate() const;
@@ -73,9 +77,9 @@ struct WalkingOptions {
 /// 2 x preview horizon ahead of the phase to plan, or finish()), then plan_step() per phase
 /// (start, each footstep, end) until done(). Deterministic.
 ///
-/// Lags: the cart-table pass runs one preview horizon ahead of the correction pass, which needs
-/// the three-mass ZMP error of the planned motion over its own preview; so a phase can be planned
-/// once the ZMP reference is final two horizons past its end.
+/// Lags: the cart-table pass runs one preview horizon ahead of the (first) correction pass, which
+/// needs the three-mass ZMP error of the planned motion over its own preview; so with P passes a
+/// phase can be planned once the ZMP reference is final P + 1 horizons past its end.
 class WalkingPatternGenerator {
  public:
   explicit WalkingPatternGenerator(const WalkingOptions& options = {});
@@ -133,12 +137,22 @@ class WalkingPatternGenerator {
   void feet_at(int k, std::array<FootState, 2>* feet) const;
   Eigen::Vector2d three_mass_zmp(const Eigen::Vector2d& c, const Eigen::Vector2d& ddc,
                                  const std::array<FootState, 2>& feet) const;
-  void compute_error(int k);
+  // Stage 0 is the cart-table pass on the ZMP reference; stage s >= 1 corrects the CoM for the
+  // three-mass ZMP error left by stage s - 1 and runs one horizon behind it.
+  struct Stage {
+    explicit Stage(const PreviewGains& g) : servo(g) {}
+    PreviewController servo;
+    std::vector<Eigen::Matrix<double, 3, 2>>
+        state;                          // CoM [c, c', c''] after this stage, per sample
+    std::vector<double> err_x, err_y;   // ZMP reference - three-mass ZMP of that CoM
+    std::vector<Eigen::Vector2d> zmp3;  // the three-mass ZMP of that CoM
+  };
+  void compute_error(Stage& stage, int k);
+  int passes() const;
 
   WalkingOptions options_;
   PreviewGains gains_;
-  PreviewController cart_;        // pass 1: CoM for the ZMP reference
-  PreviewController correction_;  // pass 2: CoM correction for the three-mass ZMP error
+  std::vector<Stage> stages_;
   int n_preview_ = 0;
 
   std::vector<Footstep> steps_;

@@ -179,6 +179,28 @@ TEST_F(TenStepWalk, StanceFollowsTheDocumentedRule) {
   }
 }
 
+// A second correction pass removes part of what the first leaves (the leg's ZMP error is not
+// quite linear in the CoM correction).
+TEST(WalkingPattern, ASecondCorrectionPassReducesTheErrorFurther) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  WalkingOptions two;
+  two.correction_passes = 2;
+  WalkingPatternGenerator one_pass, two_passes(two);
+  test::plan_all(one_pass, steps);
+  test::plan_all(two_passes, steps);
+  double e1 = 0, e2 = 0;
+  for (std::size_t k = 0; k < one_pass.samples().size(); ++k) {
+    const TaskSample &a = one_pass.samples()[k], &b = two_passes.samples()[k];
+    if (a.t < 2.2) continue;  // the walk, after the standing start
+    e1 = std::max(e1, (a.zmp - a.zmp_ref).norm());
+    e2 = std::max(e2, (b.zmp - b.zmp_ref).norm());
+  }
+  std::printf(
+      "three-mass ZMP error while walking: %.2f mm with one correction pass, %.2f mm with two\n",
+      e1 * 1e3, e2 * 1e3);
+  EXPECT_LT(e2, 0.8 * e1);
+}
+
 // Feeding footsteps one at a time, just in time, gives exactly the batch result.
 TEST(WalkingPattern, IncrementalPlanningEqualsBatch) {
   const std::vector<Footstep> steps = test::ten_steps();
@@ -303,6 +325,8 @@ TEST(WalkingPattern, BadFootstepsAndOptionsThrowNamingTheValue) {
       HasSubstr("start_hold_time [s] (at least preview_horizon) must be in [1.6, 60], got 0.5"));
   EXPECT_THAT(with([](WalkingOptions& o) { o.torso_mass = -1; }), HasSubstr("torso_mass"));
   EXPECT_THAT(with([](WalkingOptions& o) { o.r_input = 0; }), HasSubstr("r_input"));
+  EXPECT_THAT(with([](WalkingOptions& o) { o.correction_passes = 0; }),
+              HasSubstr("correction_passes must be in [1, 4], got 0"));
 }
 
 TEST(WalkingPattern, StandingStillStaysAtRest) {
