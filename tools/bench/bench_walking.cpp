@@ -21,8 +21,10 @@ constexpr FootPose kLeft{0.0, 0.09, 0.0}, kRight{0.0, -0.09, 0.0};
 // footstep from the planner, queues it and plans one phase (one 1 s step). The generator keeps
 // the footsteps 2 preview horizons ahead (4 steps). Every 40 steps the walk restarts outside the
 // timed region, so the buffers stay within what reset() reserved.
-void plan_step(benchmark::State& state) {
-  WalkingPatternGenerator g;
+void plan_step_with(benchmark::State& state, int passes) {
+  WalkingOptions options;
+  options.correction_passes = passes;
+  WalkingPatternGenerator g(options);
   StepPlanner planner;
   auto restart = [&] {
     planner = StepPlanner();
@@ -53,7 +55,10 @@ void plan_step(benchmark::State& state) {
   state.counters["samples_per_step"] =
       static_cast<double>(samples) / static_cast<double>(state.iterations());
 }
+void plan_step(benchmark::State& state) { plan_step_with(state, 1); }
+void plan_step_two_passes(benchmark::State& state) { plan_step_with(state, 2); }
 BENCHMARK(plan_step)->Unit(benchmark::kMicrosecond);
+BENCHMARK(plan_step_two_passes)->Unit(benchmark::kMicrosecond);
 
 // The seed's experiment length: a command to 10 footsteps (9 steps of 0.3 m and the closing step)
 // and their whole walking pattern (start, steps, end: 7,350 samples).
@@ -85,6 +90,7 @@ BENCHMARK(preview_gains_2ms)->Unit(benchmark::kMicrosecond);
 void print_summary(const hurdle::bench::SummaryReporter& reporter) {
   const double step = reporter.ns("plan_step"), ten = reporter.ns("plan_ten_steps");
   const double gains = reporter.ns("preview_gains_2ms");
+  const double two = reporter.ns("plan_step_two_passes");
   std::printf(
       "\nWalking pattern generation (2 ms samples, 1.6 s preview, three-mass correction):\n");
   if (step > 0) {
@@ -93,10 +99,17 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
         "   (seed: 20 ms)\n",
         step / 1e3, step < 1e6 ? "met" : "MISSED");
   }
-  if (ten > 0)
+  if (two > 0) {
+    std::printf(
+        "  plan one step, two correction passes            %8.1f us   target < 1000 us: %s\n",
+        two / 1e3, two < 1e6 ? "met" : "MISSED");
+  }
+  if (ten > 0) {
     std::printf("  whole 10-step plan (7,350 samples)              %8.2f ms\n", ten / 1e6);
-  if (gains > 0)
+  }
+  if (gains > 0) {
     std::printf("  preview gains (Riccati + 800 gains)             %8.1f us\n", gains / 1e3);
+  }
 }
 
 }  // namespace
