@@ -162,7 +162,9 @@ PreviewGains preview_gains(const PreviewOptions& o) {
   // The closed loop must be stable.
   const double radius =
       P.allFinite() ? Eigen::Matrix4d(Ac.cast<double>()).eigenvalues().cwiseAbs().maxCoeff() : 2.0;
-  if (!converged || !(rel < 1e-8L) || !(radius < 1.0)) {
+  // At 2 ms and cart heights above 1 m P is badly conditioned (entries spanning ~1e9): a relative
+  // residual of 1e-8 is then rounding, so accept up to 1e-6; the stability check is the guard.
+  if (!converged || !(rel < 1e-6L) || !(radius < 1.0)) {
     std::ostringstream s;
     s << "preview_gains: the Riccati equation did not converge to a stabilising solution for "
       << "T = " << o.sample_time << " s, zc = " << o.height << " m, Qe = " << o.q_error
