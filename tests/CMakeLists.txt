@@ -19,6 +19,7 @@ hurdle_add_tests(geometry
     geometry/ssv_test.cpp
     geometry/distance_test.cpp
     geometry/distance_brute_force_test.cpp
+    geometry/distance_batch_test.cpp
     geometry/fcl_peer_test.cpp
     geometry/collision_environment_test.cpp
     geometry/bounding_box_test.cpp
@@ -43,6 +44,10 @@ hurdle_add_tests(perception
 
 hurdle_add_tests(walking
   SOURCES
+    walking/robot_model_test.cpp
+    walking/kinematics_test.cpp
+    walking/rmrc_test.cpp
+    walking/walk_test.cpp
     walking/preview_control_test.cpp
     walking/step_planner_test.cpp
     walking/support_polygon_test.cpp
