@@ -110,6 +110,13 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
   if (gains > 0) {
     std::printf("  preview gains (Riccati + 800 gains)             %8.1f us\n", gains / 1e3);
   }
+  // The control cycle's benchmarks are registered from bench_walking_cycle.cpp.
+  const double cycle = reporter.ns("control_cycle");
+  if (cycle > 0) {
+    std::printf("\nControl cycle (RMRC, bench_walking_cycle.cpp):\n");
+    std::printf("  one 2 ms cycle                                  %8.2f us   target < 20 us: %s\n",
+                cycle / 1e3, cycle < 2e4 ? "met" : "MISSED");
+  }
 }
 
 }  // namespace
