@@ -11,8 +11,8 @@
 namespace hurdle::walking {
 namespace {
 
-using ::testing::HasSubstr;
 using test::error_of;
+using ::testing::HasSubstr;
 
 struct ZmpErrors {
   double corrected = 0.0, uncorrected = 0.0, cart = 0.0;
@@ -179,6 +179,28 @@ TEST_F(TenStepWalk, StanceFollowsTheDocumentedRule) {
   }
 }
 
+// A second correction pass removes part of what the first leaves (the leg's ZMP error is not
+// quite linear in the CoM correction).
+TEST(WalkingPattern, ASecondCorrectionPassReducesTheErrorFurther) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  WalkingOptions two;
+  two.correction_passes = 2;
+  WalkingPatternGenerator one_pass, two_passes(two);
+  test::plan_all(one_pass, steps);
+  test::plan_all(two_passes, steps);
+  double e1 = 0, e2 = 0;
+  for (std::size_t k = 0; k < one_pass.samples().size(); ++k) {
+    const TaskSample &a = one_pass.samples()[k], &b = two_passes.samples()[k];
+    if (a.t < 2.2) continue;  // the walk, after the standing start
+    e1 = std::max(e1, (a.zmp - a.zmp_ref).norm());
+    e2 = std::max(e2, (b.zmp - b.zmp_ref).norm());
+  }
+  std::printf(
+      "three-mass ZMP error while walking: %.2f mm with one correction pass, %.2f mm with two\n",
+      e1 * 1e3, e2 * 1e3);
+  EXPECT_LT(e2, 0.8 * e1);
+}
+
 // Feeding footsteps one at a time, just in time, gives exactly the batch result.
 TEST(WalkingPattern, IncrementalPlanningEqualsBatch) {
   const std::vector<Footstep> steps = test::ten_steps();
@@ -233,9 +255,15 @@ TEST(WalkingPattern, ASwingEditShowsUpInTheZmpAndIsCompensated) {
     if (b.step == 4) apex = std::max(apex, b.p_WF[index(steps[4].swing)].z());
   }
   const ZmpErrors e = zmp_errors(edited);
-  std::printf("raised swing: three-mass ZMP moves by up to %.1f mm; error %.2f mm corrected, "
-              "%.2f mm uncorrected\n",
-              changed * 1e3, e.corrected * 1e3, e.uncorrected * 1e3);
+  double margin = 1.0;
+  for (const TaskSample& s : edited.samples()) {
+    margin = std::min(margin, signed_distance(edited.support_polygon(s), s.zmp));
+  }
+  std::printf(
+      "raised swing: three-mass ZMP moves by up to %.1f mm; error %.2f mm corrected, "
+      "%.2f mm uncorrected; min ZMP margin %.1f mm\n",
+      changed * 1e3, e.corrected * 1e3, e.uncorrected * 1e3, margin * 1e3);
+  EXPECT_GT(margin, 0.03);
   EXPECT_GE(apex, 0.20 - 1e-9);  // through the raised apex point, not far above it
   EXPECT_LT(apex, 0.23);
   EXPECT_GT(changed, 0.005);
@@ -246,8 +274,10 @@ TEST(WalkingPattern, SwingEditsAfterPlanningAndBadEndsAreRejected) {
   const std::vector<Footstep> steps = test::ten_steps();
   WalkingPatternGenerator g;
   test::plan_all(g, steps);
-  EXPECT_THAT(error_of([&] { g.set_swing_points(2, g.swing_points(2)); }),
-              HasSubstr("logic_error: WalkingPatternGenerator::set_swing_points: step 2 is already planned"));
+  EXPECT_THAT(
+      error_of([&] { g.set_swing_points(2, g.swing_points(2)); }),
+      HasSubstr(
+          "logic_error: WalkingPatternGenerator::set_swing_points: step 2 is already planned"));
   WalkingPatternGenerator h;
   h.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
   for (const Footstep& s : steps) h.add_footstep(s);
@@ -271,10 +301,12 @@ TEST(WalkingPattern, BadFootstepsAndOptionsThrowNamingTheValue) {
   EXPECT_THAT(error_of([&] { g.add_footstep(bad); }), HasSubstr("target must be finite, got (nan"));
   bad = s;
   bad.step_time = -1.0;
-  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }), HasSubstr("step_time [s] must be in [0.22, 60], got -1"));
+  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }),
+              HasSubstr("step_time [s] must be in [0.22, 60], got -1"));
   bad = s;
   bad.step_height = 2.0;
-  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }), HasSubstr("step_height [m] must be in [0, 1], got 2"));
+  EXPECT_THAT(error_of([&] { g.add_footstep(bad); }),
+              HasSubstr("step_height [m] must be in [0, 1], got 2"));
   EXPECT_THAT(error_of([&] { g.reset({nan, 0, 0}, {0, 0, 0}); }), HasSubstr("feet must be finite"));
   g.finish();
   EXPECT_THAT(error_of([&] { g.add_footstep(s); }), HasSubstr("the walk is finished"));
@@ -284,11 +316,17 @@ TEST(WalkingPattern, BadFootstepsAndOptionsThrowNamingTheValue) {
     edit(o);
     return error_of([&] { WalkingPatternGenerator x(o); });
   };
-  EXPECT_THAT(with([](WalkingOptions& o) { o.sample_time = 0; }), HasSubstr("sample_time [s] must be in"));
-  EXPECT_THAT(with([&](WalkingOptions& o) { o.com_height = nan; }), HasSubstr("com_height [m] must be in [0.1, 5], got nan"));
-  EXPECT_THAT(with([](WalkingOptions& o) { o.start_hold_time = 0.5; }), HasSubstr("start_hold_time [s] (at least preview_horizon) must be in [1.6, 60], got 0.5"));
+  EXPECT_THAT(with([](WalkingOptions& o) { o.sample_time = 0; }),
+              HasSubstr("sample_time [s] must be in"));
+  EXPECT_THAT(with([&](WalkingOptions& o) { o.com_height = nan; }),
+              HasSubstr("com_height [m] must be in [0.1, 5], got nan"));
+  EXPECT_THAT(
+      with([](WalkingOptions& o) { o.start_hold_time = 0.5; }),
+      HasSubstr("start_hold_time [s] (at least preview_horizon) must be in [1.6, 60], got 0.5"));
   EXPECT_THAT(with([](WalkingOptions& o) { o.torso_mass = -1; }), HasSubstr("torso_mass"));
   EXPECT_THAT(with([](WalkingOptions& o) { o.r_input = 0; }), HasSubstr("r_input"));
+  EXPECT_THAT(with([](WalkingOptions& o) { o.correction_passes = 0; }),
+              HasSubstr("correction_passes must be in [1, 4], got 0"));
 }
 
 TEST(WalkingPattern, StandingStillStaysAtRest) {
