@@ -48,6 +48,13 @@ void set_three_mass_model(const RobotModel& model, WalkingOptions& pattern) {
   pattern.com_height = data.p_WCm.z() - X_WF.translation().z();
 }
 
+StepLimits lola_step_limits() {
+  StepLimits limits;
+  limits.max_step_length = 0.35;
+  limits.max_step_height = 0.10;
+  return limits;
+}
+
 TaskReference to_task_reference(const TaskSample& s) {
   TaskReference r;
   double sin_sum = 0.0, cos_sum = 0.0;

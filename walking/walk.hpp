@@ -31,8 +31,16 @@ void set_three_mass_model(const RobotModel& model, WalkingOptions& pattern);
 /// upright, facing the mean yaw of the feet.
 TaskReference to_task_reference(const TaskSample& sample);
 
+/// The step limits of the Lola model as built here (flat swing feet, CoM 0.88 m above the
+/// soles), tighter than StepLimits' generic defaults where the model cannot follow them:
+/// measured with `hurdle walk`, steps of 0.40 m make the multi-body ZMP leave the support
+/// polygon at touch-down (front knee nearly straight) and 0.45 m pass the knee's software limit;
+/// swing heights of 0.12 m pass the ankle's software flexion limit (-44 degrees). So: steps up
+/// to 0.35 m, swing heights up to 0.10 m.
+StepLimits lola_step_limits();
+
 struct WalkOptions {
-  StepLimits limits;
+  StepLimits limits = lola_step_limits();
   WalkingOptions pattern;
   ControllerOptions controller;
   /// The walk stops (safely: the robot holds its posture) when the task error exceeds this [m],
