@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "tests/walking/walking_test_util.hpp"
+#include "tests/walking/walk_util.hpp"
 #include "walking/kinematics.hpp"
 
 namespace hurdle::walking {

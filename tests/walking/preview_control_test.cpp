@@ -6,6 +6,7 @@
 
 #include <gmock/gmock.h>
 
+#include "tests/walking/walk_util.hpp"
 #include "walking/preview_control.hpp"
 
 namespace hurdle::walking {
@@ -36,23 +37,13 @@ TEST(PreviewGains, ReproduceThePublishedReference) {
   EXPECT_LT(g.riccati_residual, 1e-8);
 }
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "(no exception)";
-}
-
 TEST(PreviewGains, BadSettingsThrowNamingTheValue) {
   using ::testing::HasSubstr;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   auto with = [](auto edit) {
     PreviewOptions o;
     edit(o);
-    return error_of([&] { preview_gains(o); });
+    return test::error_of([&] { preview_gains(o); });
   };
   EXPECT_THAT(with([](PreviewOptions& o) { o.sample_time = 0.0; }),
               HasSubstr("sample_time [s] must be in [1e-05, 1], got 0"));

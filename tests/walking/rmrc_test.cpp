@@ -9,8 +9,9 @@
 #include <cstdlib>
 #include <new>
 
-#include "tests/walking/walking_test_util.hpp"
+#include "tests/walking/walk_util.hpp"
 #include "walking/rmrc.hpp"
+#include "walking/walk.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -53,19 +54,7 @@ extern "C" void* realloc(void* p, std::size_t n) {
 namespace hurdle::walking {
 namespace {
 
-Eigen::VectorXd posture(const RobotModel& m) {
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(m.joint_count());
-  for (const char* side : {"left", "right"}) {
-    const std::string s = side;
-    q[m.joint_index(s + "_hip_flexion")] = -0.35;
-    q[m.joint_index(s + "_knee")] = 0.70;
-    q[m.joint_index(s + "_ankle_flexion")] = -0.35;
-    q[m.joint_index(s + "_elbow")] = -0.3;
-  }
-  q[m.joint_index("left_shoulder_adduction")] = 0.15;
-  q[m.joint_index("right_shoulder_adduction")] = -0.15;
-  return q;
-}
+Eigen::VectorXd posture(const RobotModel& m) { return nominal_posture(m); }
 
 TaskReference standing(double com_height) {
   TaskReference r;

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "geometry/distance.hpp"
-#include "tests/walking/walking_test_util.hpp"
+#include "tests/walking/walk_util.hpp"
 
 namespace hurdle::walking {
 namespace {

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "tests/walking/walking_test_util.hpp"
+#include "tests/walking/walk_util.hpp"
 #include "walking/walk.hpp"
 
 namespace hurdle::walking {
