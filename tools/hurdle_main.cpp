@@ -51,9 +51,11 @@ int run_walk_command(const std::string& scene_name, int steps, double step_lengt
   const w::WalkReport& r = log.report;
   std::printf("walked %d footsteps in %.2f s%s%s\n", r.steps, r.duration_s,
               r.completed ? "" : ": STOPPED, ", r.stop_reason.c_str());
-  std::printf("  max task error        %.3g m, %.3g rad\n", r.max_task_error_m, r.max_task_error_rad);
+  std::printf("  max task error        %.3g m, %.3g rad\n", r.max_task_error_m,
+              r.max_task_error_rad);
   std::printf("  min self distance     %.4f m\n", r.min_self_distance_m);
-  std::printf("  min joint-limit margin %.4f rad (software limits)\n", r.min_joint_limit_margin_rad);
+  std::printf("  min joint-limit margin %.4f rad (software limits)\n",
+              r.min_joint_limit_margin_rad);
   std::printf("  min ZMP margin        %.4f m (three-mass ZMP inside the support polygon)\n",
               r.min_zmp_margin_m);
   std::printf("  min achieved ZMP margin %.4f m (multi-body ZMP of the achieved motion)\n",
@@ -195,8 +197,9 @@ int main(int argc, char** argv) {
       if (ply_files > 0) std::printf("wrote %d PLY files to %s\n", ply_files, perceive_ply.c_str());
       return 0;
     }
-    if (*walk_cmd) return run_walk_command(walk_scene, walk_steps, walk_step_length,
-                                           walk_step_height, walk_step_time, walk_out, walk_model);
+    if (*walk_cmd)
+      return run_walk_command(walk_scene, walk_steps, walk_step_length, walk_step_height,
+                              walk_step_time, walk_out, walk_model);
   } catch (const std::exception& e) {
     std::cerr << "hurdle: " << e.what() << "\n";
     return 1;

@@ -41,7 +41,10 @@ struct Reader {
     const std::string type = j["type"].get<std::string>();
     const json& v = j["vertices"];
     const double r = number(j, "radius", where);
-    const std::size_t expected = type == "point" ? 1 : type == "line" ? 2 : type == "triangle" ? 3 : 0;
+    const std::size_t expected = type == "point"      ? 1
+                                 : type == "line"     ? 2
+                                 : type == "triangle" ? 3
+                                                      : 0;
     if (expected == 0) fail(where, "type must be point, line or triangle, got '" + type + "'");
     if (v.size() != expected) {
       fail(where, type + " needs " + std::to_string(expected) + " vertices, got " +
@@ -202,8 +205,8 @@ CollisionModel CollisionModel::from_json_string(const std::string& text, const s
         return false;
       };
       if (connected(a, b) || connected(b, a)) {
-        r.fail(where, "segments '" + p[0].get<std::string>() + "' and '" +
-                          p[1].get<std::string>() + "' are adjacent (always in contact)");
+        r.fail(where, "segments '" + p[0].get<std::string>() + "' and '" + p[1].get<std::string>() +
+                          "' are adjacent (always in contact)");
       }
       for (const auto& [x, y] : model.self_pairs) {
         if ((x == a && y == b) || (x == b && y == a)) r.fail(where, "pair listed twice");

@@ -78,8 +78,7 @@ void com_jacobian(const RobotModel& model, const KinematicsData& data, Eigen::Re
     const int b = model.joint(j).body;
     const Eigen::Isometry3d& X = data.X_WB[b];
     const Eigen::Vector3d a_W = X.linear() * model.body(b).axis_B;
-    J.col(6 + j) =
-        a_W.cross(data.subtree_moment[b] - data.subtree_mass[b] * X.translation()) / M;
+    J.col(6 + j) = a_W.cross(data.subtree_moment[b] - data.subtree_mass[b] * X.translation()) / M;
   }
 }
 
@@ -91,7 +90,8 @@ void integrate(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>&
   if (angle > 0.0) {
     const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
     // Re-orthonormalise through a quaternion so that rounding does not accumulate.
-    state.X_WB.linear() = Eigen::Quaterniond(R * state.X_WB.linear()).normalized().toRotationMatrix();
+    state.X_WB.linear() =
+        Eigen::Quaterniond(R * state.X_WB.linear()).normalized().toRotationMatrix();
   }
   state.q += dt * v.tail(model.joint_count());
 }

@@ -66,11 +66,13 @@ RmrcController::RmrcController(const RobotModel& model, const CollisionModel& co
   // The null-space step is an explicit gradient step of size dt * gain * curvature per cycle
   // (W^-1 <= 1 scales it down further): above 1 it overshoots every cycle.
   double min_range = std::numeric_limits<double>::infinity();
-  for (const Joint& j : model.joints()) min_range = std::min(min_range, j.soft_upper - j.soft_lower);
+  for (const Joint& j : model.joints())
+    min_range = std::min(min_range, j.soft_upper - j.soft_lower);
   const double curvature = options_.posture_weight / (min_range * min_range) +
                            options_.limit_weight / (options_.limit_buffer * options_.limit_buffer);
-  const double step_gain = options_.null_space_gain * options_.dt * curvature /
-                           std::min({options_.base_weight, options_.arm_weight, options_.joint_weight, 1.0});
+  const double step_gain =
+      options_.null_space_gain * options_.dt * curvature /
+      std::min({options_.base_weight, options_.arm_weight, options_.joint_weight, 1.0});
   if (!(step_gain < 1.0)) {
     throw std::invalid_argument(
         "ControllerOptions: null_space_gain * dt * (posture_weight / range^2 + limit_weight / "
@@ -100,9 +102,8 @@ RmrcController::RmrcController(const RobotModel& model, const CollisionModel& co
 
 void RmrcController::set_state(const RobotState& state) {
   if (state.q.size() != model_.joint_count()) {
-    throw std::invalid_argument("RmrcController: expected " +
-                                std::to_string(model_.joint_count()) + " joint angles, got " +
-                                std::to_string(state.q.size()));
+    throw std::invalid_argument("RmrcController: expected " + std::to_string(model_.joint_count()) +
+                                " joint angles, got " + std::to_string(state.q.size()));
   }
   state_ = state;
   measure();
@@ -162,8 +163,8 @@ const CycleReport& RmrcController::step(const TaskReference& ref) {
   for (const geometry::PairDistance& pair : collision_result_.self_pairs) {
     const double d = pair.closest.distance;
     r.min_self_distance = std::min(r.min_self_distance, d);
-    const double slope = collision_cost_slope(d, options_.self_activation_distance,
-                                              options_.self_cost_scale);
+    const double slope =
+        collision_cost_slope(d, options_.self_activation_distance, options_.self_cost_scale);
     if (!pair.evaluated || slope == 0.0) continue;
     ++r.active_self_pairs;
     point_jacobian(model_, kin_, collision_.segments[pair.segment].body, pair.closest.p_core_A,

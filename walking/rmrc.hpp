@@ -67,12 +67,12 @@ struct ControllerOptions {
 
 /// What one control cycle measured (at its start, before integrating).
 struct CycleReport {
-  bool ok = true;                     ///< false: the solve failed and the robot was stopped
-  double position_error = 0.0;        ///< largest task position error [m]
-  double orientation_error = 0.0;     ///< largest task orientation error [rad]
-  double min_self_distance = 0.0;     ///< least SSV self-collision distance [m]
-  double min_limit_margin = 0.0;      ///< least distance of a joint inside its software limits
-  int active_self_pairs = 0;          ///< pairs within the activation distance
+  bool ok = true;                  ///< false: the solve failed and the robot was stopped
+  double position_error = 0.0;     ///< largest task position error [m]
+  double orientation_error = 0.0;  ///< largest task orientation error [rad]
+  double min_self_distance = 0.0;  ///< least SSV self-collision distance [m]
+  double min_limit_margin = 0.0;   ///< least distance of a joint inside its software limits
+  int active_self_pairs = 0;       ///< pairs within the activation distance
 };
 
 /// The controller: a constant model, a preallocated workspace; step() allocates nothing.

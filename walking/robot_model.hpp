@@ -20,15 +20,17 @@ namespace hurdle::walking {
 
 /// Lola's 24 joints in the order of q: pelvis 2, left leg 7, right leg 7, left arm 3,
 /// right arm 3, head 2.
+// clang-format off
 inline constexpr std::array<std::string_view, 24> kLolaJoints = {
-    "pelvis_rotation",       "pelvis_adduction",     "left_hip_rotation",
-    "left_hip_adduction",    "left_hip_flexion",     "left_knee",
-    "left_ankle_flexion",    "left_ankle_adduction", "left_toe",
-    "right_hip_rotation",    "right_hip_adduction",  "right_hip_flexion",
-    "right_knee",            "right_ankle_flexion",  "right_ankle_adduction",
-    "right_toe",             "left_shoulder_flexion", "left_shoulder_adduction",
-    "left_elbow",            "right_shoulder_flexion", "right_shoulder_adduction",
-    "right_elbow",           "head_pan",             "head_tilt"};
+    "pelvis_rotation", "pelvis_adduction",
+    "left_hip_rotation", "left_hip_adduction", "left_hip_flexion", "left_knee",
+    "left_ankle_flexion", "left_ankle_adduction", "left_toe",
+    "right_hip_rotation", "right_hip_adduction", "right_hip_flexion", "right_knee",
+    "right_ankle_flexion", "right_ankle_adduction", "right_toe",
+    "left_shoulder_flexion", "left_shoulder_adduction", "left_elbow",
+    "right_shoulder_flexion", "right_shoulder_adduction", "right_elbow",
+    "head_pan", "head_tilt"};
+// clang-format on
 
 /// Software joint limits lie this far [rad] inside the hardware limits (5 degrees).
 inline constexpr double kSoftwareLimitInset = 5.0 * 3.14159265358979323846 / 180.0;
@@ -49,8 +51,8 @@ struct Body {
 /// A revolute joint with its limits [rad].
 struct Joint {
   std::string name;
-  int body = -1;  ///< the body it carries
-  double lower = 0.0, upper = 0.0;  ///< hardware limits
+  int body = -1;                              ///< the body it carries
+  double lower = 0.0, upper = 0.0;            ///< hardware limits
   double soft_lower = 0.0, soft_upper = 0.0;  ///< software limits, kSoftwareLimitInset inside
 };
 

@@ -68,7 +68,8 @@ TaskReference to_task_reference(const TaskSample& s) {
   }
   r.p_WCm = s.p_WCom;
   r.v_WCm = s.v_WCom;
-  r.R_WT = Eigen::AngleAxisd(std::atan2(sin_sum, cos_sum), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  r.R_WT =
+      Eigen::AngleAxisd(std::atan2(sin_sum, cos_sum), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   r.w_WT = Eigen::Vector3d(0.0, 0.0, 0.5 * (s.w_WF[0].z() + s.w_WF[1].z()));
   return r;
 }
@@ -79,9 +80,9 @@ void WalkOptions::validate() const {
   controller.validate();
   geometry::check_in_range("WalkOptions", "stop_task_error", stop_task_error, 1e-6, 1.0);
   if (std::abs(pattern.sample_time - controller.dt) > 1e-12) {
-    throw std::invalid_argument("WalkOptions: pattern.sample_time (" +
-                                std::to_string(pattern.sample_time) + ") must equal controller.dt (" +
-                                std::to_string(controller.dt) + ")");
+    throw std::invalid_argument(
+        "WalkOptions: pattern.sample_time (" + std::to_string(pattern.sample_time) +
+        ") must equal controller.dt (" + std::to_string(controller.dt) + ")");
   }
 }
 
@@ -168,8 +169,8 @@ WalkLog run_walk(const RobotModel& model, const CollisionModel& collision,
     }
     if (w.cycle.position_error > options.stop_task_error) {
       rep.completed = false;
-      rep.stop_reason = "task error " + std::to_string(w.cycle.position_error) + " m at t = " +
-                        std::to_string(s.t) + " s exceeds stop_task_error (" +
+      rep.stop_reason = "task error " + std::to_string(w.cycle.position_error) +
+                        " m at t = " + std::to_string(s.t) + " s exceeds stop_task_error (" +
                         std::to_string(options.stop_task_error) +
                         " m): the reference left the legs' reach; robot stopped";
       break;
@@ -180,7 +181,8 @@ WalkLog run_walk(const RobotModel& model, const CollisionModel& collision,
   {
     const double dt = options.controller.dt, g = options.pattern.gravity;
     KinematicsData data(model);
-    std::vector<std::vector<Eigen::Vector3d>> com(3, std::vector<Eigen::Vector3d>(model.body_count()));
+    std::vector<std::vector<Eigen::Vector3d>> com(3,
+                                                  std::vector<Eigen::Vector3d>(model.body_count()));
     const auto body_coms = [&](std::size_t k, std::vector<Eigen::Vector3d>& out) {
       forward_kinematics(model, log.states[k], data);
       for (int i = 0; i < model.body_count(); ++i) out[i] = data.X_WB[i] * model.body(i).p_BCm;
@@ -205,15 +207,18 @@ WalkLog run_walk(const RobotModel& model, const CollisionModel& collision,
         }
         WalkSample& w = log.samples[k];
         w.zmp_achieved = Eigen::Vector2d(num_x / den, num_y / den);
-        w.zmp_achieved_margin = signed_distance(generator.support_polygon(samples[k]), w.zmp_achieved);
-        rep.min_achieved_zmp_margin_m = std::min(rep.min_achieved_zmp_margin_m, w.zmp_achieved_margin);
+        w.zmp_achieved_margin =
+            signed_distance(generator.support_polygon(samples[k]), w.zmp_achieved);
+        rep.min_achieved_zmp_margin_m =
+            std::min(rep.min_achieved_zmp_margin_m, w.zmp_achieved_margin);
       }
     }
   }
   // Final rest: the achieved CoM speed over the last 100 ms.
   const std::size_t n = log.samples.size(), back = std::min<std::size_t>(n - 1, 50);
-  rep.final_com_speed_mps = (log.samples[n - 1].achieved.p_WCm - log.samples[n - 1 - back].achieved.p_WCm).norm() /
-                            std::max(log.samples[n - 1].t - log.samples[n - 1 - back].t, 1e-9);
+  rep.final_com_speed_mps =
+      (log.samples[n - 1].achieved.p_WCm - log.samples[n - 1 - back].achieved.p_WCm).norm() /
+      std::max(log.samples[n - 1].t - log.samples[n - 1 - back].t, 1e-9);
   rep.duration_s = log.samples.back().t;
   std::sort(cycle_times.begin(), cycle_times.end());
   rep.cycle_time_us = cycle_times[cycle_times.size() / 2];
@@ -284,30 +289,29 @@ void write_walk(const WalkLog& log, const RobotModel& model, const std::string& 
   for (std::size_t k = 0; k < log.states.size(); ++k) {
     const RobotState& s = log.states[k];
     const Eigen::Quaterniond q(s.X_WB.linear());
-    joints << log.samples[k].t << ',' << s.X_WB.translation().x() << ','
-           << s.X_WB.translation().y() << ',' << s.X_WB.translation().z() << ',' << q.w() << ','
-           << q.x() << ',' << q.y() << ',' << q.z();
+    joints << log.samples[k].t << ',' << s.X_WB.translation().x() << ',' << s.X_WB.translation().y()
+           << ',' << s.X_WB.translation().z() << ',' << q.w() << ',' << q.x() << ',' << q.y() << ','
+           << q.z();
     for (int j = 0; j < s.q.size(); ++j) joints << ',' << s.q[j];
     joints << '\n';
   }
   if (!joints) throw std::runtime_error("cannot write " + (root / "joints.csv").string());
 
   const WalkReport& r = log.report;
-  nlohmann::json report = {
-      {"completed", r.completed},
-      {"stop_reason", r.stop_reason},
-      {"steps", r.steps},
-      {"duration_s", r.duration_s},
-      {"max_task_error_m", r.max_task_error_m},
-      {"max_task_error_rad", r.max_task_error_rad},
-      {"min_self_distance_m", r.min_self_distance_m},
-      {"min_joint_limit_margin_rad", r.min_joint_limit_margin_rad},
-      {"min_zmp_margin_m", r.min_zmp_margin_m},
-      {"min_achieved_zmp_margin_m", r.min_achieved_zmp_margin_m},
-      {"final_com_speed_mps", r.final_com_speed_mps},
-      {"cycle_time_us", r.cycle_time_us},
-      {"cycle_time_max_us", r.cycle_time_max_us},
-      {"planning_time_ms", r.planning_time_ms}};
+  nlohmann::json report = {{"completed", r.completed},
+                           {"stop_reason", r.stop_reason},
+                           {"steps", r.steps},
+                           {"duration_s", r.duration_s},
+                           {"max_task_error_m", r.max_task_error_m},
+                           {"max_task_error_rad", r.max_task_error_rad},
+                           {"min_self_distance_m", r.min_self_distance_m},
+                           {"min_joint_limit_margin_rad", r.min_joint_limit_margin_rad},
+                           {"min_zmp_margin_m", r.min_zmp_margin_m},
+                           {"min_achieved_zmp_margin_m", r.min_achieved_zmp_margin_m},
+                           {"final_com_speed_mps", r.final_com_speed_mps},
+                           {"cycle_time_us", r.cycle_time_us},
+                           {"cycle_time_max_us", r.cycle_time_max_us},
+                           {"planning_time_ms", r.planning_time_ms}};
   nlohmann::json steps = nlohmann::json::array();
   for (const Footstep& f : log.footsteps) {
     steps.push_back({{"swing", name(f.swing)},

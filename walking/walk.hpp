@@ -76,12 +76,12 @@ struct WalkReport {
   double max_task_error_rad = 0.0;
   double min_self_distance_m = 0.0;
   double min_joint_limit_margin_rad = 0.0;  ///< inside the software limits
-  double min_zmp_margin_m = 0.0;           ///< three-mass ZMP of the planned motion
-  double min_achieved_zmp_margin_m = 0.0;  ///< multi-body ZMP of the achieved motion
-  double final_com_speed_mps = 0.0;  ///< achieved CoM speed over the last 100 ms
-  double cycle_time_us = 0.0;        ///< median wall time of one control cycle
+  double min_zmp_margin_m = 0.0;            ///< three-mass ZMP of the planned motion
+  double min_achieved_zmp_margin_m = 0.0;   ///< multi-body ZMP of the achieved motion
+  double final_com_speed_mps = 0.0;         ///< achieved CoM speed over the last 100 ms
+  double cycle_time_us = 0.0;               ///< median wall time of one control cycle
   double cycle_time_max_us = 0.0;
-  double planning_time_ms = 0.0;     ///< footsteps and pattern of the whole walk
+  double planning_time_ms = 0.0;  ///< footsteps and pattern of the whole walk
 };
 
 struct WalkLog {

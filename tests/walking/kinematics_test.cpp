@@ -33,7 +33,8 @@ Fd finite_difference(const RobotModel& model, const RobotState& s0, int body,
   const Eigen::Isometry3d X_minus = data.X_WB[body];
   const Eigen::Vector3d c_minus = data.p_WCm;
   return {(X_plus * p_B - X_minus * p_B) / (2 * h),
-          rotation_error(X_minus.linear(), X_plus.linear()) / (2 * h), (c_plus - c_minus) / (2 * h)};
+          rotation_error(X_minus.linear(), X_plus.linear()) / (2 * h),
+          (c_plus - c_minus) / (2 * h)};
 }
 
 TEST(Kinematics, JacobiansMatchFiniteDifferences) {
@@ -47,7 +48,8 @@ TEST(Kinematics, JacobiansMatchFiniteDifferences) {
     const RobotState s = test::random_state(model, rng);
     forward_kinematics(model, s, data);
     com_jacobian(model, data, Jc);
-    for (const char* name : {"left_sole", "right_toes", "head_camera", "torso", "right_lower_arm"}) {
+    for (const char* name :
+         {"left_sole", "right_toes", "head_camera", "torso", "right_lower_arm"}) {
       const int body = model.body_index(name);
       const Eigen::Vector3d p_B(0.05, -0.02, 0.03);  // a point off the body's origin
       const Eigen::Vector3d p_W = data.X_WB[body] * p_B;
@@ -92,7 +94,7 @@ TEST(Kinematics, ZeroPostureStandsUprightWithTheCameraLookingDown) {
   const Eigen::Isometry3d& left = data.X_WB[model.body_index("left_sole")];
   const Eigen::Isometry3d& right = data.X_WB[model.body_index("right_sole")];
   EXPECT_NEAR(left.translation().y(), -right.translation().y(), 1e-12);
-  EXPECT_GT(left.translation().y(), 0.05);  // left is +y
+  EXPECT_GT(left.translation().y(), 0.05);           // left is +y
   EXPECT_NEAR(left.translation().z(), -0.92, 1e-9);  // hip to sole with straight legs
   // Camera optical frame: z forward and 33 degrees down, x to the right (-y of W).
   const Eigen::Matrix3d R = data.X_WB[model.body_index("head_camera")].linear();

@@ -76,9 +76,9 @@ TEST(RobotModel, BrokenUrdfsAreRejectedWithTheReason) {
   expect_urdf_error(replace(xml, "joint name=\"left_knee\"", "joint name=\"left_knee_x\""),
                     "left_knee_x");
   // Limits too narrow for the software inset.
-  expect_urdf_error(replace(xml, "lower=\"-0.078539816\" upper=\"2.094395102\"",
-                            "lower=\"0.1\" upper=\"0.2\""),
-                    "_knee");
+  expect_urdf_error(
+      replace(xml, "lower=\"-0.078539816\" upper=\"2.094395102\"", "lower=\"0.1\" upper=\"0.2\""),
+      "_knee");
   // A fixed joint where a revolute one is expected.
   std::string fixed = xml;
   const auto at = fixed.find("<joint name=\"head_tilt\" type=\"revolute\">");

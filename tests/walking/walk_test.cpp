@@ -95,8 +95,8 @@ TEST(Walk, AStepBeyondTheLegsReachStopsTheRobotSafely) {
   // error grows as the front knee straightens, and the walk stops before it diverges.
   WalkOptions options;
   options.limits.max_step_length = 1.0;
-  const WalkLog log = run_walk(test::lola(), test::lola_collision(),
-                               {WalkCommand::walk_steps(1.8, 0.9)}, options);
+  const WalkLog log =
+      run_walk(test::lola(), test::lola_collision(), {WalkCommand::walk_steps(1.8, 0.9)}, options);
   EXPECT_FALSE(log.report.completed);
   EXPECT_THAT(log.report.stop_reason, ::testing::HasSubstr("reach"));
   EXPECT_LE(log.report.max_task_error_m, 2 * options.stop_task_error);

@@ -24,7 +24,8 @@ struct Lola {
         planner.plan(std::vector<WalkCommand>{WalkCommand::walk_steps(2.5, 0.25)});
     WalkingPatternGenerator generator(options.pattern);
     generator.reset({0.0, 0.5 * options.limits.nominal_step_width, 0.0},
-                    {0.0, -0.5 * options.limits.nominal_step_width, 0.0}, static_cast<int>(steps.size()));
+                    {0.0, -0.5 * options.limits.nominal_step_width, 0.0},
+                    static_cast<int>(steps.size()));
     for (const Footstep& s : steps) generator.add_footstep(s);
     generator.finish();
     while (!generator.done()) generator.plan_step();
