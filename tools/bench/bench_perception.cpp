@@ -40,22 +40,8 @@ const Frame& exp1_frame() {
   return f;
 }
 
-void hurdle_exp1(benchmark::State& state) {
-  hurdle::perception::ObstacleDetector detector;
-  std::size_t obstacles = 0;
-  for (auto _ : state) {
-    auto r = detector.detect(exp1_frame());
-    obstacles = r.obstacles.size();
-    benchmark::DoNotOptimize(r);
-  }
-  state.counters["obstacles"] = static_cast<double>(obstacles);
-}
-BENCHMARK(hurdle_exp1)->Unit(benchmark::kMillisecond);
-
-// The same with single-SSV fits only (no sets after splitting): what the sets cost.
-void hurdle_exp1_single_ssv(benchmark::State& state) {
-  hurdle::perception::DetectorOptions options;
-  options.max_ssvs = 1;
+// The whole chain on the exp1 frame with the given detector options.
+void run_exp1(benchmark::State& state, const hurdle::perception::DetectorOptions& options) {
   hurdle::perception::ObstacleDetector detector(options);
   std::size_t obstacles = 0;
   for (auto _ : state) {
@@ -64,6 +50,16 @@ void hurdle_exp1_single_ssv(benchmark::State& state) {
     benchmark::DoNotOptimize(r);
   }
   state.counters["obstacles"] = static_cast<double>(obstacles);
+}
+
+void hurdle_exp1(benchmark::State& state) { run_exp1(state, {}); }
+BENCHMARK(hurdle_exp1)->Unit(benchmark::kMillisecond);
+
+// The same with single-SSV fits only (no sets after splitting): what the sets cost.
+void hurdle_exp1_single_ssv(benchmark::State& state) {
+  hurdle::perception::DetectorOptions options;
+  options.max_ssvs = 1;
+  run_exp1(state, options);
 }
 BENCHMARK(hurdle_exp1_single_ssv)->Unit(benchmark::kMillisecond);
 
