@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -72,6 +73,9 @@ void DetectorOptions::validate() const {
   check("floor_band", floor_band, 0.0, 10.0);
   check("noise_sigma_per_z2", noise_sigma_per_z2, 0.0, 1.0);
   check("max_ssvs", max_ssvs, 1, 3);
+  check("dropout_reach", dropout_reach, 0, 1e4);
+  check("unseen_max_length", unseen_max_length, 0.0, 1e3);
+  check("dropout_near_slack", dropout_near_slack, 0.0, 1e3);
 }
 
 struct ObstacleDetector::Impl {
@@ -82,8 +86,54 @@ struct ObstacleDetector::Impl {
   std::vector<double> height;
   std::vector<int> parent;
   std::vector<std::uint8_t> under_cut;  // valid, but not above the floor cut
+  std::vector<std::uint8_t> dropout;    // no depth at all (the sensor returned nothing)
   std::vector<int> strip_stamp;         // last cluster that took the pixel into its strip
+  std::vector<int> dropout_stamp;       // last cluster that took the dropout pixel
   std::vector<std::pair<int, int>> stack;
+
+  // The sensor's dropouts next to a cluster: grid pixels with no depth (a structured-light
+  // sensor returns nothing from faces seen at grazing angles), reached from the cluster through
+  // other dropouts in at most o.dropout_reach grid steps. What such a pixel's ray meets is
+  // unknown, but if it is this obstacle, it is at most `top` above the floor: the ray's stretch
+  // from where it descends below `top` (but no nearer than `z_near`) to where it meets the floor
+  // is added, as points at most `spacing` apart. Rays that do not descend, or whose stretch is
+  // longer than o.unseen_max_length, are left out (they look over the obstacle into the
+  // distance).
+  void add_dropouts(const std::vector<int>& cluster, int stamp, int gw, int gh, double top,
+                    double z_near, double spacing, const FloorPlane& floor,
+                    const Eigen::Isometry3d& X_WC, const datasets::Intrinsics& K,
+                    const DetectorOptions& o, std::vector<Vector3d>& out) {
+    const int n = gw * gh;
+    const Vector3d camera = X_WC.translation();
+    const double h_camera = floor.height(camera);
+    stack.clear();
+    for (int i : cluster) stack.emplace_back(i, 0);
+    while (!stack.empty()) {
+      const auto [i, steps] = stack.back();
+      stack.pop_back();
+      if (steps >= o.dropout_reach) continue;
+      const int gu = i % gw;
+      for (const int j : {gu + 1 < gw ? i + 1 : -1, gu > 0 ? i - 1 : -1, i + gw, i - gw}) {
+        if (j < 0 || j >= n || !dropout[static_cast<std::size_t>(j)]) continue;
+        if (dropout_stamp[static_cast<std::size_t>(j)] == stamp) continue;
+        dropout_stamp[static_cast<std::size_t>(j)] = stamp;
+        stack.emplace_back(j, steps + 1);
+        // The ray p(z) = camera + z d, z the depth along the optical axis.
+        const Vector3d d = X_WC.linear() *
+                           datasets::back_project(K, (j % gw) * o.stride, (j / gw) * o.stride, 1.0);
+        const double descent = -floor.normal.dot(d);  // height lost per metre of depth
+        if (!(descent > 1e-6)) continue;
+        const double z_floor = h_camera / descent;
+        const double z_top = std::max(z_near, (h_camera - top) / descent);
+        const double length = (z_floor - z_top) * d.norm();
+        if (!(length > 0.0) || length > o.unseen_max_length || z_floor > o.max_range) continue;
+        const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing)));
+        for (int k = 0; k <= pieces; ++k) {
+          out.push_back(camera + d * (z_top + (z_floor - z_top) * k / pieces));
+        }
+      }
+    }
+  }
 
   // The strip that the floor cut removed at a cluster's foot: from each of the cluster's
   // lowest points, walk through neighbouring under-cut pixels while the surface keeps
@@ -93,6 +143,39 @@ struct ObstacleDetector::Impl {
   // added with its foot, and so is its step extended down to the floor (at most one more step):
   // where the walk ends, the surface meets the floor between that pixel and the next; earlier
   // on the walk, the extension lies under the surface, inside the obstacle.
+  // The shadows of the side contours: a cluster pixel whose left or right neighbour is the floor
+  // or lies farther by more than `step` is on the obstacle's side contour, and behind it the
+  // camera may be looking along a face edge-on that no pixel samples (a face at 89 degrees
+  // shows as a fraction of a pixel). Its ray's stretch from the pixel back to the floor is
+  // added, as points at most `step` apart, unless longer than o.unseen_max_length.
+  void add_side_shadows(const std::vector<int>& cluster, int gw, double step,
+                        const FloorPlane& floor, const Vector3d& camera, const DetectorOptions& o,
+                        std::vector<Vector3d>& out) const {
+    const double h_camera = floor.height(camera);
+    for (int i : cluster) {
+      const int gu = i % gw;
+      const Vector3d& p = points[static_cast<std::size_t>(i)];
+      const double range = (p - camera).norm();
+      bool contour = false;
+      for (const int j : {gu + 1 < gw ? i + 1 : -1, gu > 0 ? i - 1 : -1}) {
+        if (j < 0) continue;
+        const auto k = static_cast<std::size_t>(j);
+        contour =
+            contour || under_cut[k] || (valid[k] && (points[k] - camera).norm() > range + step);
+      }
+      if (!contour) continue;
+      const Vector3d d = p - camera;  // the ray: camera + s d, p at s = 1
+      const double descent = -floor.normal.dot(d);
+      if (!(descent > 1e-9)) continue;
+      const double s_floor = h_camera / descent;
+      const double length = (s_floor - 1.0) * range;
+      if (!(length > 0.0) || length > o.unseen_max_length) continue;
+      const int pieces = std::max(1, static_cast<int>(std::ceil(length / step)));
+      for (int k = 1; k <= pieces; ++k)
+        out.push_back(camera + d * (1.0 + (s_floor - 1.0) * k / pieces));
+    }
+  }
+
   void add_strip(const std::vector<int>& cluster, int stamp, int gw, int gh, double band,
                  const FloorPlane& floor, const Vector3d& camera, const DetectorOptions& o,
                  std::vector<Vector3d>& out) {
@@ -209,13 +292,18 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
   const std::size_t n = static_cast<std::size_t>(gw) * gh;
   im.points.resize(n);
   im.valid.assign(n, 0);
+  im.dropout.assign(n, 0);
   im.height.assign(n, 0.0);
   for (int gv = 0; gv < gh; ++gv) {
     for (int gu = 0; gu < gw; ++gu) {
       const int u = gu * o.stride, v = gv * o.stride;
       const float z = frame.depth.at(u, v);
       const std::size_t i = static_cast<std::size_t>(gv) * gw + gu;
-      if (!(z > 0.0f) || !std::isfinite(z) || z > o.max_range) continue;
+      if (!(z > 0.0f) || !std::isfinite(z)) {
+        im.dropout[i] = 1;
+        continue;
+      }
+      if (z > o.max_range) continue;
       im.points[i] = datasets::back_project(K, u, v, z);
       im.valid[i] = 1;
       ++out.valid_points;
@@ -294,9 +382,10 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
   }
 
   // Fit each cluster that matters, down to the floor.
-  std::vector<Vector3d> fit_points, strip;
+  std::vector<Vector3d> fit_points, strip, unseen;
   std::vector<geometry::Ssv> box_ssvs;
   im.strip_stamp.assign(n, -1);
+  im.dropout_stamp.assign(n, -1);
   int stamp = -1;
   for (const auto& c : clusters) {
     if (static_cast<int>(c.size()) < o.min_points) continue;
@@ -316,15 +405,32 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
       if (have_floor && h < band) fit_points.push_back(p - out.floor.normal * h);
     }
     strip.clear();
-    if (have_floor) im.add_strip(c, ++stamp, gw, gh, band, out.floor, camera, o, strip);
-    fit_points.insert(fit_points.end(), strip.begin(), strip.end());
-    // Noise margin: the fixed one, or three sigma of the depth noise at the cluster's farthest
-    // point, whichever is larger.
     double far = 0.0;
     for (int i : c) far = std::max(far, (im.points[static_cast<std::size_t>(i)] - camera).norm());
-    const double margin = std::max(o.margin, 3.0 * o.noise_sigma_per_z2 * far * far);
     // Sets of SSVs: the parts of a split share the points as far apart as cluster neighbours.
     const double overlap = o.cluster_tolerance + 0.02 * far;
+    ++stamp;
+    if (have_floor) im.add_strip(c, stamp, gw, gh, band, out.floor, camera, o, strip);
+    unseen.clear();
+    if (have_floor && o.dropout_reach > 0) {
+      // The stretch starts no nearer than the cluster's nearest point, less a slack.
+      const Eigen::Isometry3d X_CW = X_WC.inverse();
+      double z_near = std::numeric_limits<double>::infinity();
+      for (int i : c)
+        z_near = std::min(z_near, (X_CW * im.points[static_cast<std::size_t>(i)]).z());
+      z_near = std::max(0.0, z_near - o.dropout_near_slack);
+      unseen.clear();
+      im.add_dropouts(c, stamp, gw, gh, top, z_near, overlap, out.floor, X_WC, K, o, unseen);
+    }
+    if (have_floor && o.shadow_side_contours) {
+      im.add_side_shadows(c, gw, overlap, out.floor, camera, o, unseen);
+    }
+    fit_points.insert(fit_points.end(), strip.begin(), strip.end());
+    const std::size_t measured = fit_points.size();
+    fit_points.insert(fit_points.end(), unseen.begin(), unseen.end());
+    // Noise margin: the fixed one, or three sigma of the depth noise at the cluster's farthest
+    // point, whichever is larger.
+    const double margin = std::max(o.margin, 3.0 * o.noise_sigma_per_z2 * far * far);
     const SsvFit fit = fit_ssvs(fit_points, margin, o.max_ssvs, overlap);
     DetectedObstacle ob;
     ob.points = static_cast<int>(c.size());
@@ -333,11 +439,14 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
     ob.volume = fit.best().volume;
     // The box of the points themselves (tight: the obstacle's height, width, depth and yaw).
     box_ssvs.clear();
-    for (const auto& p : fit_points) box_ssvs.push_back(geometry::Ssv::point(p, 0.0));
+    for (std::size_t k = 0; k < measured; ++k) {
+      box_ssvs.push_back(geometry::Ssv::point(fit_points[k], 0.0));
+    }
     ob.box = geometry::gravity_aligned_box(box_ssvs);
     if (o.keep_clouds) {
       for (int i : c) ob.cloud.push_back(im.points[static_cast<std::size_t>(i)]);
       ob.strip = strip;
+      ob.unseen = unseen;
     }
     out.obstacles.push_back(std::move(ob));
   }

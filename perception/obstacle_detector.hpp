@@ -28,7 +28,8 @@ struct FloorPlane {
 /// One obstacle of one frame, in the detector's world frame.
 struct DetectedObstacle {
   int points = 0;  ///< cluster points (at the detector's stride)
-  /// Enclose every cluster point, the lowest ones' feet on the floor and the strip.
+  /// Enclose every cluster point, the lowest ones' feet on the floor, the strip and the unseen
+  /// points.
   std::vector<geometry::Ssv> ssvs;
   const char* kind = "";  ///< the chosen fit: "point", "line", "triangle", "2 SSVs", "3 SSVs"
   double volume = 0.0;    ///< of the SSVs [m^3]
@@ -39,6 +40,11 @@ struct DetectedObstacle {
   /// extended to the floor (kept if Options::keep_clouds). Kept apart from the cloud because
   /// near the floor it holds floor noise too, which merged views would pile up.
   std::vector<Eigen::Vector3d> strip;
+  /// What the frame may hide of the obstacle: points along the rays of the sensor's dropouts
+  /// next to it (DetectorOptions::dropout_reach) and behind its side contours
+  /// (DetectorOptions::shadow_side_contours). Enclosed by the SSVs but not in the box, which
+  /// measures what was seen (kept if Options::keep_clouds).
+  std::vector<Eigen::Vector3d> unseen;
 };
 
 struct FrameObstacles {
@@ -73,6 +79,23 @@ struct DetectorOptions {
   double floor_band = 0.03;
   /// Up to this many SSVs per obstacle (1-3): sets after splitting the cluster (fit_ssvs).
   int max_ssvs = 3;
+  /// Dropouts next to an obstacle (pixels without depth, as a structured-light sensor gives on
+  /// faces seen at grazing angles) up to this many grid steps away are filled: the stretch of
+  /// their rays below the obstacle's top and above the floor is fitted too. 0: off.
+  int dropout_reach = 16;
+  /// [m] a filled stretch starts no nearer to the camera (in optical depth) than the obstacle's
+  /// nearest measured point less this: a face that drops out is one the camera sees edge-on,
+  /// running away from the faces it does measure.
+  double dropout_near_slack = 0.02;
+  /// The shadows of the left and right contours: behind them the camera may look along a face
+  /// edge-on that no pixel samples; the contour pixels' rays are fitted on to the floor. Off by
+  /// default: it encloses such faces (the accuracy study: every visible sample with noise off)
+  /// at almost three times the volume, and it fills concave outlines (an L) so that sets of
+  /// SSVs no longer pay.
+  bool shadow_side_contours = false;
+  /// [m] longer stretches of unseen rays (dropouts, shadows) are not filled: such rays look
+  /// over the obstacle far into the room.
+  double unseen_max_length = 1.0;
   bool keep_clouds = false;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;

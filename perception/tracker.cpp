@@ -66,12 +66,13 @@ void refit(TrackedObstacle& t, double margin) {
     if (p.z() < 0.05) pts.push_back(Vector3d(p.x(), p.y(), 0.0));  // down to the floor (z = 0)
   }
   pts.insert(pts.end(), t.strip.begin(), t.strip.end());
+  std::vector<geometry::Ssv> box;
+  for (const auto& p : pts) box.push_back(geometry::Ssv::point(p, 0.0));
+  pts.insert(pts.end(), t.unseen.begin(), t.unseen.end());
   // Sets of SSVs: the parts of a split share the points within 5 cm of the cut, about the
   // spacing of a cluster's neighbours.
   const SsvFit fit = fit_ssvs(pts, margin, 3, 0.05);
   t.ssvs = fit.best().ssvs;
-  std::vector<geometry::Ssv> box;
-  for (const auto& p : pts) box.push_back(geometry::Ssv::point(p, 0.0));
   t.box = geometry::gravity_aligned_box(box);
   t.points = static_cast<int>(t.cloud.size());
 }
@@ -155,9 +156,11 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       t.points = det.points;
       t.cloud = det.cloud;
       t.strip = det.strip;
+      t.unseen = det.unseen;
     } else {
       merge_cells(t.cloud, det.cloud, options_.max_points);
       t.strip = det.strip;
+      t.unseen = det.unseen;
       refit(t, options_.margin);
     }
     ++t.hits;
@@ -181,6 +184,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     t.points = det.points;
     t.cloud = det.cloud;
     t.strip = det.strip;
+    t.unseen = det.unseen;
     if (!t.cloud.empty()) merge_cells(t.cloud, {}, options_.max_points);
     t.hits = 1;
     t.last_seen = frame.timestamp;
@@ -206,6 +210,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
         for (auto& s : tr.ssvs) s = s.transformed(shift);
         for (auto& p : tr.cloud) p += tr.velocity * dt;
         for (auto& p : tr.strip) p += tr.velocity * dt;
+        for (auto& p : tr.unseen) p += tr.velocity * dt;
       }
       const bool near_feet =
           !moving && (tr.box.center - foot).head<2>().norm() < options_.keep_near_feet;

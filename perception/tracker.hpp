@@ -28,6 +28,8 @@ struct TrackedObstacle {
   std::vector<std::pair<double, Eigen::Vector3d>> history;  ///< (time, detected centre)
   std::vector<Eigen::Vector3d> cloud;  ///< merged views (1 cm cells), for refits
   std::vector<Eigen::Vector3d> strip;  ///< the newest view's strip at the foot, for refits
+  /// The newest view's unseen points (DetectedObstacle::unseen): in the SSVs, not in the box.
+  std::vector<Eigen::Vector3d> unseen;
 };
 
 /// What changed in one frame, in the form CollisionEnvironment takes.

@@ -61,6 +61,7 @@ struct Study {
   int truths = 0, found = 0, detections = 0, matched = 0, split = 0, fitted = 0, tighter = 0;
   int sets = 0;  // obstacles our fit gave a set of SSVs
   MethodStats ours, tum;
+  MethodStats tum_measured;  // the heuristic on the measured points only, as TUM's system had
   double height_error = 0.0, height_error_abs = 0.0;  // box top - true height, summed
   double fraction(const Enclosure& e) const { return e.sum / fitted; }
 };
@@ -96,7 +97,7 @@ std::vector<Vector3d> observable(const std::vector<Vector3d>& visible,
 
 // 200 seeded random boxes, prisms and cylinders, one per frame of the head camera, noise off or
 // the Kinect sensor model; ours against the TUM heuristic on the same points and margin.
-Study run_study(bool noise) {
+Study run_study(bool noise, bool shadows = false) {
   const double max_incidence_deg = noise ? 75.0 : 85.0;
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -104,6 +105,7 @@ Study run_study(bool noise) {
   const Eigen::Isometry3d X_WC = path.pose_at(0.0);
   DetectorOptions dopt;
   dopt.keep_clouds = true;
+  dopt.shadow_side_contours = shadows;
   ObstacleDetector detector(dopt);
   Study st;
   for (int k = 0; k < 200; ++k) {
@@ -135,7 +137,7 @@ Study run_study(bool noise) {
     st.detections += static_cast<int>(r.obstacles.size());
     // Every detection near the truth belongs to it (a split obstacle gives several).
     std::vector<geometry::Ssv> ours;
-    std::vector<geometry::Ssv> theirs;
+    std::vector<geometry::Ssv> theirs, theirs_measured;
     int parts = 0;
     double top = 0.0;
     for (const auto& ob : r.obstacles) {
@@ -155,6 +157,9 @@ Study run_study(bool noise) {
       }
       pts.insert(pts.end(), ob.strip.begin(), ob.strip.end());
       const double margin = std::max(dopt.margin, 3.0 * dopt.noise_sigma_per_z2 * far * far);
+      const SsvCandidate measured = fit_tum_heuristic(pts, margin);
+      theirs_measured.insert(theirs_measured.end(), measured.ssvs.begin(), measured.ssvs.end());
+      pts.insert(pts.end(), ob.unseen.begin(), ob.unseen.end());
       const SsvCandidate tum = fit_tum_heuristic(pts, margin);
       theirs.insert(theirs.end(), tum.ssvs.begin(), tum.ssvs.end());
     }
@@ -170,6 +175,8 @@ Study run_study(bool noise) {
     st.tum.visible.add(et);
     st.ours.observable.add(so);
     st.tum.observable.add(sn);
+    st.tum_measured.visible.add(enclosed(visible, theirs_measured));
+    st.tum_measured.observable.add(enclosed(seen, theirs_measured));
     if (so < 1.0 || eo < 0.99) {
       std::printf(
           "  case %d: %s %.3f x %.3f x %.3f at (%.2f, %.2f): enclosed of %zu visible samples "
@@ -181,6 +188,7 @@ Study run_study(bool noise) {
     const double to = volume_of(ours) / true_volume, tt = volume_of(theirs) / true_volume;
     st.ours.tightness += to;
     st.tum.tightness += tt;
+    st.tum_measured.tightness += volume_of(theirs_measured) / true_volume;
     st.tighter += to < tt;
     st.height_error += top - o.shape.size.z();
     st.height_error_abs += std::abs(top - o.shape.size.z());
@@ -189,8 +197,10 @@ Study run_study(bool noise) {
   const double recall = static_cast<double>(st.found) / st.truths;
   const double precision = st.detections ? static_cast<double>(st.matched) / st.detections : 0.0;
   std::printf(
-      "\n  %d random obstacles (boxes, prisms, cylinders, 5-55 cm, random yaw), %s, head camera\n",
-      st.truths, noise ? "Kinect sensor model" : "noise off");
+      "\n  %d random obstacles (boxes, prisms, cylinders, 5-55 cm, random yaw), %s, head "
+      "camera%s\n",
+      st.truths, noise ? "Kinect sensor model" : "noise off",
+      shadows ? ", side-contour shadows on" : "");
   std::printf("  detection: recall %.3f, precision %.3f, %d obstacles split into several\n", recall,
               precision, st.split);
   std::printf("  %-14s %-27s observable (<= %2.0f deg)      %s\n", "", "visible samples enclosed",
@@ -199,16 +209,21 @@ Study run_study(bool noise) {
               "mean", "worst", "full", "true volume");
   for (const auto& [name, m] :
        {std::pair<const char*, const MethodStats&>{"hurdle", st.ours},
-        std::pair<const char*, const MethodStats&>{"TUM heuristic", st.tum}}) {
+        std::pair<const char*, const MethodStats&>{"TUM heuristic", st.tum},
+        std::pair<const char*, const MethodStats&>{"TUM, measured", st.tum_measured}}) {
     std::printf("  %-14s %-9.5f %-8.4f %3d/%-4d  %-9.5f %-8.4f %3d/%-4d  %.2f\n", name,
                 st.fraction(m.visible), m.visible.worst, m.visible.full, st.fitted,
                 st.fraction(m.observable), m.observable.worst, m.observable.full, st.fitted,
                 m.tightness / st.fitted);
   }
   std::printf(
+      "  (TUM heuristic: on the same points as hurdle; TUM, measured: on the measured points "
+      "only,\n"
+      "  without the unseen ones that hurdle adds for dropouts%s)\n"
       "  hurdle tighter on %d of %d, a set of SSVs on %d; box height - true height: mean %+.4f m, "
       "|mean| %.4f m\n",
-      st.tighter, st.fitted, st.sets, st.height_error / st.fitted, st.height_error_abs / st.fitted);
+      shadows ? " and side-contour shadows" : "", st.tighter, st.fitted, st.sets,
+      st.height_error / st.fitted, st.height_error_abs / st.fitted);
   return st;
 }
 
@@ -230,8 +245,23 @@ TEST(Accuracy, KinectNoiseOursAgainstTheTumHeuristicOn200RandomObstacles) {
   ASSERT_GT(st.fitted, 150);
   EXPECT_GE(static_cast<double>(st.found) / st.truths, 0.95);
   EXPECT_GE(static_cast<double>(st.matched) / st.detections, 0.95);
-  EXPECT_GE(st.fraction(st.ours.observable), 0.999);
+  // The issue: at least 99.9 % of the visible surface inside with the sensor model on. The
+  // sensor drops faces seen beyond 75 degrees; the dropout fill keeps them inside.
+  EXPECT_GE(st.fraction(st.ours.visible), 0.999);
+  EXPECT_GE(st.ours.visible.sum, st.tum.visible.sum);
   EXPECT_GE(st.ours.observable.sum, st.tum.observable.sum);
+  EXPECT_LT(st.ours.tightness, st.tum.tightness);
+  // Without the fill, as TUM's system had it, the dropped faces fall outside.
+  EXPECT_LT(st.fraction(st.tum_measured.visible), 0.99);
+}
+
+TEST(Accuracy, NoiseOffWithSideContourShadowsEveryVisibleSampleIsInside) {
+  // Faces seen at 85-90 degrees give a fraction of a pixel or none; the side-contour shadows
+  // (off by default: about three times the volume) enclose them too.
+  const Study st = run_study(false, true);
+  ASSERT_GT(st.fitted, 150);
+  EXPECT_EQ(st.ours.visible.full, st.fitted);
+  EXPECT_GE(st.ours.visible.sum, st.tum.visible.sum);
   EXPECT_LT(st.ours.tightness, st.tum.tightness);
 }
 

@@ -116,6 +116,57 @@ TEST(ObstacleDetector, LowSlopedPrismEnclosedDownToItsFoot) {
   EXPECT_GT(std::max(r.obstacles[0].box.size.x(), r.obstacles[0].box.size.y()), 0.46);
 }
 
+// A tall prism running away from the camera: its slopes are seen at about 81 degrees, beyond the
+// Kinect model's 75, so the sensor returns only the near end face. The dropout fill keeps the
+// slopes inside the SSVs; the box measures what was seen, and so is the same without the fill.
+TEST(ObstacleDetector, DropoutsOfFacesSeenEdgeOnAreFilledIntoTheSsvsNotTheBox) {
+  const std::string json =
+      R"({"obstacles": [{"id": 1, "shape": "prism", "size": [0.484, 0.296, 0.536],
+      "position": [2.05, 0.05, 0], "yaw": 0.0}]})";
+  const datasets::EmbreeScene es(datasets::parse_scene(json, "prism", "."));
+  const datasets::CameraPath head;  // as in the accuracy study
+  const datasets::Frame f = render(es, head.pose_at(0.0), true, 7);
+  DetectorOptions keep;
+  keep.keep_clouds = true;
+  DetectorOptions no_fill = keep;
+  no_fill.dropout_reach = 0;
+  ObstacleDetector det(keep), plain(no_fill);
+  const FrameObstacles r = det.detect(f), r0 = plain.detect(f);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  ASSERT_EQ(r0.obstacles.size(), 1u);
+  EXPECT_TRUE(r0.obstacles[0].unseen.empty());
+  EXPECT_FALSE(r.obstacles[0].unseen.empty());
+  const double with_fill = enclosed_fraction(es, 1, f, r),
+               without = enclosed_fraction(es, 1, f, r0);
+  EXPECT_GE(with_fill, 0.999);
+  EXPECT_LT(without, 0.9);
+  double lowest = 1.0;  // above the detected floor: the fill ends where each ray meets it
+  for (const auto& p : r.obstacles[0].unseen) lowest = std::min(lowest, r.floor.height(p));
+  EXPECT_GE(lowest, -1e-9);
+  EXPECT_TRUE(r.obstacles[0].box.center.isApprox(r0.obstacles[0].box.center, 1e-12));
+  EXPECT_TRUE(r.obstacles[0].box.size.isApprox(r0.obstacles[0].box.size, 1e-12));
+}
+
+// A thin prism whose end face the camera sees at about 88 degrees: a fraction of a pixel wide,
+// so no pixel measures how far back it reaches (case 1 of the accuracy study). The side-contour
+// shadows enclose it; by default (off) part of it stays outside.
+TEST(ObstacleDetector, SideContourShadowsEncloseAFaceSeenEdgeOn) {
+  const std::string json =
+      R"({"obstacles": [{"id": 1, "shape": "prism", "size": [0.087, 0.195, 0.446],
+      "position": [2.21, 0.11, 0], "yaw": 1.5708}]})";
+  const datasets::EmbreeScene es(datasets::parse_scene(json, "thin prism", "."));
+  const datasets::CameraPath head;
+  const datasets::Frame f = render(es, head.pose_at(0.0), false);
+  DetectorOptions shadows;
+  shadows.shadow_side_contours = true;
+  ObstacleDetector det(shadows), plain;
+  const FrameObstacles r = det.detect(f), r0 = plain.detect(f);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  ASSERT_EQ(r0.obstacles.size(), 1u);
+  EXPECT_EQ(enclosed_fraction(es, 1, f, r), 1.0);
+  EXPECT_LT(enclosed_fraction(es, 1, f, r0), 0.99);
+}
+
 // Two boxes forming an L on the floor are one cluster: it gets a set of SSVs tighter than the
 // best single SSV, and every visible sample of both boxes stays inside.
 TEST(ObstacleDetector, LShapedObstacleGetsATighterSetThatStillEncloses) {

@@ -5,6 +5,7 @@
 #include "datasets/embree_scene.hpp"
 #include "datasets/scene.hpp"
 #include "datasets/sensor_model.hpp"
+#include "geometry/distance.hpp"
 #include "perception/tracker.hpp"
 
 namespace hurdle::perception {
@@ -122,6 +123,49 @@ TEST(ObstacleTracker, HysteresisBeforeAddingAndRemoving) {
   TrackerOptions bad;
   bad.confirm_after = 0;
   EXPECT_THROW(ObstacleTracker{bad}, std::invalid_argument);
+}
+
+// The unseen points of a detection (what its dropouts may hide) go into the track's SSVs but not
+// its box, and only the newest view's count: a later view without dropouts drops them.
+TEST(ObstacleTracker, UnseenPointsOfTheNewestViewInTheSsvsNotTheBox) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto detection = [&](bool with_unseen) {
+    DetectedObstacle ob;
+    for (int i = 0; i < 400; ++i)
+      ob.cloud.emplace_back(2.0 + 0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng));
+    if (with_unseen) {
+      for (int i = 0; i <= 10; ++i) ob.unseen.emplace_back(2.2 + 0.03 * i, 0.1, 0.1);
+    }
+    ob.points = static_cast<int>(ob.cloud.size());
+    std::vector<geometry::Ssv> pts;
+    for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
+    ob.box = geometry::gravity_aligned_box(pts);
+    ob.ssvs = {geometry::Ssv::point({2.1, 0.1, 0.1}, 0.5)};
+    return ob;
+  };
+  ObstacleTracker tracker;
+  FrameObstacles f;
+  for (int k = 0; k < 2; ++k) {
+    f.timestamp = 0.1 * k;
+    f.obstacles = {detection(true)};
+    tracker.update(f);
+  }
+  ASSERT_EQ(tracker.environment().size(), 1u);
+  auto t = tracker.environment()[0];
+  EXPECT_LT(t.box.center.x() + 0.5 * std::max(t.box.size.x(), t.box.size.y()), 2.25);
+  for (const auto& p : t.unseen) {
+    double d = 1e9;
+    for (const auto& s : t.ssvs)
+      d = std::min(d, geometry::distance(geometry::Ssv::point(p, 0), s).distance);
+    EXPECT_LE(d, 1e-9);
+  }
+  EXPECT_EQ(t.unseen.size(), 11u);
+  f.timestamp = 0.2;
+  f.obstacles = {detection(false)};
+  tracker.update(f);
+  ASSERT_EQ(tracker.environment().size(), 1u);
+  EXPECT_TRUE(tracker.environment()[0].unseen.empty());
 }
 
 }  // namespace
