@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <opencv2/imgproc.hpp>
 #include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -89,6 +90,27 @@ struct ObstacleDetector::Impl {
   std::vector<std::uint8_t> dropout;    // no depth at all (the sensor returned nothing)
   std::vector<int> strip_stamp;         // last cluster that took the pixel into its strip
   std::vector<int> dropout_stamp;       // last cluster that took the dropout pixel
+  cv::Mat dropout_labels, dropout_stats, dropout_centroids;
+
+  // Keeps only the dropouts that the image encloses: a region of missing depth that runs into
+  // the image border may be the room beyond the sensor's range rather than a face the sensor
+  // could not measure. Connected components (4-neighbours) of the grid, with OpenCV.
+  void keep_enclosed_dropouts(int gw, int gh) {
+    const cv::Mat mask(gh, gw, CV_8U, dropout.data());
+    const int labels = cv::connectedComponentsWithStats(mask, dropout_labels, dropout_stats,
+                                                        dropout_centroids, 4, CV_32S);
+    for (int gv = 0; gv < gh; ++gv) {
+      const int* row = dropout_labels.ptr<int>(gv);
+      for (int gu = 0; gu < gw; ++gu) {
+        const int l = row[gu];
+        if (l <= 0 || l >= labels) continue;
+        const int* st = dropout_stats.ptr<int>(l);
+        const int x = st[cv::CC_STAT_LEFT], y = st[cv::CC_STAT_TOP];
+        if (x == 0 || y == 0 || x + st[cv::CC_STAT_WIDTH] == gw || y + st[cv::CC_STAT_HEIGHT] == gh)
+          dropout[static_cast<std::size_t>(gv) * gw + gu] = 0;
+      }
+    }
+  }
   std::vector<std::pair<int, int>> stack;
 
   // The sensor's dropouts next to a cluster: grid pixels with no depth (a structured-light
@@ -313,6 +335,7 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
     out.note = "no valid depth in the frame";
     return out;
   }
+  if (o.dropout_reach > 0) im.keep_enclosed_dropouts(gw, gh);
   // Into W where the pose is known; else find the floor in C and derive W from it.
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   if (out.pose_known) {
