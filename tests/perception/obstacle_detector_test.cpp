@@ -147,6 +147,45 @@ TEST(ObstacleDetector, DropoutsOfFacesSeenEdgeOnAreFilledIntoTheSsvsNotTheBox) {
   EXPECT_TRUE(r.obstacles[0].box.size.isApprox(r0.obstacles[0].box.size, 1e-12));
 }
 
+// Missing depth just above exp1's box, enclosed by the floor around it, is filled; the same
+// missing depth running up to the image border (as the room beyond the sensor's range does) is
+// not.
+TEST(ObstacleDetector, OnlyDropoutsTheImageEnclosesAreFilled) {
+  const datasets::EmbreeScene es(datasets::builtin_scene("exp1"));
+  datasets::Frame f;
+  f.X_WC = kPath.pose_at(0.0);
+  std::vector<int> labels;
+  f.depth = es.render(f.intrinsics, *f.X_WC, &labels);
+  int top = f.depth.height, left = f.depth.width, right = -1;
+  for (int v = 0; v < f.depth.height; ++v) {
+    for (int u = 0; u < f.depth.width; ++u) {
+      if (labels[static_cast<std::size_t>(v) * f.depth.width + u] <= 0) continue;
+      top = std::min(top, v);
+      left = std::min(left, u);
+      right = std::max(right, u);
+    }
+  }
+  ASSERT_GT(top, 20);
+  ASSERT_GT(right, left);
+  auto with_hole = [&](int from_row) {
+    datasets::Frame g = f;
+    for (int v = from_row; v < top; ++v) {
+      for (int u = left; u <= right; ++u)
+        g.depth.depth_m[static_cast<std::size_t>(v) * g.depth.width + u] = 0.0f;
+    }
+    return g;
+  };
+  DetectorOptions keep;
+  keep.keep_clouds = true;
+  ObstacleDetector det(keep);
+  const FrameObstacles enclosed = det.detect(with_hole(top - 12));
+  const FrameObstacles open = det.detect(with_hole(0));
+  ASSERT_EQ(enclosed.obstacles.size(), 1u);
+  ASSERT_EQ(open.obstacles.size(), 1u);
+  EXPECT_FALSE(enclosed.obstacles[0].unseen.empty());
+  EXPECT_TRUE(open.obstacles[0].unseen.empty());
+}
+
 // A thin prism whose end face the camera sees at about 88 degrees: a fraction of a pixel wide,
 // so no pixel measures how far back it reaches (case 1 of the accuracy study). The side-contour
 // shadows enclose it; by default (off) part of it stays outside.
