@@ -89,6 +89,12 @@ int write_ply_files(const std::filesystem::path& dir, int frame_index,
       geometry::write_ply(dir / (stem + "_points.ply"), points);
       ++written;
     }
+    if (!ob.unseen.empty()) {
+      geometry::TriangleMesh points;
+      points.vertices = ob.unseen;
+      geometry::write_ply(dir / (stem + "_unseen.ply"), points);
+      ++written;
+    }
     geometry::TriangleMesh mesh;
     for (const auto& s : ob.ssvs) mesh.append(geometry::tessellate(s, 2e-3).mesh);
     geometry::write_ply(dir / (stem + "_ssv.ply"), mesh);

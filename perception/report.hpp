@@ -21,7 +21,8 @@ std::string to_json(const std::vector<FrameObstacles>& frames,
                     const std::vector<TrackedObstacle>* environment = nullptr);
 
 /// Writes, for each obstacle k of a frame, DIR/frame_F_obstacle_K_points.ply (the cluster,
-/// needs DetectorOptions::keep_clouds) and DIR/frame_F_obstacle_K_ssv.ply (its SSVs
+/// needs DetectorOptions::keep_clouds), DIR/frame_F_obstacle_K_unseen.ply (its unseen points,
+/// where it has any, also with keep_clouds) and DIR/frame_F_obstacle_K_ssv.ply (its SSVs
 /// tessellated within 2 mm). Returns the number of files written. Throws std::runtime_error.
 int write_ply_files(const std::filesystem::path& dir, int frame_index, const FrameObstacles& frame);
 

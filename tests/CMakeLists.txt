@@ -40,6 +40,7 @@ hurdle_add_tests(perception
     perception/ssv_fit_test.cpp
     perception/obstacle_detector_test.cpp
     perception/tracker_test.cpp
+    perception/report_test.cpp
     perception/accuracy_test.cpp)
 
 hurdle_add_tests(walking

@@ -177,7 +177,11 @@ int main(int argc, char** argv) {
         if (!perceive_ply.empty()) {
           ply_files += hurdle::perception::write_ply_files(perceive_ply, static_cast<int>(i), r);
         }
-        for (auto& ob : results.back().obstacles) std::vector<Eigen::Vector3d>().swap(ob.cloud);
+        for (auto& ob : results.back().obstacles) {  // the JSON needs none of them
+          std::vector<Eigen::Vector3d>().swap(ob.cloud);
+          std::vector<Eigen::Vector3d>().swap(ob.strip);
+          std::vector<Eigen::Vector3d>().swap(ob.unseen);
+        }
       }
       const auto environment = tracker.environment();
       std::printf("environment: %zu tracked obstacles\n", environment.size());
