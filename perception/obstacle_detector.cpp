@@ -9,12 +9,12 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <opencv2/imgproc.hpp>
 #include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
+#include <opencv2/imgproc.hpp>
 
 #include "perception/ssv_fit.hpp"
 
@@ -128,11 +128,11 @@ struct ObstacleDetector::Impl {
     const int n = gw * gh;
     const Vector3d camera = X_WC.translation();
     const double h_camera = floor.height(camera);
+    // Breadth first (the stack used as a queue), so each dropout is reached in its fewest steps.
     stack.clear();
     for (int i : cluster) stack.emplace_back(i, 0);
-    while (!stack.empty()) {
-      const auto [i, steps] = stack.back();
-      stack.pop_back();
+    for (std::size_t head = 0; head < stack.size(); ++head) {
+      const auto [i, steps] = stack[head];
       if (steps >= o.dropout_reach) continue;
       const int gu = i % gw;
       for (const int j : {gu + 1 < gw ? i + 1 : -1, gu > 0 ? i - 1 : -1, i + gw, i - gw}) {
