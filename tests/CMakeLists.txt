@@ -41,7 +41,8 @@ hurdle_add_tests(perception
     perception/obstacle_detector_test.cpp
     perception/tracker_test.cpp
     perception/report_test.cpp
-    perception/accuracy_test.cpp)
+    perception/accuracy_test.cpp
+  LIBS opencv_core opencv_imgcodecs)
 
 hurdle_add_tests(walking
   SOURCES

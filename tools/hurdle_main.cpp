@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   synth_cmd->add_option("--seed", synth.seed, "Seed of the sensor noise")->capture_default_str();
 
-  std::string perceive_input, perceive_out, perceive_ply, perceive_intrinsics;
+  std::string perceive_input, perceive_out, perceive_ply, perceive_overlay, perceive_intrinsics;
   CLI::App* perceive_cmd = app.add_subcommand(
       "perceive",
       "Detect obstacles and fit SSVs in a TUM dataset, PCD file or folder, or depth image");
@@ -108,6 +108,9 @@ int main(int argc, char** argv) {
   perceive_cmd->add_option("--out", perceive_out, "Write the results as JSON");
   perceive_cmd->add_option("--ply", perceive_ply,
                            "Write clusters and SSV meshes as PLY into this folder");
+  perceive_cmd->add_option("--overlay", perceive_overlay,
+                           "Write a PNG per frame (depth, clusters, unseen points, SSVs, boxes) "
+                           "into this folder");
   perceive_cmd->add_option("--intrinsics", perceive_intrinsics,
                            "PCL grabber intrinsics XML (for a depth image)");
 
@@ -157,8 +160,10 @@ int main(int argc, char** argv) {
       hurdle::perception::ObstacleTracker tracker;
       std::vector<hurdle::perception::FrameObstacles> results;
       int ply_files = 0;
+      if (!perceive_overlay.empty()) std::filesystem::create_directories(perceive_overlay);
       for (std::size_t i = 0; i < frames.size(); ++i) {
-        results.push_back(detector.detect(frames.read(i)));
+        const hurdle::datasets::Frame frame = frames.read(i);
+        results.push_back(detector.detect(frame));
         const auto& r = results.back();
         const auto update = tracker.update(r);
         std::printf(
@@ -176,6 +181,11 @@ int main(int argc, char** argv) {
         }
         if (!perceive_ply.empty()) {
           ply_files += hurdle::perception::write_ply_files(perceive_ply, static_cast<int>(i), r);
+        }
+        if (!perceive_overlay.empty()) {
+          hurdle::perception::write_overlay_png(
+              std::filesystem::path(perceive_overlay) / ("frame_" + std::to_string(i) + ".png"),
+              frame, r);
         }
         for (auto& ob : results.back().obstacles) {  // the JSON needs none of them
           std::vector<Eigen::Vector3d>().swap(ob.cloud);

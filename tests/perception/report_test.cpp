@@ -1,10 +1,12 @@
-// The perceive report: PLY files per obstacle and the JSON's required fields.
+// The perceive report: PLY files per obstacle, the JSON's required fields, and the overlay
+// picture against Embree's pixel labels.
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "datasets/embree_scene.hpp"
 #include "datasets/scene.hpp"
@@ -60,6 +62,51 @@ TEST(Report, PlyFilesHoldTheCloudTheUnseenPointsAndTheSsvs) {
     EXPECT_NE(out.find(key), std::string::npos) << key;
   }
   fs::remove_all(dir);
+}
+
+// The overlay colours what the detector found where Embree says the obstacle is, and leaves the
+// far floor grey.
+TEST(Report, OverlayPngColoursTheObstacleWhereEmbreeSeesIt) {
+  const datasets::EmbreeScene es(datasets::builtin_scene("exp1"));
+  datasets::Frame f;
+  f.X_WC = datasets::CameraPath{Eigen::Vector3d(-0.6, 0.0, 1.75)}.pose_at(0.0);
+  std::vector<int> labels;
+  f.depth = es.render(f.intrinsics, *f.X_WC, &labels);
+  DetectorOptions o;
+  o.keep_clouds = true;
+  ObstacleDetector det(o);
+  const FrameObstacles r = det.detect(f);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  const fs::path file = fs::path(testing::TempDir()) / "hurdle_overlay.png";
+  write_overlay_png(file, f, r);
+  const cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(img.cols, f.intrinsics.width);
+  ASSERT_EQ(img.rows, f.intrinsics.height);
+  int obstacle = 0, coloured = 0, far_floor = 0, far_grey = 0;
+  for (int v = 0; v < img.rows; ++v) {
+    for (int u = 0; u < img.cols; ++u) {
+      const cv::Vec3b px = img.at<cv::Vec3b>(v, u);
+      const bool grey = px[0] == px[1] && px[1] == px[2];
+      const int label = labels[static_cast<std::size_t>(v) * img.cols + u];
+      if (label > 0) {
+        ++obstacle;
+        coloured += !grey;
+      } else if (label == datasets::EmbreeScene::kFloor && v < img.rows / 4) {
+        ++far_floor;
+        far_grey += grey;
+      }
+    }
+  }
+  ASSERT_GT(obstacle, 1000);
+  EXPECT_GT(coloured, 0.95 * obstacle);
+  ASSERT_GT(far_floor, 1000);
+  EXPECT_EQ(far_grey, far_floor);
+  fs::remove(file);
+  // Bad input: a depth image of another size than the intrinsics, an unwritable path.
+  datasets::Frame small = f;
+  small.depth.width = 320;
+  EXPECT_THROW(write_overlay_png(file, small, r), std::invalid_argument);
+  EXPECT_THROW(write_overlay_png(fs::path("/nonexistent-dir/x.png"), f, r), std::runtime_error);
 }
 
 }  // namespace
