@@ -1,6 +1,7 @@
 #include "geometry/distance_batch.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -407,6 +408,22 @@ void line_line_distances(const LineBatch& a, const LineBatch& b, const BatchOutp
   line_line_distances(a, b, out, batch_isa());
 }
 
+std::size_t batch_column_stride(std::size_t n) {
+  std::size_t lines = (n + 7) / 8;
+  if (lines % 2 == 0) ++lines;
+  return 8 * lines;
+}
+
+namespace {
+// Sizes `data` for `columns` columns `stride` doubles apart plus the slack to start the first
+// on a 64-byte boundary (allocating only when it grows); returns the first column's offset.
+std::size_t layout_columns(std::vector<double>& data, std::size_t columns, std::size_t stride) {
+  data.resize(columns * stride + 7);
+  const auto address = reinterpret_cast<std::uintptr_t>(data.data());
+  return ((64 - address % 64) % 64) / sizeof(double);
+}
+}  // namespace
+
 void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
   if (type == SsvType::kTriangle) {
     throw std::invalid_argument("SsvArrays::assign: expected type point or line, got triangle");
@@ -420,9 +437,10 @@ void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
   }
   type_ = type;
   size_ = ssvs.size();
-  data_.resize(7 * size_);
+  stride_ = batch_column_stride(size_);
+  first_ = layout_columns(data_, 7, stride_);
   double* c[7];
-  for (int k = 0; k < 7; ++k) c[k] = data_.data() + static_cast<std::size_t>(k) * size_;
+  for (int k = 0; k < 7; ++k) c[k] = data_.data() + first_ + static_cast<std::size_t>(k) * stride_;
   const bool line = type == SsvType::kLine;
   for (std::size_t i = 0; i < size_; ++i) {
     const Ssv& s = ssvs[i];
@@ -441,7 +459,7 @@ void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
 }
 
 std::span<const double> SsvArrays::column(int k) const {
-  return {data_.data() + static_cast<std::size_t>(k) * size_, size_};
+  return {data_.data() + first_ + static_cast<std::size_t>(k) * stride_, size_};
 }
 
 PointBatch SsvArrays::points() const {
@@ -457,12 +475,13 @@ LineBatch SsvArrays::lines() const {
 void BatchResults::resize(std::size_t n, bool witnesses) {
   size_ = n;
   witnesses_ = witnesses;
-  data_.resize((witnesses ? 10 : 4) * n);
+  stride_ = batch_column_stride(n);
+  first_ = layout_columns(data_, witnesses ? 10 : 4, stride_);
 }
 
 BatchOutput BatchResults::view() {
   auto col = [&](int k) {
-    return std::span<double>(data_.data() + static_cast<std::size_t>(k) * size_, size_);
+    return std::span<double>(data_.data() + first_ + static_cast<std::size_t>(k) * stride_, size_);
   };
   BatchOutput out{col(0), col(1), col(2), col(3)};
   if (witnesses_) {

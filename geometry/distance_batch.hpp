@@ -15,6 +15,12 @@
 /// a second pass. The results equal distance()'s to rounding (tested to 1e-12 relative; in
 /// practice bit for bit).
 ///
+/// Speed: the kernels stream all their columns at once, so they are limited by the caches, not
+/// the arithmetic. Columns (of the inputs and of the output) that start a multiple of 4 KiB
+/// apart fall into one L1 set and evict each other, which halves the speed; SsvArrays and
+/// BatchResults space their columns by batch_column_stride(), and callers with their own
+/// arrays can do the same.
+///
 /// Instruction sets: the library is built for baseline x86-64 and also compiles the kernels for
 /// AVX2 and AVX-512 (x86-64 only); the first call picks the best one the CPU supports
 /// (batch_isa()). Elsewhere only the baseline build exists. Allocation-free.
@@ -85,6 +91,13 @@ void point_line_distances(const PointBatch& a, const LineBatch& b, const BatchOu
 void line_line_distances(const LineBatch& a, const LineBatch& b, const BatchOutput& out,
                          BatchIsa isa);
 
+/// The distance in doubles between the starts of two adjacent columns that SsvArrays and
+/// BatchResults use for n elements: whole 64-byte cache lines, an odd number of them. Columns a
+/// multiple of 4 KiB apart (n = 512, 1024, ...) would all fall into the same L1 cache set at
+/// each index and evict each other; with an odd number of lines between them the columns of one
+/// array are in distinct sets at every index.
+std::size_t batch_column_stride(std::size_t n);
+
 /// Owning SoA storage for SSVs of one type (points or lines), filled from Ssv objects. Reuse one
 /// across cycles: assign() allocates only when the count grows.
 class SsvArrays {
@@ -102,8 +115,10 @@ class SsvArrays {
   std::size_t size_ = 0;
   SsvType type_ = SsvType::kPoint;
   // Coordinates: vertex 0 in columns 0-2, vertex 1 (lines) in 3-5, radius in 6; each column a
-  // contiguous run of size_ doubles.
+  // contiguous run of size_ doubles, starting on a cache line, column k at first_ + k * stride_
+  // (see batch_column_stride()).
   std::vector<double> data_;
+  std::size_t first_ = 0, stride_ = 0;
   std::span<const double> column(int k) const;
 };
 
@@ -125,8 +140,12 @@ class BatchResults {
  private:
   std::size_t size_ = 0;
   bool witnesses_ = false;
-  std::vector<double> data_;  // columns: distance, n (3), p_core_A (3), p_core_B (3)
-  const double* column(int k) const { return data_.data() + static_cast<std::size_t>(k) * size_; }
+  // Columns: distance, n (3), p_core_A (3), p_core_B (3), laid out as in SsvArrays.
+  std::vector<double> data_;
+  std::size_t first_ = 0, stride_ = 0;
+  const double* column(int k) const {
+    return data_.data() + first_ + static_cast<std::size_t>(k) * stride_;
+  }
   Eigen::Vector3d vec(int k, std::size_t i) const {
     return {column(k)[i], column(k + 1)[i], column(k + 2)[i]};
   }

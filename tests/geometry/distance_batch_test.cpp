@@ -218,5 +218,44 @@ TEST(DistanceBatch, SsvArraysRejectWrongTypes) {
   EXPECT_THROW(arrays.lines(), std::logic_error);
 }
 
+// The columns start on cache lines, an odd number of lines apart (so that no two of one array
+// share an L1 set at the same index), and hold the values assigned.
+TEST(DistanceBatch, ColumnsAreCacheLineAlignedAndAnOddNumberOfLinesApart) {
+  auto address = [](const double* p) { return reinterpret_cast<std::uintptr_t>(p); };
+  for (std::size_t n : {0u, 1u, 7u, 8u, 9u, 100u, 512u, 1000u, 1024u}) {
+    SCOPED_TRACE(n);
+    const std::size_t stride = batch_column_stride(n);
+    EXPECT_GE(stride, n);
+    EXPECT_LT(stride, n + 17);
+    EXPECT_EQ(stride % 8, 0u);
+    EXPECT_EQ(stride / 8 % 2, 1u);
+    const Batch in = make_batch(SsvType::kLine, SsvType::kLine, static_cast<int>(n), 3u);
+    SsvArrays lines;
+    lines.assign(SsvType::kLine, std::span(in.a).first(n));
+    const LineBatch l = lines.lines();
+    const std::span<const double> cols[] = {l.x0, l.y0, l.z0, l.x1, l.y1, l.z1, l.r};
+    for (int k = 0; k < 7; ++k) {
+      EXPECT_EQ(cols[k].size(), n);
+      EXPECT_EQ(address(cols[k].data()) % 64, 0u);
+      EXPECT_EQ(cols[k].data() - cols[0].data(), static_cast<std::ptrdiff_t>(k * stride));
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(l.x0[i], in.a[i].vertex(0).x());
+      ASSERT_EQ(l.z1[i], in.a[i].vertex(1).z());
+      ASSERT_EQ(l.r[i], in.a[i].radius());
+    }
+    BatchResults results;
+    results.resize(n, true);
+    const BatchOutput out = results.view();
+    const std::span<double> outs[] = {out.distance, out.n_x, out.n_y, out.n_z, out.a_x,
+                                      out.a_y,      out.a_z, out.b_x, out.b_y, out.b_z};
+    for (int k = 0; k < 10; ++k) {
+      EXPECT_EQ(outs[k].size(), n);
+      EXPECT_EQ(address(outs[k].data()) % 64, 0u);
+      EXPECT_EQ(outs[k].data() - outs[0].data(), static_cast<std::ptrdiff_t>(k * stride));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hurdle::geometry
