@@ -251,38 +251,52 @@ inline SsvDistance make_ssv_distance(const CorePoints& cp, const Ssv& a, const S
 
 /// The shortest distance between two SSVs, all pair types. Symmetric: distance(b, a) has the
 /// same distance, the witnesses swapped and -n_BA (exactly so for pairs of different types).
-inline SsvDistance distance(const Ssv& a, const Ssv& b) {
-  return make_ssv_distance(core::closest_points(a, b), a, b);
-}
+inline SsvDistance distance(const Ssv& a, const Ssv& b);
 
 namespace core {
 
 inline CorePoints swapped(const CorePoints& cp) { return {cp.p_B, cp.p_A, cp.distance_squared}; }
 
-inline CorePoints closest_points(const Ssv& a, const Ssv& b) {
+namespace detail {
+/// finish(closest points of the cores of a and b), called in the switch case of their pair type
+/// so that each case has its own copy of `finish`: one call after the switch would make the
+/// compiler pass every case's closest points through the stack.
+template <typename Finish>
+inline auto with_closest_points(const Ssv& a, const Ssv& b, Finish&& finish) {
   const auto& va = a.vertices();
   const auto& vb = b.vertices();
   switch (static_cast<int>(a.type()) * 3 + static_cast<int>(b.type())) {
     case 0:
-      return point_point(va[0], vb[0]);
+      return finish(point_point(va[0], vb[0]));
     case 1:
-      return point_segment(va[0], vb[0], vb[1]);
+      return finish(point_segment(va[0], vb[0], vb[1]));
     case 2:
-      return point_triangle(va[0], vb[0], vb[1], vb[2], b.planar());
+      return finish(point_triangle(va[0], vb[0], vb[1], vb[2], b.planar()));
     case 3:
-      return swapped(point_segment(vb[0], va[0], va[1]));
+      return finish(swapped(point_segment(vb[0], va[0], va[1])));
     case 4:
-      return segment_segment(va[0], va[1], vb[0], vb[1]);
+      return finish(segment_segment(va[0], va[1], vb[0], vb[1]));
     case 5:
-      return segment_triangle(va[0], va[1], vb[0], vb[1], vb[2]);
+      return finish(segment_triangle(va[0], va[1], vb[0], vb[1], vb[2]));
     case 6:
-      return swapped(point_triangle(vb[0], va[0], va[1], va[2], a.planar()));
+      return finish(swapped(point_triangle(vb[0], va[0], va[1], va[2], a.planar())));
     case 7:
-      return swapped(segment_triangle(vb[0], vb[1], va[0], va[1], va[2]));
+      return finish(swapped(segment_triangle(vb[0], vb[1], va[0], va[1], va[2])));
     default:
-      return triangle_triangle(va[0], va[1], va[2], vb[0], vb[1], vb[2]);
+      return finish(triangle_triangle(va[0], va[1], va[2], vb[0], vb[1], vb[2]));
   }
+}
+}  // namespace detail
+
+inline CorePoints closest_points(const Ssv& a, const Ssv& b) {
+  return detail::with_closest_points(a, b, [](const CorePoints& cp) { return cp; });
 }
 
 }  // namespace core
+
+inline SsvDistance distance(const Ssv& a, const Ssv& b) {
+  return core::detail::with_closest_points(
+      a, b, [&](const CorePoints& cp) { return make_ssv_distance(cp, a, b); });
+}
+
 }  // namespace hurdle::geometry
