@@ -233,14 +233,18 @@ Eigen::Vector3d touching_direction(const Ssv& a, const Ssv& b);
 inline SsvDistance make_ssv_distance(const CorePoints& cp, const Ssv& a, const Ssv& b) {
   SsvDistance out;
   // From the witnesses themselves (not cp.distance_squared, which some kernels compute by
-  // another route), so that |p_core_A - p_core_B| == core_distance and |n_BA| == 1 exactly.
+  // another route), so that |p_core_A - p_core_B| == core_distance and |n_BA| == 1 to rounding
+  // (2 ulp).
   const Eigen::Vector3d d_BA = cp.p_A - cp.p_B;
-  out.core_distance = d_BA.norm();
+  const double d2 = d_BA.squaredNorm();
+  out.core_distance = std::sqrt(d2);
   out.distance = out.core_distance - a.radius() - b.radius();
   out.p_core_A = cp.p_A;
   out.p_core_B = cp.p_B;
   if (out.core_distance > kTouchingDistance) {
-    out.n_BA = d_BA * (1.0 / out.core_distance);  // one division, not one per lane
+    // 1 / core_distance as core_distance / d2: the division then runs beside the sqrt instead
+    // of after it (the kernels are bound by this latency), at 1 ulp more error.
+    out.n_BA = d_BA * (out.core_distance * (1.0 / d2));
   } else {
     out.n_BA = detail::touching_direction(a, b);
   }

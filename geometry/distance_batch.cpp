@@ -43,9 +43,10 @@ struct Args {
 // Signed distance and n_BA from d_BA = p_core_A - p_core_B, as make_ssv_distance() does.
 #define HURDLE_FINISH(i, dx, dy, dz, ra, rb)                                        \
   do {                                                                              \
-    const double cd = std::sqrt(dx * dx + dy * dy + dz * dz);                       \
+    const double d2 = dx * dx + dy * dy + dz * dz;                                  \
+    const double cd = std::sqrt(d2);                                                \
     const bool apart = cd > kTouchingDistance;                                      \
-    const double inv = apart ? 1.0 / cd : 0.0;                                      \
+    const double inv = apart ? cd * (1.0 / d2) : 0.0;                               \
     touching = apart ? touching : touching + 1; /* this form vectorises for SSE2 */ \
     o_d[i] = cd - ra - rb;                                                          \
     o_nx[i] = dx * inv;                                                             \
