@@ -67,18 +67,37 @@ const Inputs& inputs(SsvType ta, SsvType tb) {
   return cache.emplace(key, std::move(in)).first->second;
 }
 
+// The consumer of each result: every output goes into one of two running sums (one for the
+// scalars, one for the vectors), so nothing is optimised away, and neither a store per pair nor
+// a long chain of additions (Eigen's horizontal sums) is part of the figure. Two accumulators fit
+// in registers; one per output would not (16 SSE registers).
+struct Sums {
+  double scalars = 0.0;
+  Vector3d vectors = Vector3d::Zero();
+  void add(const hurdle::geometry::SsvDistance& d) {
+    scalars += d.distance + d.core_distance;
+    vectors += ((d.p_core_A + d.p_core_B) + (d.p_surface_A + d.p_surface_B)) + d.n_BA;
+  }
+  // FCL's outputs: the distance and its two witness points.
+  void add(double d, const Vector3d& p1, const Vector3d& p2) {
+    scalars += d;
+    vectors += p1 + p2;
+  }
+  void keep() {
+    benchmark::DoNotOptimize(scalars);
+    benchmark::DoNotOptimize(vectors);
+  }
+};
+
 // One iteration runs the whole fixed set of kInputs pairs; the reported time is per pair. Every
-// result's signed distance, both core witnesses and the direction feed four independent sums,
-// so nothing is optimised away and no store-to-memory per pair distorts the figure.
+// output of every result (all of SsvDistance) goes into the sums.
 void run_pairs(benchmark::State& state, SsvType ta, SsvType tb) {
   const Inputs& in = inputs(ta, tb);
   for (auto _ : state) {
-    double acc[4] = {0.0, 0.0, 0.0, 0.0};
-    for (std::size_t i = 0; i < kInputs; ++i) {
-      const auto d = hurdle::geometry::distance(in.a[i], in.b[i]);
-      acc[i & 3] += d.distance + d.n_BA.sum() + d.p_core_A.sum() + d.p_core_B.sum();
-    }
-    benchmark::DoNotOptimize(acc);
+    Sums sums;
+    for (std::size_t i = 0; i < kInputs; ++i)
+      sums.add(hurdle::geometry::distance(in.a[i], in.b[i]));
+    sums.keep();
   }
   state.counters["pairs"] = static_cast<double>(kInputs);
 }
@@ -203,14 +222,14 @@ void run_fcl(benchmark::State& state, SsvType ta, SsvType tb, Call call) {
   const Inputs& in = inputs(ta, tb);
   const FclShapes a = to_fcl(in.a), b = to_fcl(in.b);
   for (auto _ : state) {
-    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    Sums sums;
     for (std::size_t i = 0; i < kInputs; ++i) {
       double dist = 0.0;
       Vector3d p1, p2;
       call(a, b, i, &dist, &p1, &p2);
-      acc[i & 3] += dist + p1.sum() + p2.sum();
+      sums.add(dist, p1, p2);
     }
-    benchmark::DoNotOptimize(acc);
+    sums.keep();
   }
   state.counters["pairs"] = static_cast<double>(kInputs);
 }
@@ -245,15 +264,15 @@ void fcl_capsule_capsule(benchmark::State& state) {
 void fcl_triangle_triangle(benchmark::State& state) {
   const Inputs& in = inputs(SsvType::kTriangle, SsvType::kTriangle);
   for (auto _ : state) {
-    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    Sums sums;
     for (std::size_t i = 0; i < kInputs; ++i) {
       const Vector3d t1[3] = {in.a[i].vertex(0), in.a[i].vertex(1), in.a[i].vertex(2)};
       const Vector3d t2[3] = {in.b[i].vertex(0), in.b[i].vertex(1), in.b[i].vertex(2)};
       Vector3d p, q;
       const double d = fcl::detail::TriangleDistance<double>::triDistance(t1, t2, p, q);
-      acc[i & 3] += d + p.sum() + q.sum();
+      sums.add(d, p, q);
     }
-    benchmark::DoNotOptimize(acc);
+    sums.keep();
   }
   state.counters["pairs"] = static_cast<double>(kInputs);
 }
