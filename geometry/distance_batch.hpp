@@ -17,9 +17,9 @@
 ///
 /// Speed: the kernels stream all their columns at once, so they are limited by the caches, not
 /// the arithmetic. Columns (of the inputs and of the output) that start a multiple of 4 KiB
-/// apart fall into one L1 set and evict each other, which halves the speed; SsvArrays and
-/// BatchResults space their columns by batch_column_stride(), and callers with their own
-/// arrays can do the same.
+/// apart fall into one L1 set and evict each other, which can halve the speed (how much
+/// depends on where the allocations land); SsvArrays and BatchResults space their columns by
+/// batch_column_stride(), and callers with their own arrays can do the same.
 ///
 /// Instruction sets: the library is built for baseline x86-64 and also compiles the kernels for
 /// AVX2 and AVX-512 (x86-64 only); the first call picks the best one the CPU supports
