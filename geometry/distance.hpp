@@ -233,14 +233,18 @@ Eigen::Vector3d touching_direction(const Ssv& a, const Ssv& b);
 inline SsvDistance make_ssv_distance(const CorePoints& cp, const Ssv& a, const Ssv& b) {
   SsvDistance out;
   // From the witnesses themselves (not cp.distance_squared, which some kernels compute by
-  // another route), so that |p_core_A - p_core_B| == core_distance and |n_BA| == 1 exactly.
+  // another route), so that |p_core_A - p_core_B| == core_distance and |n_BA| == 1 to rounding
+  // (2 ulp).
   const Eigen::Vector3d d_BA = cp.p_A - cp.p_B;
-  out.core_distance = d_BA.norm();
+  const double d2 = d_BA.squaredNorm();
+  out.core_distance = std::sqrt(d2);
   out.distance = out.core_distance - a.radius() - b.radius();
   out.p_core_A = cp.p_A;
   out.p_core_B = cp.p_B;
   if (out.core_distance > kTouchingDistance) {
-    out.n_BA = d_BA * (1.0 / out.core_distance);  // one division, not one per lane
+    // 1 / core_distance as core_distance / d2: the division then runs beside the sqrt instead
+    // of after it (the kernels are bound by this latency), at 1 ulp more error.
+    out.n_BA = d_BA * (out.core_distance * (1.0 / d2));
   } else {
     out.n_BA = detail::touching_direction(a, b);
   }
@@ -251,38 +255,52 @@ inline SsvDistance make_ssv_distance(const CorePoints& cp, const Ssv& a, const S
 
 /// The shortest distance between two SSVs, all pair types. Symmetric: distance(b, a) has the
 /// same distance, the witnesses swapped and -n_BA (exactly so for pairs of different types).
-inline SsvDistance distance(const Ssv& a, const Ssv& b) {
-  return make_ssv_distance(core::closest_points(a, b), a, b);
-}
+inline SsvDistance distance(const Ssv& a, const Ssv& b);
 
 namespace core {
 
 inline CorePoints swapped(const CorePoints& cp) { return {cp.p_B, cp.p_A, cp.distance_squared}; }
 
-inline CorePoints closest_points(const Ssv& a, const Ssv& b) {
+namespace detail {
+/// finish(closest points of the cores of a and b), called in the switch case of their pair type
+/// so that each case has its own copy of `finish`: one call after the switch would make the
+/// compiler pass every case's closest points through the stack.
+template <typename Finish>
+inline auto with_closest_points(const Ssv& a, const Ssv& b, Finish&& finish) {
   const auto& va = a.vertices();
   const auto& vb = b.vertices();
   switch (static_cast<int>(a.type()) * 3 + static_cast<int>(b.type())) {
     case 0:
-      return point_point(va[0], vb[0]);
+      return finish(point_point(va[0], vb[0]));
     case 1:
-      return point_segment(va[0], vb[0], vb[1]);
+      return finish(point_segment(va[0], vb[0], vb[1]));
     case 2:
-      return point_triangle(va[0], vb[0], vb[1], vb[2], b.planar());
+      return finish(point_triangle(va[0], vb[0], vb[1], vb[2], b.planar()));
     case 3:
-      return swapped(point_segment(vb[0], va[0], va[1]));
+      return finish(swapped(point_segment(vb[0], va[0], va[1])));
     case 4:
-      return segment_segment(va[0], va[1], vb[0], vb[1]);
+      return finish(segment_segment(va[0], va[1], vb[0], vb[1]));
     case 5:
-      return segment_triangle(va[0], va[1], vb[0], vb[1], vb[2]);
+      return finish(segment_triangle(va[0], va[1], vb[0], vb[1], vb[2]));
     case 6:
-      return swapped(point_triangle(vb[0], va[0], va[1], va[2], a.planar()));
+      return finish(swapped(point_triangle(vb[0], va[0], va[1], va[2], a.planar())));
     case 7:
-      return swapped(segment_triangle(vb[0], vb[1], va[0], va[1], va[2]));
+      return finish(swapped(segment_triangle(vb[0], vb[1], va[0], va[1], va[2])));
     default:
-      return triangle_triangle(va[0], va[1], va[2], vb[0], vb[1], vb[2]);
+      return finish(triangle_triangle(va[0], va[1], va[2], vb[0], vb[1], vb[2]));
   }
+}
+}  // namespace detail
+
+inline CorePoints closest_points(const Ssv& a, const Ssv& b) {
+  return detail::with_closest_points(a, b, [](const CorePoints& cp) { return cp; });
 }
 
 }  // namespace core
+
+inline SsvDistance distance(const Ssv& a, const Ssv& b) {
+  return core::detail::with_closest_points(
+      a, b, [&](const CorePoints& cp) { return make_ssv_distance(cp, a, b); });
+}
+
 }  // namespace hurdle::geometry

@@ -1,6 +1,7 @@
 #include "geometry/distance_batch.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -42,9 +43,10 @@ struct Args {
 // Signed distance and n_BA from d_BA = p_core_A - p_core_B, as make_ssv_distance() does.
 #define HURDLE_FINISH(i, dx, dy, dz, ra, rb)                                        \
   do {                                                                              \
-    const double cd = std::sqrt(dx * dx + dy * dy + dz * dz);                       \
+    const double d2 = dx * dx + dy * dy + dz * dz;                                  \
+    const double cd = std::sqrt(d2);                                                \
     const bool apart = cd > kTouchingDistance;                                      \
-    const double inv = apart ? 1.0 / cd : 0.0;                                      \
+    const double inv = apart ? cd * (1.0 / d2) : 0.0;                               \
     touching = apart ? touching : touching + 1; /* this form vectorises for SSE2 */ \
     o_d[i] = cd - ra - rb;                                                          \
     o_nx[i] = dx * inv;                                                             \
@@ -407,6 +409,22 @@ void line_line_distances(const LineBatch& a, const LineBatch& b, const BatchOutp
   line_line_distances(a, b, out, batch_isa());
 }
 
+std::size_t batch_column_stride(std::size_t n) {
+  std::size_t lines = (n + 7) / 8;
+  if (lines % 2 == 0) ++lines;
+  return 8 * lines;
+}
+
+namespace {
+// Sizes `data` for `columns` columns `stride` doubles apart plus the slack to start the first
+// on a 64-byte boundary (allocating only when it grows); returns the first column's offset.
+std::size_t layout_columns(std::vector<double>& data, std::size_t columns, std::size_t stride) {
+  data.resize(columns * stride + 7);
+  const auto address = reinterpret_cast<std::uintptr_t>(data.data());
+  return ((64 - address % 64) % 64) / sizeof(double);
+}
+}  // namespace
+
 void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
   if (type == SsvType::kTriangle) {
     throw std::invalid_argument("SsvArrays::assign: expected type point or line, got triangle");
@@ -420,9 +438,10 @@ void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
   }
   type_ = type;
   size_ = ssvs.size();
-  data_.resize(7 * size_);
+  stride_ = batch_column_stride(size_);
+  first_ = layout_columns(data_, 7, stride_);
   double* c[7];
-  for (int k = 0; k < 7; ++k) c[k] = data_.data() + static_cast<std::size_t>(k) * size_;
+  for (int k = 0; k < 7; ++k) c[k] = data_.data() + first_ + static_cast<std::size_t>(k) * stride_;
   const bool line = type == SsvType::kLine;
   for (std::size_t i = 0; i < size_; ++i) {
     const Ssv& s = ssvs[i];
@@ -441,7 +460,7 @@ void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
 }
 
 std::span<const double> SsvArrays::column(int k) const {
-  return {data_.data() + static_cast<std::size_t>(k) * size_, size_};
+  return {data_.data() + first_ + static_cast<std::size_t>(k) * stride_, size_};
 }
 
 PointBatch SsvArrays::points() const {
@@ -457,12 +476,13 @@ LineBatch SsvArrays::lines() const {
 void BatchResults::resize(std::size_t n, bool witnesses) {
   size_ = n;
   witnesses_ = witnesses;
-  data_.resize((witnesses ? 10 : 4) * n);
+  stride_ = batch_column_stride(n);
+  first_ = layout_columns(data_, witnesses ? 10 : 4, stride_);
 }
 
 BatchOutput BatchResults::view() {
   auto col = [&](int k) {
-    return std::span<double>(data_.data() + static_cast<std::size_t>(k) * size_, size_);
+    return std::span<double>(data_.data() + first_ + static_cast<std::size_t>(k) * stride_, size_);
   };
   BatchOutput out{col(0), col(1), col(2), col(3)};
   if (witnesses_) {
