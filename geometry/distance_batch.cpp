@@ -23,8 +23,10 @@ namespace {
 // Raw SoA pointers of one call. The spans were checked for size; no output aliases an input.
 struct Args {
   std::size_t n;
-  const double* a[7];  // x0 y0 z0 [x1 y1 z1] r of A (points: x y z, then r at index 6)
-  const double* b[7];
+  // x0 y0 z0 [x1 y1 z1] r [x2 y2 z2]: vertex 0 at 0-2, vertex 1 (lines, triangles) at 3-5, the
+  // radius at 6, vertex 2 (triangles) at 7-9, as SsvArrays stores them.
+  const double* a[10];
+  const double* b[10];
   double* o[10];  // distance, n_x, n_y, n_z, a_x, a_y, a_z, b_x, b_y, b_z
   bool witnesses;
 };
@@ -213,26 +215,128 @@ HURDLE_ALWAYS_INLINE std::size_t line_line_loop(const Args& k) {
   return touching;
 }
 
+// closest_point_on_planar_triangle() without branches: the candidate of every Voronoi region
+// is computed (the same formulas as the scalar walk) and the first region the walk would return
+// from is selected. Pairs whose triangle has no plane (has_plane() false) get q = p, so they
+// count as touching (n_BA = 0) and are recomputed by the scalar code afterwards.
+template <bool kWitnesses>
+HURDLE_ALWAYS_INLINE std::size_t point_triangle_loop(const Args& k) {
+  const double* HURDLE_RESTRICT px = k.a[0];
+  const double* HURDLE_RESTRICT py = k.a[1];
+  const double* HURDLE_RESTRICT pz = k.a[2];
+  const double* HURDLE_RESTRICT ar = k.a[6];
+  const double* HURDLE_RESTRICT x0 = k.b[0];
+  const double* HURDLE_RESTRICT y0 = k.b[1];
+  const double* HURDLE_RESTRICT z0 = k.b[2];
+  const double* HURDLE_RESTRICT x1 = k.b[3];
+  const double* HURDLE_RESTRICT y1 = k.b[4];
+  const double* HURDLE_RESTRICT z1 = k.b[5];
+  const double* HURDLE_RESTRICT br = k.b[6];
+  const double* HURDLE_RESTRICT x2 = k.b[7];
+  const double* HURDLE_RESTRICT y2 = k.b[8];
+  const double* HURDLE_RESTRICT z2 = k.b[9];
+  HURDLE_OUTPUTS;
+  std::size_t touching = 0;
+  HURDLE_NO_ALIAS
+  for (std::size_t i = 0; i < k.n; ++i) {
+    const double abx = x1[i] - x0[i], aby = y1[i] - y0[i], abz = z1[i] - z0[i];
+    const double acx = x2[i] - x0[i], acy = y2[i] - y0[i], acz = z2[i] - z0[i];
+    // has_plane(): |ab x ac|^2 > kDegenerateSin2 |ab|^2 |ac|^2.
+    const double cx = aby * acz - abz * acy;
+    const double cy = abz * acx - abx * acz;
+    const double cz = abx * acy - aby * acx;
+    const bool planar =
+        cx * cx + cy * cy + cz * cz >
+        kDegenerateSin2 * (abx * abx + aby * aby + abz * abz) * (acx * acx + acy * acy + acz * acz);
+    const double apx = px[i] - x0[i], apy = py[i] - y0[i], apz = pz[i] - z0[i];
+    const double d1 = abx * apx + aby * apy + abz * apz;
+    const double d2 = acx * apx + acy * apy + acz * apz;
+    const double bpx = px[i] - x1[i], bpy = py[i] - y1[i], bpz = pz[i] - z1[i];
+    const double d3 = abx * bpx + aby * bpy + abz * bpz;
+    const double d4 = acx * bpx + acy * bpy + acz * bpz;
+    const double vc = d1 * d4 - d3 * d2;
+    const double cpx = px[i] - x2[i], cpy = py[i] - y2[i], cpz = pz[i] - z2[i];
+    const double d5 = abx * cpx + aby * cpy + abz * cpz;
+    const double d6 = acx * cpx + acy * cpy + acz * cpz;
+    const double vb = d5 * d2 - d1 * d6;
+    const double va = d3 * d6 - d5 * d4;
+    const double d43 = d4 - d3, d56 = d5 - d6;
+    // The walk's regions in its order (`&` rather than `&&`: no branches).
+    const bool at_a = (d1 <= 0.0) & (d2 <= 0.0);
+    const bool at_b = (d3 >= 0.0) & (d4 <= d3);
+    const bool on_ab = (vc <= 0.0) & (d1 >= 0.0) & (d3 <= 0.0);
+    const bool at_c = (d6 >= 0.0) & (d5 <= d6);
+    const bool on_ac = (vb <= 0.0) & (d2 >= 0.0) & (d6 <= 0.0);
+    const bool on_bc = (va <= 0.0) & (d43 >= 0.0) & (d56 >= 0.0);
+    // The one division the selected region needs: d1 / (d1 - d3) on ab, d2 / (d2 - d6) on ac,
+    // (d4 - d3) / ((d4 - d3) + (d5 - d6)) on bc, 1 / (va + vb + vc) inside (the same quotients
+    // as the scalar code's; vertex regions use none). Edge priority as in the walk: ab, ac, bc.
+    const bool edge = on_ab | on_ac | on_bc;
+    double num = on_bc ? d43 : 1.0;
+    double den = on_bc ? d43 + d56 : va + vb + vc;
+    num = on_ac ? d2 : num;
+    den = on_ac ? d2 - d6 : den;
+    num = on_ab ? d1 : num;
+    den = on_ab ? d1 - d3 : den;
+    const double t = num / den;  // inf or NaN only where a vertex (or p, below) is selected
+    const double v = vb * t, w = vc * t;
+    const bool from_b = !on_ab & !on_ac;  // on bc, if on an edge
+    const bool c_wins = at_c & !on_ab;    // vertex c comes after edge ab in the walk
+    // Selected from the last region to the first, so that the first that holds wins.
+    auto pick = [&](double a0, double b0, double c0, double p0) {
+      const double ab0 = b0 - a0, ac0 = c0 - a0;
+      const double base = from_b ? b0 : a0;
+      const double dir = on_ab ? ab0 : (on_ac ? ac0 : c0 - b0);
+      double q = a0 + ab0 * v + ac0 * w;
+      q = edge ? base + dir * t : q;
+      q = c_wins ? c0 : q;
+      q = at_b ? b0 : q;
+      q = at_a ? a0 : q;
+      return planar ? q : p0;
+    };
+    const double qx = pick(x0[i], x1[i], x2[i], px[i]);
+    const double qy = pick(y0[i], y1[i], y2[i], py[i]);
+    const double qz = pick(z0[i], z1[i], z2[i], pz[i]);
+    const double dx = px[i] - qx;
+    const double dy = py[i] - qy;
+    const double dz = pz[i] - qz;
+    HURDLE_FINISH(i, dx, dy, dz, ar[i], br[i]);
+    if constexpr (kWitnesses) {
+      o_ax[i] = px[i];
+      o_ay[i] = py[i];
+      o_az[i] = pz[i];
+      o_bx[i] = qx;
+      o_by[i] = qy;
+      o_bz[i] = qz;
+    }
+  }
+  return touching;
+}
+
 #undef HURDLE_FINISH
 #undef HURDLE_OUTPUTS
 
 using Kernel = std::size_t (*)(const Args&);
 struct Kernels {
-  Kernel point_point, point_line, line_line;
+  Kernel point_point, point_line, line_line, point_triangle;
 };
 
 // One set of kernels per instruction set: the same loops, vectorised for the wrapper's target.
-#define HURDLE_KERNELS(name, target)                                             \
-  target std::size_t point_point_##name(const Args& k) {                         \
-    return k.witnesses ? point_point_loop<true>(k) : point_point_loop<false>(k); \
-  }                                                                              \
-  target std::size_t point_line_##name(const Args& k) {                          \
-    return k.witnesses ? point_line_loop<true>(k) : point_line_loop<false>(k);   \
-  }                                                                              \
-  target std::size_t line_line_##name(const Args& k) {                           \
-    return k.witnesses ? line_line_loop<true>(k) : line_line_loop<false>(k);     \
-  }                                                                              \
-  constexpr Kernels kKernels_##name{&point_point_##name, &point_line_##name, &line_line_##name};
+#define HURDLE_KERNELS(name, target)                                                            \
+  target std::size_t point_point_##name(const Args& k) {                                        \
+    return k.witnesses ? point_point_loop<true>(k) : point_point_loop<false>(k);                \
+  }                                                                                             \
+  target std::size_t point_line_##name(const Args& k) {                                         \
+    return k.witnesses ? point_line_loop<true>(k) : point_line_loop<false>(k);                  \
+  }                                                                                             \
+  target std::size_t line_line_##name(const Args& k) {                                          \
+    return k.witnesses ? line_line_loop<true>(k) : line_line_loop<false>(k);                    \
+  }                                                                                             \
+  target std::size_t point_triangle_##name(const Args& k) {                                     \
+    return k.witnesses ? point_triangle_loop<true>(k) : point_triangle_loop<false>(k);          \
+  }                                                                                             \
+  constexpr Kernels kKernels_##name{&point_point_##name, &point_line_##name, &line_line_##name, \
+                                    &point_triangle_##name};
 
 HURDLE_KERNELS(baseline, )
 #if HURDLE_BATCH_X86
@@ -261,7 +365,7 @@ void check_size(const char* function, const char* prefix, const char* name, std:
 }
 
 void add_points(const char* function, const char* side, const PointBatch& p, std::size_t n,
-                const double* (&dst)[7]) {
+                const double* (&dst)[10]) {
   const std::span<const double>* spans[4] = {&p.x, &p.y, &p.z, &p.r};
   const char* names[4] = {"x", "y", "z", "r"};
   const int slots[4] = {0, 1, 2, 6};
@@ -272,10 +376,21 @@ void add_points(const char* function, const char* side, const PointBatch& p, std
 }
 
 void add_lines(const char* function, const char* side, const LineBatch& l, std::size_t n,
-               const double* (&dst)[7]) {
+               const double* (&dst)[10]) {
   const std::span<const double>* spans[7] = {&l.x0, &l.y0, &l.z0, &l.x1, &l.y1, &l.z1, &l.r};
   const char* names[7] = {"x0", "y0", "z0", "x1", "y1", "z1", "r"};
   for (int j = 0; j < 7; ++j) {
+    check_size(function, side, names[j], spans[j]->size(), n);
+    dst[j] = spans[j]->data();
+  }
+}
+
+void add_triangles(const char* function, const char* side, const TriangleBatch& t, std::size_t n,
+                   const double* (&dst)[10]) {
+  const std::span<const double>* spans[10] = {&t.x0, &t.y0, &t.z0, &t.x1, &t.y1,
+                                              &t.z1, &t.r,  &t.x2, &t.y2, &t.z2};
+  const char* names[10] = {"x0", "y0", "z0", "x1", "y1", "z1", "r", "x2", "y2", "z2"};
+  for (int j = 0; j < 10; ++j) {
     check_size(function, side, names[j], spans[j]->size(), n);
     dst[j] = spans[j]->data();
   }
@@ -305,14 +420,15 @@ void require_supported(const char* function, BatchIsa isa) {
   }
 }
 
-Eigen::Vector3d vertex(const double* const c[7], std::size_t i, int v) {
-  return {c[3 * v][i], c[3 * v + 1][i], c[3 * v + 2][i]};
+Eigen::Vector3d vertex(const double* const c[10], std::size_t i, int v) {
+  const int first = v == 2 ? 7 : 3 * v;  // the radius is at 6
+  return {c[first][i], c[first + 1][i], c[first + 2][i]};
 }
 
 // The touching pairs (n_BA written as 0): the scalar rule of detail::touching_direction(), on
 // radius-0 copies (the direction does not depend on the radii).
 void fix_touching(const Args& k, SsvType ta, SsvType tb) {
-  auto make = [](SsvType t, const double* const c[7], std::size_t i) {
+  auto make = [](SsvType t, const double* const c[10], std::size_t i) {
     return t == SsvType::kPoint ? Ssv::point(vertex(c, i, 0), 0.0)
                                 : Ssv::line(vertex(c, i, 0), vertex(c, i, 1), 0.0);
   };
@@ -322,6 +438,29 @@ void fix_touching(const Args& k, SsvType ta, SsvType tb) {
     k.o[1][i] = n.x();
     k.o[2][i] = n.y();
     k.o[3][i] = n.z();
+  }
+}
+
+// Point-triangle pairs with n_BA written as 0: touching cores and triangles without a plane
+// (which the kernel leaves to this pass). Both are recomputed by the scalar distance() on
+// radius-0 copies (neither the witnesses nor n_BA depend on the radii); the signed distance is
+// then formed as make_ssv_distance() does.
+void fix_point_triangle(const Args& k) {
+  for (std::size_t i = 0; i < k.n; ++i) {
+    if (k.o[1][i] != 0.0 || k.o[2][i] != 0.0 || k.o[3][i] != 0.0) continue;
+    const SsvDistance d =
+        distance(Ssv::point(vertex(k.a, i, 0), 0.0),
+                 Ssv::triangle(vertex(k.b, i, 0), vertex(k.b, i, 1), vertex(k.b, i, 2), 0.0));
+    k.o[0][i] = d.core_distance - k.a[6][i] - k.b[6][i];
+    k.o[1][i] = d.n_BA.x();
+    k.o[2][i] = d.n_BA.y();
+    k.o[3][i] = d.n_BA.z();
+    if (k.witnesses) {
+      for (int j = 0; j < 3; ++j) {
+        k.o[4 + j][i] = d.p_core_A[j];
+        k.o[7 + j][i] = d.p_core_B[j];
+      }
+    }
   }
 }
 
@@ -397,6 +536,18 @@ void line_line_distances(const LineBatch& a, const LineBatch& b, const BatchOutp
   if (kernels(isa).line_line(k) > 0) fix_touching(k, SsvType::kLine, SsvType::kLine);
 }
 
+void point_triangle_distances(const PointBatch& a, const TriangleBatch& b, const BatchOutput& out,
+                              BatchIsa isa) {
+  constexpr const char* kName = "point_triangle_distances";
+  require_supported(kName, isa);
+  Args k{};
+  k.n = a.size();
+  add_points(kName, "a.", a, k.n, k.a);
+  add_triangles(kName, "b.", b, k.n, k.b);
+  add_output(kName, out, k.n, k);
+  if (kernels(isa).point_triangle(k) > 0) fix_point_triangle(k);
+}
+
 void point_point_distances(const PointBatch& a, const PointBatch& b, const BatchOutput& out) {
   point_point_distances(a, b, out, batch_isa());
 }
@@ -407,6 +558,10 @@ void point_line_distances(const PointBatch& a, const LineBatch& b, const BatchOu
 
 void line_line_distances(const LineBatch& a, const LineBatch& b, const BatchOutput& out) {
   line_line_distances(a, b, out, batch_isa());
+}
+
+void point_triangle_distances(const PointBatch& a, const TriangleBatch& b, const BatchOutput& out) {
+  point_triangle_distances(a, b, out, batch_isa());
 }
 
 std::size_t batch_column_stride(std::size_t n) {
@@ -426,9 +581,6 @@ std::size_t layout_columns(std::vector<double>& data, std::size_t columns, std::
 }  // namespace
 
 void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
-  if (type == SsvType::kTriangle) {
-    throw std::invalid_argument("SsvArrays::assign: expected type point or line, got triangle");
-  }
   for (std::size_t i = 0; i < ssvs.size(); ++i) {
     if (ssvs[i].type() != type) {
       throw std::invalid_argument("SsvArrays::assign: expected " + std::string(to_string(type)) +
@@ -439,10 +591,14 @@ void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
   type_ = type;
   size_ = ssvs.size();
   stride_ = batch_column_stride(size_);
-  first_ = layout_columns(data_, 7, stride_);
-  double* c[7];
-  for (int k = 0; k < 7; ++k) c[k] = data_.data() + first_ + static_cast<std::size_t>(k) * stride_;
-  const bool line = type == SsvType::kLine;
+  const bool triangle = type == SsvType::kTriangle;
+  const int columns = triangle ? 10 : 7;
+  first_ = layout_columns(data_, static_cast<std::size_t>(columns), stride_);
+  double* c[10];
+  for (int k = 0; k < columns; ++k) {
+    c[k] = data_.data() + first_ + static_cast<std::size_t>(k) * stride_;
+  }
+  const bool line = type != SsvType::kPoint;
   for (std::size_t i = 0; i < size_; ++i) {
     const Ssv& s = ssvs[i];
     const Eigen::Vector3d& v0 = s.vertex(0);
@@ -456,21 +612,40 @@ void SsvArrays::assign(SsvType type, std::span<const Ssv> ssvs) {
       c[5][i] = v1.z();
     }
     c[6][i] = s.radius();
+    if (triangle) {
+      const Eigen::Vector3d& v2 = s.vertex(2);
+      c[7][i] = v2.x();
+      c[8][i] = v2.y();
+      c[9][i] = v2.z();
+    }
   }
 }
+
+namespace {
+std::logic_error wrong_type(const char* view, SsvType held) {
+  return std::logic_error(std::string("SsvArrays::") + view + ": holds " + to_string(held) +
+                          "-SSVs");
+}
+}  // namespace
 
 std::span<const double> SsvArrays::column(int k) const {
   return {data_.data() + first_ + static_cast<std::size_t>(k) * stride_, size_};
 }
 
 PointBatch SsvArrays::points() const {
-  if (type_ != SsvType::kPoint) throw std::logic_error("SsvArrays::points: holds line-SSVs");
+  if (type_ != SsvType::kPoint) throw wrong_type("points", type_);
   return {column(0), column(1), column(2), column(6)};
 }
 
 LineBatch SsvArrays::lines() const {
-  if (type_ != SsvType::kLine) throw std::logic_error("SsvArrays::lines: holds point-SSVs");
+  if (type_ != SsvType::kLine) throw wrong_type("lines", type_);
   return {column(0), column(1), column(2), column(3), column(4), column(5), column(6)};
+}
+
+TriangleBatch SsvArrays::triangles() const {
+  if (type_ != SsvType::kTriangle) throw wrong_type("triangles", type_);
+  return {column(0), column(1), column(2), column(3), column(4),
+          column(5), column(7), column(8), column(9), column(6)};
 }
 
 void BatchResults::resize(std::size_t n, bool witnesses) {

@@ -12,8 +12,9 @@
 /// The kernels are the scalar ones of distance.hpp (same formulas, same order of operations,
 /// no floating-point contraction), with every branch replaced by a select; the rare pairs whose
 /// cores touch (core distance <= kTouchingDistance) get their direction from the scalar rule in
-/// a second pass. The results equal distance()'s to rounding (tested to 1e-12 relative; in
-/// practice bit for bit).
+/// a second pass, as do (entirely) point-triangle pairs whose triangle has no plane. The results
+/// equal distance()'s to rounding (tested to 1e-12 relative, point-triangle bit for bit; in
+/// practice bit for bit for all).
 ///
 /// Speed: the kernels stream all their columns at once, so they are limited by the caches, not
 /// the arithmetic. Columns (of the inputs and of the output) that start a multiple of 4 KiB
@@ -45,6 +46,15 @@ struct PointBatch {
 /// (x0[i], y0[i], z0[i]) to (x1[i], y1[i], z1[i]); zero-length segments are valid.
 struct LineBatch {
   std::span<const double> x0, y0, z0, x1, y1, z1, r;
+  std::size_t size() const { return x0.size(); }
+};
+
+/// Triangle-SSVs in SoA layout: SSV i is the radius-r[i] [m] swept sphere around the triangle
+/// with vertices (x0[i], y0[i], z0[i]), (x1[i], y1[i], z1[i]), (x2[i], y2[i], z2[i]). Degenerate
+/// (collinear or collapsed) triangles are valid; whether a triangle has a plane is decided by
+/// has_plane() of these vertices, as Ssv::triangle() decides Ssv::planar().
+struct TriangleBatch {
+  std::span<const double> x0, y0, z0, x1, y1, z1, x2, y2, z2, r;
   std::size_t size() const { return x0.size(); }
 };
 
@@ -81,6 +91,11 @@ void point_line_distances(const PointBatch& a, const LineBatch& b, const BatchOu
 /// Line-line (capsule-capsule): A = a[i], B = b[i]; parallel, crossing and zero-length segments
 /// as distance() handles them. Throws like point_point_distances.
 void line_line_distances(const LineBatch& a, const LineBatch& b, const BatchOutput& out);
+/// Point-triangle: A = the point-SSV a[i], B = the triangle-SSV b[i]. Triangles with a plane
+/// take the vector kernel (every Voronoi region's candidate, then a select); degenerate ones,
+/// like touching pairs, are computed by the scalar distance() in a second pass. Throws like
+/// point_point_distances.
+void point_triangle_distances(const PointBatch& a, const TriangleBatch& b, const BatchOutput& out);
 
 /// The same with an explicit instruction set (for tests and benchmarks). Throws
 /// std::invalid_argument if !batch_isa_supported(isa).
@@ -90,6 +105,8 @@ void point_line_distances(const PointBatch& a, const LineBatch& b, const BatchOu
                           BatchIsa isa);
 void line_line_distances(const LineBatch& a, const LineBatch& b, const BatchOutput& out,
                          BatchIsa isa);
+void point_triangle_distances(const PointBatch& a, const TriangleBatch& b, const BatchOutput& out,
+                              BatchIsa isa);
 
 /// The distance in doubles between the starts of two adjacent columns that SsvArrays and
 /// BatchResults use for n elements: whole 64-byte cache lines, an odd number of them. Columns a
@@ -98,25 +115,26 @@ void line_line_distances(const LineBatch& a, const LineBatch& b, const BatchOutp
 /// array are in distinct sets at every index.
 std::size_t batch_column_stride(std::size_t n);
 
-/// Owning SoA storage for SSVs of one type (points or lines), filled from Ssv objects. Reuse one
-/// across cycles: assign() allocates only when the count grows.
+/// Owning SoA storage for SSVs of one type (points, lines or triangles), filled from Ssv
+/// objects. Reuse one across cycles: assign() allocates only when the count grows.
 class SsvArrays {
  public:
-  /// Copies `ssvs` (all of type `type`, kPoint or kLine). Throws std::invalid_argument on a
-  /// triangle type or an SSV of another type (naming its index).
+  /// Copies `ssvs` (all of type `type`). Throws std::invalid_argument on an SSV of another type
+  /// (naming its index).
   void assign(SsvType type, std::span<const Ssv> ssvs);
   std::size_t size() const { return size_; }
   SsvType type() const { return type_; }
   /// Views (valid until the next assign()). Throws std::logic_error on the wrong type.
   PointBatch points() const;
   LineBatch lines() const;
+  TriangleBatch triangles() const;
 
  private:
   std::size_t size_ = 0;
   SsvType type_ = SsvType::kPoint;
-  // Coordinates: vertex 0 in columns 0-2, vertex 1 (lines) in 3-5, radius in 6; each column a
-  // contiguous run of size_ doubles, starting on a cache line, column k at first_ + k * stride_
-  // (see batch_column_stride()).
+  // Coordinates: vertex 0 in columns 0-2, vertex 1 (lines, triangles) in 3-5, radius in 6,
+  // vertex 2 (triangles) in 7-9; each column a contiguous run of size_ doubles, starting on a
+  // cache line, column k at first_ + k * stride_ (see batch_column_stride()).
   std::vector<double> data_;
   std::size_t first_ = 0, stride_ = 0;
   std::span<const double> column(int k) const;
