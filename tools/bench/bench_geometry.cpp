@@ -139,6 +139,8 @@ void run_batch(benchmark::State& state, SsvType ta, SsvType tb, BatchIsa isa, bo
     }
     if (ta == SsvType::kPoint && tb == SsvType::kPoint) {
       point_point_distances(a.points(), b.points(), out.view(), isa);
+    } else if (ta == SsvType::kPoint && tb == SsvType::kTriangle) {
+      point_triangle_distances(a.points(), b.triangles(), out.view(), isa);
     } else if (ta == SsvType::kPoint) {
       point_line_distances(a.points(), b.lines(), out.view(), isa);
     } else {
@@ -158,6 +160,9 @@ void point_point_batch(benchmark::State& s) {
 }
 void point_line_batch(benchmark::State& s) { run_batch(s, SsvType::kPoint, SsvType::kLine, kBest); }
 void line_line_batch(benchmark::State& s) { run_batch(s, SsvType::kLine, SsvType::kLine, kBest); }
+void point_triangle_batch(benchmark::State& s) {
+  run_batch(s, SsvType::kPoint, SsvType::kTriangle, kBest);
+}
 void line_line_batch_with_copy(benchmark::State& s) {
   run_batch(s, SsvType::kLine, SsvType::kLine, kBest, true);
 }
@@ -170,6 +175,9 @@ void point_line_batch_avx2(benchmark::State& s) {
 void line_line_batch_avx2(benchmark::State& s) {
   run_batch(s, SsvType::kLine, SsvType::kLine, BatchIsa::kAvx2);
 }
+void point_triangle_batch_avx2(benchmark::State& s) {
+  run_batch(s, SsvType::kPoint, SsvType::kTriangle, BatchIsa::kAvx2);
+}
 void point_point_batch_baseline(benchmark::State& s) {
   run_batch(s, SsvType::kPoint, SsvType::kPoint, BatchIsa::kBaseline);
 }
@@ -179,16 +187,22 @@ void point_line_batch_baseline(benchmark::State& s) {
 void line_line_batch_baseline(benchmark::State& s) {
   run_batch(s, SsvType::kLine, SsvType::kLine, BatchIsa::kBaseline);
 }
+void point_triangle_batch_baseline(benchmark::State& s) {
+  run_batch(s, SsvType::kPoint, SsvType::kTriangle, BatchIsa::kBaseline);
+}
 BENCHMARK(point_point_batch);
 BENCHMARK(point_line_batch);
 BENCHMARK(line_line_batch);
+BENCHMARK(point_triangle_batch);
 BENCHMARK(line_line_batch_with_copy);
 BENCHMARK(point_point_batch_avx2);
 BENCHMARK(point_line_batch_avx2);
 BENCHMARK(line_line_batch_avx2);
+BENCHMARK(point_triangle_batch_avx2);
 BENCHMARK(point_point_batch_baseline);
 BENCHMARK(point_line_batch_baseline);
 BENCHMARK(line_line_batch_baseline);
+BENCHMARK(point_triangle_batch_baseline);
 
 // FCL on the same inputs: spheres at the points, capsules around the segments (FCL's capsule is
 // centred on its frame's origin along its z axis). Shapes and transforms are built beforehand.
@@ -447,12 +461,15 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
       {"point_line_batch", "point_line", 4.4},
       {"line_line_batch", "line_line", 17.0},
       {"line_line_batch_with_copy", "line_line", 17.0},
+      {"point_triangle_batch", "point_triangle", 13.4},
       {"point_point_batch_avx2", "point_point", 2.3},
       {"point_line_batch_avx2", "point_line", 4.4},
       {"line_line_batch_avx2", "line_line", 17.0},
+      {"point_triangle_batch_avx2", "point_triangle", 13.4},
       {"point_point_batch_baseline", "point_point", 2.3},
       {"point_line_batch_baseline", "point_line", 4.4},
-      {"line_line_batch_baseline", "line_line", 17.0}};
+      {"line_line_batch_baseline", "line_line", 17.0},
+      {"point_triangle_batch_baseline", "point_triangle", 13.4}};
   for (const auto& [name, scalar, target] : batches) {
     const double t = get(name), s = get(scalar);
     if (t <= 0) continue;
