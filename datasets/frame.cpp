@@ -7,6 +7,18 @@
 
 namespace hurdle::datasets {
 
+void Frame::validate(const std::string& who) const {
+  intrinsics.validate();
+  if (depth.width != intrinsics.width || depth.height != intrinsics.height ||
+      depth.depth_m.size() != static_cast<std::size_t>(intrinsics.width) * intrinsics.height) {
+    throw std::invalid_argument(who + ": expected a " + std::to_string(intrinsics.width) + "x" +
+                                std::to_string(intrinsics.height) +
+                                " depth image (the intrinsics), got " +
+                                std::to_string(depth.width) + "x" + std::to_string(depth.height) +
+                                " with " + std::to_string(depth.depth_m.size()) + " values");
+  }
+}
+
 void Intrinsics::validate() const {
   auto fail = [](const std::string& what) { throw std::invalid_argument("Intrinsics: " + what); };
   auto positive = [&](const char* name, double v) {

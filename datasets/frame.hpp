@@ -49,6 +49,10 @@ struct Frame {
   DepthImage depth;
   Intrinsics intrinsics;
   std::optional<Eigen::Isometry3d> X_WC;  ///< camera pose in W, where known
+
+  /// Throws std::invalid_argument, the message starting with `who`, if the intrinsics are
+  /// invalid or the depth image is not the size they give.
+  void validate(const std::string& who) const;
 };
 
 /// The point of pixel (u, v) at depth z [m] in the camera frame C.

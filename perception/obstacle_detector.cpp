@@ -297,14 +297,7 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
   Impl& im = *impl_;
   const DetectorOptions& o = im.options;
   const datasets::Intrinsics& K = frame.intrinsics;
-  K.validate();
-  if (frame.depth.width != K.width || frame.depth.height != K.height ||
-      frame.depth.depth_m.size() != static_cast<std::size_t>(K.width) * K.height) {
-    throw std::invalid_argument("ObstacleDetector: expected a " + std::to_string(K.width) + "x" +
-                                std::to_string(K.height) + " depth image (the intrinsics), got " +
-                                std::to_string(frame.depth.width) + "x" +
-                                std::to_string(frame.depth.height));
-  }
+  frame.validate("ObstacleDetector");
   FrameObstacles out;
   out.timestamp = frame.timestamp;
   out.pose_known = frame.X_WC.has_value();

@@ -161,14 +161,7 @@ void dots(cv::Mat& img, const Projector& proj, const std::vector<Eigen::Vector3d
 void write_overlay_png(const std::filesystem::path& path, const datasets::Frame& frame,
                        const FrameObstacles& results) {
   const datasets::Intrinsics& K = frame.intrinsics;
-  K.validate();
-  if (frame.depth.width != K.width || frame.depth.height != K.height ||
-      frame.depth.depth_m.size() != static_cast<std::size_t>(K.width) * K.height) {
-    throw std::invalid_argument("write_overlay_png: expected a " + std::to_string(K.width) + "x" +
-                                std::to_string(K.height) + " depth image (the intrinsics), got " +
-                                std::to_string(frame.depth.width) + "x" +
-                                std::to_string(frame.depth.height));
-  }
+  frame.validate("write_overlay_png");
   // Grey depth: 0.5 m white to 6 m dark; no depth black.
   cv::Mat img(K.height, K.width, CV_8UC3);
   for (int v = 0; v < K.height; ++v) {

@@ -105,7 +105,16 @@ TEST(Report, OverlayPngColoursTheObstacleWhereEmbreeSeesIt) {
   // Bad input: a depth image of another size than the intrinsics, an unwritable path.
   datasets::Frame small = f;
   small.depth.width = 320;
-  EXPECT_THROW(write_overlay_png(file, small, r), std::invalid_argument);
+  try {
+    write_overlay_png(file, small, r);
+    ADD_FAILURE() << "a 320-wide depth image with 640x480 intrinsics was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(
+        std::string(e.what()).find(
+            "write_overlay_png: expected a 640x480 depth image (the intrinsics), got 320x480"),
+        std::string::npos)
+        << e.what();
+  }
   EXPECT_THROW(write_overlay_png(fs::path("/nonexistent-dir/x.png"), f, r), std::runtime_error);
 }
 
