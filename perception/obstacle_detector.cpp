@@ -435,7 +435,6 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
       for (int i : c)
         z_near = std::min(z_near, (X_CW * im.points[static_cast<std::size_t>(i)]).z());
       z_near = std::max(0.0, z_near - o.dropout_near_slack);
-      unseen.clear();
       im.add_dropouts(c, stamp, gw, gh, top, z_near, overlap, out.floor, X_WC, K, o, unseen);
     }
     if (have_floor && o.shadow_side_contours) {

@@ -129,8 +129,8 @@ struct Projector {
             const cv::Scalar& colour, int thickness) const {
     cv::Point2d pa, pb;
     if (!project(a, &pa) || !project(b, &pb)) return;
-    // cv::line takes integer points; far-off points are clipped first (cv::clipLine) so that
-    // the conversion cannot overflow.
+    // cv::line takes integer points (here with 4 fractional bits): lines with an end projected
+    // farther than 1e6 px are skipped so that the conversion cannot overflow.
     const double lim = 1e6;
     if (std::abs(pa.x) > lim || std::abs(pa.y) > lim || std::abs(pb.x) > lim ||
         std::abs(pb.y) > lim)
