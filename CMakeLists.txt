@@ -36,6 +36,7 @@ add_subdirectory(geometry)
 add_subdirectory(datasets)
 add_subdirectory(perception)
 add_subdirectory(walking)
+add_subdirectory(pipeline)
 add_subdirectory(tools)
 
 if(HURDLE_BUILD_TESTS)

@@ -267,21 +267,26 @@ std::vector<std::string> builtin_scene_names() {
 Scene builtin_scene(const std::string& name) {
   Scene s;
   s.name = name;
-  // The seed's obstacles (IROS 2014, section IV), across the path 1.2 m ahead.
+  // The seed's obstacles (IROS 2014, section IV), across the path 1.2 m ahead. Placed as in the
+  // paper's experiments for feet 0.18 m apart (soles 0.14 m wide): exp1's box covers the right
+  // foot's path and its SSV model (a line-SSV of radius 0.1 m along the box) overlaps the left
+  // foot's by 3.8 cm; exp2's prism stands between the feet's paths, off centre to the right
+  // (its triangle-SSV overlaps the left foot's path by 7 cm and the right one's by 11 cm).
   const Vector3d exp1_size(0.08, 0.35, 0.161);  // depth, width, height
   const Vector3d exp2_size(0.09, 0.13, 0.30);
+  const Vector3d exp1_at(1.2, -0.217, 0.0), exp2_at(1.2, -0.02, 0.0);
   if (name == "flat") return s;
   if (name == "exp1") {
-    s.obstacles.push_back(make(1, ShapeKind::kBox, exp1_size, {1.2, 0, 0}, 0));
+    s.obstacles.push_back(make(1, ShapeKind::kBox, exp1_size, exp1_at, 0));
     return s;
   }
   if (name == "exp2") {
-    s.obstacles.push_back(make(1, ShapeKind::kPrism, exp2_size, {1.2, 0, 0}, 0));
+    s.obstacles.push_back(make(1, ShapeKind::kPrism, exp2_size, exp2_at, 0));
     return s;
   }
   if (name == "course") {
-    s.obstacles.push_back(make(1, ShapeKind::kBox, exp1_size, {1.2, 0, 0}, 0));
-    s.obstacles.push_back(make(2, ShapeKind::kPrism, exp2_size, {2.8, 0, 0}, 0));
+    s.obstacles.push_back(make(1, ShapeKind::kBox, exp1_size, exp1_at, 0));
+    s.obstacles.push_back(make(2, ShapeKind::kPrism, exp2_size, exp2_at + Vector3d(1.6, 0, 0), 0));
     return s;
   }
   if (name.rfind("random:", 0) == 0) {

@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 
 add_executable(hurdle hurdle_main.cpp)
-target_link_libraries(hurdle PRIVATE hurdle::datasets hurdle::perception hurdle::walking CLI11::CLI11)
+target_link_libraries(hurdle PRIVATE hurdle::datasets hurdle::perception hurdle::walking hurdle::pipeline CLI11::CLI11)
 target_compile_definitions(hurdle PRIVATE HURDLE_VERSION="${PROJECT_VERSION}")
 
 if(HURDLE_BUILD_BENCHMARKS)

@@ -13,6 +13,8 @@
 #include "perception/obstacle_detector.hpp"
 #include "perception/report.hpp"
 #include "perception/tracker.hpp"
+#include "pipeline/obstacle_models.hpp"
+#include "geometry/bounding_box.hpp"
 #include "walking/walk.hpp"
 
 namespace {
@@ -28,29 +30,61 @@ void progress_bar(int done, int total) {
 }
 
 int run_walk_command(const std::string& scene_name, int steps, double step_length,
-                     double step_height, double step_time, const std::string& out,
+                     double step_height, double step_time, double distance,
+                     const std::string& avoidance, const std::string& out,
                      const std::string& model_dir) {
   namespace w = hurdle::walking;
   const hurdle::datasets::Scene scene = hurdle::datasets::load_scene(scene_name);
-  if (!scene.obstacles.empty()) {
-    throw std::invalid_argument("walk: scene '" + scene_name + "' has " +
-                                std::to_string(scene.obstacles.size()) +
-                                " obstacles; walking over and around obstacles needs SSTA and RCA, "
-                                "which are not built yet: use an obstacle-free scene (flat)");
-  }
   if (steps < 1 || steps > 1000) {
     throw std::invalid_argument("walk: --steps must be in [1, 1000], got " + std::to_string(steps));
   }
   const w::RobotModel model = w::RobotModel::from_urdf_file(model_dir + "/lola.urdf");
   const w::CollisionModel collision =
       w::CollisionModel::from_json_file(model_dir + "/lola_collision.json", model);
-  w::WalkCommand command = w::WalkCommand::walk_steps(steps * step_length, step_length);
-  command.step_height = step_height;
-  command.step_time = step_time;
-  const w::WalkLog log = w::run_walk(model, collision, {command}, w::WalkOptions{});
+  w::WalkOptions options;
+  options.avoidance = w::avoidance_from_string(avoidance);
+  options.controller = w::rca_controller_options();
+  options.limits.step_height = step_height;
+  options.limits.step_time = step_time;
+  w::WalkLog log;
+  if (scene.obstacles.empty()) {
+    w::WalkCommand command = w::WalkCommand::walk_steps(
+        distance > 0.0 ? distance : steps * step_length, step_length);
+    command.step_height = step_height;
+    command.step_time = step_time;
+    log = w::run_walk(model, collision, {command}, options);
+  } else {
+    std::vector<w::Obstacle> obstacles = hurdle::pipeline::obstacle_models(scene);
+    if (distance <= 0.0) {
+      // Past the farthest obstacle by a metre.
+      double far = 0.0;
+      for (const w::Obstacle& o : obstacles) {
+        far = std::max(far, hurdle::geometry::axis_aligned_box(o.ssvs_W).max.x());
+      }
+      distance = far + 1.0;
+    }
+    log = w::run_obstacle_walk(model, collision, distance, step_length, std::move(obstacles),
+                               options);
+  }
   const w::WalkReport& r = log.report;
   std::printf("walked %d footsteps in %.2f s%s%s\n", r.steps, r.duration_s,
               r.completed ? "" : ": STOPPED, ", r.stop_reason.c_str());
+  for (const w::ObstaclePlan& op : log.obstacles) {
+    std::printf("  obstacle %llu: %s (left %s, right %s)%s%s\n",
+                static_cast<unsigned long long>(op.ids.front()), w::to_string(op.decision),
+                w::to_string(op.swing[0]), w::to_string(op.swing[1]),
+                op.reason.empty() ? "" : ": ", op.reason.c_str());
+  }
+  if (!r.reached_goal) std::printf("  stopped before the goal: %s\n", r.ssta_stop_reason.c_str());
+  if (!log.obstacle_models.empty()) {
+    std::printf("  min clearance         %.4f m (robot-obstacle SSV distance), %d cycles in "
+                "contact, %d collisions\n",
+                r.min_clearance_m, r.contact_cycles, r.collisions);
+    std::printf("  swing feet            left up to %.3f m, right up to %.3f m; lateral shift "
+                "left %.3f m, right %.3f m\n",
+                r.max_swing_height_m[0], r.max_swing_height_m[1], r.max_lateral_shift_m[0],
+                r.max_lateral_shift_m[1]);
+  }
   std::printf("  max task error        %.3g m, %.3g rad\n", r.max_task_error_m,
               r.max_task_error_rad);
   std::printf("  min self distance     %.4f m\n", r.min_self_distance_m);
@@ -61,8 +95,9 @@ int run_walk_command(const std::string& scene_name, int steps, double step_lengt
   std::printf("  min achieved ZMP margin %.4f m (multi-body ZMP of the achieved motion)\n",
               r.min_achieved_zmp_margin_m);
   std::printf("  final CoM speed       %.2g m/s\n", r.final_com_speed_mps);
-  std::printf("  control cycle         %.1f us median, %.1f us max; planning %.1f ms\n",
-              r.cycle_time_us, r.cycle_time_max_us, r.planning_time_ms);
+  std::printf("  control cycle         %.1f us median, %.1f us max (%.1f us with RCA active); "
+              "planning %.1f ms\n",
+              r.cycle_time_us, r.cycle_time_max_us, r.rca_cycle_time_us, r.planning_time_ms);
   if (!out.empty()) {
     w::write_walk(log, model, out);
     std::printf("wrote %s/trajectories.csv, joints.csv, report.json\n", out.c_str());
@@ -116,16 +151,24 @@ int main(int argc, char** argv) {
 
   std::string walk_scene = "flat", walk_out, walk_model = hurdle::walking::default_model_dir();
   int walk_steps = 10;
-  double walk_step_length = 0.3, walk_step_height = 0.05, walk_step_time = 1.0;
+  double walk_step_length = 0.3, walk_step_height = 0.05, walk_step_time = 1.0, walk_distance = 0;
+  std::string walk_avoidance = "both";
   CLI::App* walk_cmd = app.add_subcommand(
       "walk", "Walk the simulated kinematic Lola (2 ms control cycle) and report how well it went");
-  walk_cmd->add_option("--scene", walk_scene, "Scene to walk in (obstacle-free scenes for now)")
+  walk_cmd->add_option("--scene", walk_scene,
+                       "Scene to walk through: flat, exp1, exp2, course, random:SEED or a file")
       ->capture_default_str();
   walk_cmd->add_option("--steps", walk_steps, "Number of walking steps")->capture_default_str();
   walk_cmd->add_option("--step-length", walk_step_length, "Step length [m]")->capture_default_str();
   walk_cmd->add_option("--step-height", walk_step_height, "Swing height of the soles [m]")
       ->capture_default_str();
   walk_cmd->add_option("--step-time", walk_step_time, "Step time [s]")->capture_default_str();
+  walk_cmd->add_option("--distance", walk_distance,
+                       "Distance to walk [m] (default: --steps x --step-length on flat ground, "
+                       "else a metre past the farthest obstacle)");
+  walk_cmd->add_option("--avoidance", walk_avoidance, "none, ssta, rca or both")
+      ->check(CLI::IsMember({"none", "ssta", "rca", "both"}))
+      ->capture_default_str();
   walk_cmd->add_option("--out", walk_out,
                        "Write trajectories.csv, joints.csv and report.json into this folder");
   walk_cmd->add_option("--model", walk_model, "Folder with lola.urdf and lola_collision.json")
@@ -213,7 +256,7 @@ int main(int argc, char** argv) {
     }
     if (*walk_cmd)
       return run_walk_command(walk_scene, walk_steps, walk_step_length, walk_step_height,
-                              walk_step_time, walk_out, walk_model);
+                              walk_step_time, walk_distance, walk_avoidance, walk_out, walk_model);
   } catch (const std::exception& e) {
     std::cerr << "hurdle: " << e.what() << "\n";
     return 1;

@@ -6,6 +6,9 @@ hurdle_add_module(walking
   kinematics.cpp
   collision_model.cpp
   rmrc.cpp
+  collision_cost.cpp
+  rca.cpp
+  ssta.cpp
   preview_control.cpp
   step_planner.cpp
   support_polygon.cpp

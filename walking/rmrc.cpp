@@ -16,11 +16,9 @@ bool is_arm_or_head(const std::string& joint) {
          joint.rfind("head", 0) == 0;
 }
 
-// dH/dd of the self-collision cost; see ControllerOptions.
+// dH/dd of the self-collision cost; see ControllerOptions (the collision cost with t_c = 0).
 double collision_cost_slope(double d, double d_a, double s0) {
-  if (d >= d_a) return 0.0;
-  if (d >= 0.0) return -s0 * (d_a - d) * (d_a - d) / (d_a * d_a);
-  return -s0 + 2.0 * s0 * d / d_a;
+  return CollisionCost{d_a, s0, 0.0}.slope(d);
 }
 
 }  // namespace
@@ -40,6 +38,7 @@ void ControllerOptions::validate() const {
   check_in_range(owner, "limit_weight", limit_weight, 0.0, 1e6);
   check_in_range(owner, "self_activation_distance", self_activation_distance, 1e-3, 1.0);
   check_in_range(owner, "self_cost_scale", self_cost_scale, 0.0, 1e6);
+  rca.validate();
 }
 
 RmrcController::RmrcController(const RobotModel& model, const CollisionModel& collision,
@@ -50,7 +49,8 @@ RmrcController::RmrcController(const RobotModel& model, const CollisionModel& co
       options_(options),
       state_(initial),
       q_posture_(q_posture),
-      kin_(model) {
+      kin_(model),
+      rca_(model, collision, options.rca, Eigen::VectorXd::Ones(model.dof())) {
   options_.validate();
   const int n = model.dof();
   if (n > kMaxDof) {
@@ -82,7 +82,9 @@ RmrcController::RmrcController(const RobotModel& model, const CollisionModel& co
   sole_ = {model.body_index("left_sole"), model.body_index("right_sole")};
   torso_ = model.body_index("torso");
   geometry::CollisionEnvironment::Options env_options;
-  env_options.self_activation_distance = options_.self_activation_distance;
+  env_options.self_activation_distance =
+      std::max(options_.self_activation_distance, options_.rca.self.activation_distance);
+  env_options.obstacle_activation_distance = options_.rca.obstacle.activation_distance;
   environment_ = collision.make_environment(env_options);
 
   J_.setZero(kTaskDim, n);
@@ -97,6 +99,7 @@ RmrcController::RmrcController(const RobotModel& model, const CollisionModel& co
   grad_.setZero(n);
   qdot_.setZero(n);
   X_WS_.assign(collision.segments.size(), Eigen::Isometry3d::Identity());
+  rca_ = Rca(model, collision, options_.rca, Eigen::VectorXd(w_inv_));
   set_state(initial);
 }
 
@@ -118,10 +121,30 @@ void RmrcController::measure() {
   environment_.evaluate(X_WS_, collision_result_);
 }
 
-const CycleReport& RmrcController::step(const TaskReference& ref) {
+void RmrcController::add_obstacle(geometry::ObstacleId id, std::vector<geometry::Ssv> ssvs_W) {
+  environment_.add_obstacle(id, std::move(ssvs_W));
+  measure();
+}
+void RmrcController::update_obstacle(geometry::ObstacleId id, std::vector<geometry::Ssv> ssvs_W) {
+  environment_.update_obstacle(id, std::move(ssvs_W));
+  measure();
+}
+void RmrcController::remove_obstacle(geometry::ObstacleId id) {
+  environment_.remove_obstacle(id);
+  measure();
+}
+
+const CycleReport& RmrcController::step(const TaskReference& ref) { return step(ref, {}); }
+
+const CycleReport& RmrcController::step(const TaskReference& ideal, const SwingContext& swing) {
+  reference_ = ideal;
+  RcaReport rca_report;
+  rca_.apply(kin_, collision_result_, state_.q, swing, options_.dt, reference_, rca_report);
+  const TaskReference& ref = reference_;
   const double kp = options_.position_gain, ko = options_.orientation_gain;
   CycleReport& r = report_;
   r = CycleReport{};
+  r.rca = rca_report;
 
   // Task velocity with the closed-loop correction of the current error.
   for (int f = 0; f < 2; ++f) {
@@ -156,7 +179,11 @@ const CycleReport& RmrcController::step(const TaskReference& ref) {
     if (over_upper > 0.0) g += options_.limit_weight * over_upper / (b * b);
     if (over_lower > 0.0) g -= options_.limit_weight * over_lower / (b * b);
     grad_[6 + j] = g;
-    r.min_limit_margin = std::min({r.min_limit_margin, joint.soft_upper - q, q - joint.soft_lower});
+    const double margin = std::min(joint.soft_upper - q, q - joint.soft_lower);
+    if (margin < r.min_limit_margin) {
+      r.min_limit_margin = margin;
+      r.min_limit_joint = j;
+    }
   }
   // ...and self collision: dd/dv = n_BA^T (J_A(p_A) - J_B(p_B)).
   r.min_self_distance = std::numeric_limits<double>::infinity();

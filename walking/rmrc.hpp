@@ -19,6 +19,7 @@
 #include "geometry/collision_environment.hpp"
 #include "walking/collision_model.hpp"
 #include "walking/kinematics.hpp"
+#include "walking/rca.hpp"
 #include "walking/robot_model.hpp"
 
 namespace hurdle::walking {
@@ -61,6 +62,9 @@ struct ControllerOptions {
   /// Self-collision cost (piecewise cubic and quadratic in the SSV distance d, C2):
   /// s0 (d_a - d)^3 / (3 d_a^2) for 0 <= d < d_a, continued quadratically below 0.
   double self_activation_distance = 0.05, self_cost_scale = 5.0;
+  /// Reactive collision avoidance of the swing foot (off by default); its obstacle activation
+  /// distance is also the collision environment's culling distance for obstacles.
+  RcaOptions rca;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -72,7 +76,9 @@ struct CycleReport {
   double orientation_error = 0.0;  ///< largest task orientation error [rad]
   double min_self_distance = 0.0;  ///< least SSV self-collision distance [m]
   double min_limit_margin = 0.0;   ///< least distance of a joint inside its software limits
+  int min_limit_joint = -1;        ///< the joint of min_limit_margin
   int active_self_pairs = 0;       ///< pairs within the activation distance
+  RcaReport rca;                   ///< the swing foot's modification (RCA)
 };
 
 /// The controller: a constant model, a preallocated workspace; step() allocates nothing.
@@ -87,6 +93,20 @@ class RmrcController {
   /// One control cycle for the reference at the current time: measures the task error,
   /// computes qdot and integrates the state over dt.
   const CycleReport& step(const TaskReference& reference);
+  /// The same with reactive collision avoidance: `ideal` is w0; when RCA is enabled and a foot
+  /// swings, the controller tracks the modified reference w1 (modified_reference()).
+  const CycleReport& step(const TaskReference& ideal, const SwingContext& swing);
+  /// The reference tracked by the last step (w1; w0 where RCA did not act).
+  const TaskReference& modified_reference() const { return reference_; }
+
+  /// Obstacles in W (SSVs), by id: the collision environment's add, change and remove. They take
+  /// effect from the next cycle. Throw like geometry::CollisionEnvironment.
+  void add_obstacle(geometry::ObstacleId id, std::vector<geometry::Ssv> ssvs_W);
+  void update_obstacle(geometry::ObstacleId id, std::vector<geometry::Ssv> ssvs_W);
+  void remove_obstacle(geometry::ObstacleId id);
+  const geometry::CollisionEnvironment& environment() const { return environment_; }
+  /// Forgets the RCA modification.
+  void reset_rca() { rca_.reset(); }
 
   /// Places the base so that the left and right soles are at the given feet poses' midpoint
   /// orientation-free (a first guess), then runs static cycles on `reference` until the task
@@ -103,6 +123,7 @@ class RmrcController {
   const DofVector& velocity() const { return qdot_; }
   const geometry::CollisionResult& self_collision() const { return collision_result_; }
   const RobotModel& model() const { return model_; }
+  const CollisionModel& collision() const { return collision_; }
   int sole_body(int foot) const { return sole_[foot]; }
   int torso_body() const { return torso_; }
 
@@ -131,6 +152,8 @@ class RmrcController {
   std::vector<Eigen::Isometry3d> X_WS_;
   geometry::CollisionResult collision_result_;
   CycleReport report_;
+  Rca rca_;
+  TaskReference reference_;
 };
 
 }  // namespace hurdle::walking

@@ -5,6 +5,7 @@
 /// task-space reference w0 every 2 ms (WalkingPatternGenerator) -> joint motion (RmrcController),
 /// with the measures the walk is judged by.
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "walking/collision_model.hpp"
 #include "walking/rmrc.hpp"
 #include "walking/robot_model.hpp"
+#include "walking/ssta.hpp"
 #include "walking/step_planner.hpp"
 #include "walking/walking_pattern.hpp"
 
@@ -39,8 +41,19 @@ TaskReference to_task_reference(const TaskSample& sample);
 /// to 0.35 m, swing heights up to 0.10 m.
 StepLimits lola_step_limits();
 
+/// Which of the seed's two avoidance methods a walk among obstacles uses.
+enum class Avoidance { kNone, kSsta, kRca, kBoth };
+const char* to_string(Avoidance a);
+/// "none", "ssta", "rca" or "both"; throws std::invalid_argument naming the choices.
+Avoidance avoidance_from_string(const std::string& s);
+
+/// The controller settings of RCA walks (RcaOptions enabled).
+ControllerOptions rca_controller_options();
+
 struct WalkOptions {
   StepLimits limits = lola_step_limits();
+  Avoidance avoidance = Avoidance::kBoth;
+  SstaOptions ssta;
   WalkingOptions pattern;
   ControllerOptions controller;
   /// The walk stops (safely: the robot holds its posture) when the task error exceeds this [m],
@@ -63,7 +76,13 @@ struct WalkSample {
   Eigen::Vector2d zmp_achieved = Eigen::Vector2d::Zero();
   double zmp_achieved_margin = 0.0;
   bool double_support = true;
+  TaskReference modified;  ///< w1: the reference tracked (w0 changed by RCA)
+  int step = -1;           ///< the footstep whose phase this is (TaskSample::step)
   CycleReport cycle;
+  double min_obstacle_distance = 1e9;  ///< least robot-obstacle SSV distance at the cycle's start
+  int closest_segment = -1;            ///< its robot segment (CollisionModel::segments)
+  geometry::ObstacleId closest_obstacle = 0;
+  Eigen::Vector3d closest_p_W = Eigen::Vector3d::Zero();  ///< its witness on the robot
   double cycle_time_us = 0.0;
 };
 
@@ -82,10 +101,29 @@ struct WalkReport {
   double cycle_time_us = 0.0;               ///< median wall time of one control cycle
   double cycle_time_max_us = 0.0;
   double planning_time_ms = 0.0;  ///< footsteps and pattern of the whole walk
+  // Among obstacles (SSV distances of the collision model until the ground-truth check).
+  bool reached_goal = true;         ///< false: SSTA stopped the robot before an obstacle
+  std::string ssta_stop_reason;     ///< why SSTA stopped it
+  double min_clearance_m = 1e9;     ///< least robot-obstacle SSV distance over the walk
+  int contact_cycles = 0;           ///< cycles with a robot-obstacle SSV distance below 0
+  int collisions = 0;               ///< contact events (runs of contact cycles)
+  double rca_cycle_time_us = 0.0;   ///< median control cycle while RCA modified a swing
+  double ssta_time_ms = 0.0;        ///< SSTA for the whole walk
+  std::array<double, 2> max_swing_height_m{0.0, 0.0};   ///< achieved sole height, per foot
+  std::array<double, 2> max_lateral_shift_m{0.0, 0.0};  ///< |achieved - ideal y|, per foot
+  std::array<double, 2> max_rca_shift_m{0.0, 0.0};      ///< |w1 - w0| of the sole, per foot
+  /// Where the clearance was least: time, robot link, obstacle and the robot's witness point.
+  double closest_t = 0.0;
+  std::string closest_link;
+  geometry::ObstacleId closest_obstacle = 0;
+  Eigen::Vector3d closest_p_W = Eigen::Vector3d::Zero();
 };
 
 struct WalkLog {
   std::vector<Footstep> footsteps;
+  std::vector<SwingEdit> edits;          ///< SSTA's change of each footstep's swing
+  std::vector<ObstaclePlan> obstacles;   ///< SSTA's decisions
+  std::vector<Obstacle> obstacle_models;  ///< the obstacles walked among (SSVs)
   std::vector<WalkSample> samples;
   std::vector<RobotState> states;  ///< base pose and joint angles at each sample
   WalkReport report;
@@ -95,6 +133,19 @@ struct WalkLog {
 /// the controller reject (unreachable steps, NaN), before the robot moves.
 WalkLog run_walk(const RobotModel& model, const CollisionModel& collision,
                  const std::vector<WalkCommand>& commands, const WalkOptions& options);
+
+/// Walks `distance` [m] straight ahead (+x) in steps of at most `step_length` among `obstacles`
+/// (SSVs in W), with the avoidance options.avoidance selects: SSTA plans the footsteps and swings
+/// (without it, the step planner's plain steps); RCA modifies the swing feet every cycle (without
+/// it, the controller tracks w0). Throws std::invalid_argument like run_walk.
+WalkLog run_obstacle_walk(const RobotModel& model, const CollisionModel& collision,
+                          double distance, double step_length, std::vector<Obstacle> obstacles,
+                          const WalkOptions& options);
+
+/// Plans and runs given footsteps (with their swing edits, one per footstep or none).
+WalkLog walk_footsteps(const RobotModel& model, const CollisionModel& collision,
+                       std::vector<Footstep> footsteps, std::vector<SwingEdit> edits,
+                       std::vector<Obstacle> obstacles, const WalkOptions& options);
 
 /// Writes trajectories.csv, joints.csv and report.json into `dir` (created if missing).
 /// Throws std::runtime_error naming a file that cannot be written.

@@ -441,6 +441,10 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
     s.zmp_uncorrected = stages_[0].zmp3[k];
     s.step = ph.step;
     s.double_support = !(ph.step >= 0 && k < ph.swing_end);
+    if (!s.double_support) {
+      s.swing_phase = double(k - ph.begin) / double(ph.swing_end - ph.begin);
+      s.swing_time_left = (ph.swing_end - k) * dt;
+    }
     s.stance = s.double_support ? ph.support_next : ph.stance;
     out_.push_back(s);
   }

@@ -33,6 +33,8 @@ struct TaskSample {
   /// the foot that landed last; before the first step, the first step's stance foot.
   Side stance = Side::kLeft;
   bool double_support = true;
+  double swing_phase = 0.0;      ///< single support: fraction of the swing done, [0, 1)
+  double swing_time_left = 0.0;  ///< single support: time until touch-down [s]
   int step =
       -1;  ///< index of the footstep whose phase this is; -1 before the first, n after the last
 };

@@ -1,0 +1,34 @@
+#pragma once
+
+/// @file
+/// The SSV models of a scene's obstacles, as the walking module meets them: for the seed's two
+/// experiments the paper's own hand models, otherwise SSVs that enclose the true shape.
+
+#include <vector>
+
+#include "datasets/scene.hpp"
+#include "walking/ssta.hpp"
+
+namespace hurdle::pipeline {
+
+/// How obstacles become SSVs.
+enum class ObstacleModelKind {
+  /// The seed's models where an obstacle is one of its experiments' (exp1's box: one line-SSV of
+  /// radius 10 cm along the box, axis 7 cm above the floor), else enclosing ones.
+  kPaper,
+  /// SSVs that enclose the true shape exactly: a box by two triangle-SSVs over its mid-plane
+  /// across its thinnest extent (radius half of it); a prism by a triangle-SSV over its mid
+  /// cross-section (radius half its depth); a cylinder by a line-SSV along its axis; a sphere
+  /// by a point-SSV; a mesh by perception's least-volume fit of its vertices.
+  kEnclosing,
+};
+
+/// Every obstacle of `scene` at time t [s] (moving obstacles where they are then), in W.
+std::vector<walking::Obstacle> obstacle_models(const datasets::Scene& scene, double t = 0.0,
+                                               ObstacleModelKind kind = ObstacleModelKind::kPaper);
+
+/// One obstacle's model (see obstacle_models()).
+walking::Obstacle obstacle_model(const datasets::SceneObstacle& obstacle, double t,
+                                 ObstacleModelKind kind);
+
+}  // namespace hurdle::pipeline

@@ -1,0 +1,378 @@
+#include "walking/ssta.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "geometry/check.hpp"
+
+namespace hurdle::walking {
+
+namespace {
+
+// An obstacle group's footprint as an axis-aligned rectangle of W (the rotated box's corners)
+// and its top.
+struct Footprint {
+  double x0, x1, y0, y1, top;
+  std::vector<geometry::ObstacleId> ids;
+  std::vector<geometry::Ssv> ssvs;
+};
+
+Footprint footprint(const geometry::GravityAlignedBox& b) {
+  const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+  const double hx = 0.5 * b.size.x(), hy = 0.5 * b.size.y();
+  const double ex = std::abs(c) * hx + std::abs(s) * hy, ey = std::abs(s) * hx + std::abs(c) * hy;
+  return {b.center.x() - ex, b.center.x() + ex, b.center.y() - ey, b.center.y() + ey, b.top(), {},
+          {}};
+}
+
+std::string metres(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v << " m";
+  return s.str();
+}
+
+}  // namespace
+
+const char* to_string(ObstacleDecision d) {
+  switch (d) {
+    case ObstacleDecision::kNotInPath:
+      return "not_in_path";
+    case ObstacleDecision::kStepBeside:
+      return "step_beside";
+    case ObstacleDecision::kOvercome:
+      return "overcome";
+    case ObstacleDecision::kTooLarge:
+      return "too_large";
+  }
+  return "?";
+}
+
+const char* to_string(SwingMode m) {
+  switch (m) {
+    case SwingMode::kNone:
+      return "none";
+    case SwingMode::kOver:
+      return "over";
+    case SwingMode::kAround:
+      return "around";
+  }
+  return "?";
+}
+
+void SstaOptions::validate() const {
+  using geometry::check_in_range;
+  const char* o = "SstaOptions";
+  check_in_range(o, "safety_margin [m]", safety_margin, 0.0, 0.5);
+  check_in_range(o, "lateral_margin [m]", lateral_margin, 0.0, 0.5);
+  check_in_range(o, "over_clearance [m]", over_clearance, 0.0, 0.5);
+  check_in_range(o, "max_over_height [m]", max_over_height, 0.0, 1.0);
+  check_in_range(o, "max_around_shift [m]", max_around_shift, 0.0, 0.5);
+  check_in_range(o, "around_preferred_shift [m]", around_preferred_shift, 0.0, max_around_shift);
+  check_in_range(o, "max_beside_shift [m]", max_beside_shift, 0.0, 0.5);
+  check_in_range(o, "max_overcome_step [m]", max_overcome_step, 0.05, 2.0);
+  check_in_range(o, "overcome_step_time [s]", overcome_step_time, 0.3, 10.0);
+  check_in_range(o, "over_pitch [rad]", over_pitch, 0.0, 0.6);
+  check_in_range(o, "shank_lean", shank_lean, 0.0, 2.0);
+  check_in_range(o, "lean_height [m]", lean_height, 0.0, 2.0);
+  check_in_range(o, "straddle_widening [m]", straddle_widening, 0.0, 0.2);
+}
+
+SstaPlan plan_ssta(double start_x, double distance, double step_length,
+                   std::span<const Obstacle> obstacles, const StepLimits& limits,
+                   const SstaOptions& options) {
+  const auto clock_start = std::chrono::steady_clock::now();
+  limits.validate();
+  options.validate();
+  geometry::check_in_range("plan_ssta", "start_x [m]", start_x, -1e4, 1e4);
+  geometry::check_in_range("plan_ssta", "distance [m]", distance, 0.0, 1e4);
+  geometry::check_in_range("plan_ssta", "step_length [m]", step_length, 0.01,
+                           limits.max_step_length);
+  const double fl = limits.foot_length, fw = limits.foot_width;
+  const double m = options.safety_margin, lm = options.lateral_margin;
+  const double half_w = 0.5 * limits.nominal_step_width;
+  const std::array<double, 2> foot_y{half_w, -half_w};  // Side order
+  const double goal = start_x + distance;
+
+  const auto lean_margin = [&](double top) {
+    return options.shank_lean * std::max(0.0, top - options.lean_height);
+  };
+  SstaPlan plan;
+  // In-path obstacles, sorted along the walk, grouped where no foot fits between them.
+  std::vector<Footprint> items;
+  for (const Obstacle& o : obstacles) {
+    if (o.ssvs_W.empty()) {
+      throw std::invalid_argument("plan_ssta: obstacle " + std::to_string(o.id) +
+                                  " has no SSVs");
+    }
+    Footprint f = footprint(geometry::gravity_aligned_box(o.ssvs_W));
+    const double corridor = half_w + 0.5 * fw + lm;
+    const bool in_path = f.y1 > -corridor && f.y0 < corridor && f.x1 > start_x - 0.5 * fl &&
+                         f.x0 < goal + 0.5 * fl + m && f.top > 0.0;
+    if (!in_path) continue;
+    f.ids = {o.id};
+    f.ssvs = o.ssvs_W;
+    items.push_back(std::move(f));
+  }
+  std::sort(items.begin(), items.end(),
+            [](const Footprint& a, const Footprint& b) { return a.x0 < b.x0; });
+  std::vector<Footprint> groups;
+  for (Footprint& f : items) {
+    if (!groups.empty() && f.x0 < groups.back().x1 + fl + 2.0 * m) {
+      Footprint& g = groups.back();
+      g.x1 = std::max(g.x1, f.x1);
+      g.y0 = std::min(g.y0, f.y0);
+      g.y1 = std::max(g.y1, f.y1);
+      g.top = std::max(g.top, f.top);
+      g.ids.insert(g.ids.end(), f.ids.begin(), f.ids.end());
+      g.ssvs.insert(g.ssvs.end(), f.ssvs.begin(), f.ssvs.end());
+    } else {
+      groups.push_back(std::move(f));
+    }
+  }
+
+  // Decisions.
+  for (const Footprint& g : groups) {
+    ObstaclePlan op;
+    op.ids = g.ids;
+    op.box = geometry::gravity_aligned_box(g.ssvs);
+    int overlapping = 0;
+    std::array<bool, 2> overlaps{false, false};
+    for (int f = 0; f < 2; ++f) {
+      const double lo = foot_y[f] - 0.5 * fw, hi = foot_y[f] + 0.5 * fw;
+      overlaps[f] = g.y0 < hi + lm && g.y1 > lo - lm;
+      if (!overlaps[f]) continue;
+      ++overlapping;
+      // The smaller of the two sideways shifts that clear the box, unless it runs into the
+      // other foot's path.
+      const double to_left = g.y1 + lm - lo, to_right = hi - (g.y0 - lm);
+      const double inward_room = 2.0 * half_w - fw - limits.min_foot_clearance;
+      const bool left_is_outward = f == index(Side::kLeft);
+      const double outward = left_is_outward ? to_left : -to_right;
+      const double inward = left_is_outward ? -to_right : to_left;
+      op.shift[f] = (std::abs(inward) < std::abs(outward) && std::abs(inward) <= inward_room)
+                        ? inward
+                        : outward;
+    }
+    const double height = g.top, width = g.y1 - g.y0, depth = g.x1 - g.x0;
+    op.over_height = height + options.over_clearance;
+    if (g.x0 < start_x + 0.5 * fl + m) {
+      op.decision = ObstacleDecision::kTooLarge;
+      op.reason = "within the safety margin of the starting feet";
+    } else if (overlapping == 1 && std::abs(op.shift[overlaps[0] ? 0 : 1]) <=
+                                       options.max_beside_shift) {
+      op.decision = ObstacleDecision::kStepBeside;
+      const int f = overlaps[0] ? 0 : 1;
+      op.swing[f] = SwingMode::kAround;
+      op.shift[1 - f] = 0.0;
+    } else {
+      const double step = depth + fl + 2.0 * (m + lean_margin(g.top));
+      op.decision = ObstacleDecision::kOvercome;
+      if (step > options.max_overcome_step) {
+        op.decision = ObstacleDecision::kTooLarge;
+        op.reason = "too deep: the step from in front of it to behind it would be " +
+                    metres(step) + ", the longest is " + metres(options.max_overcome_step);
+      }
+      const bool tall = height > width;
+      for (int f = 0; f < 2 && op.decision == ObstacleDecision::kOvercome; ++f) {
+        if (!overlaps[f]) {
+          op.shift[f] = 0.0;
+          continue;
+        }
+        const double shift = std::abs(op.shift[f]);
+        const bool around_ok = shift <= options.max_around_shift;
+        const bool over_ok = height <= options.max_over_height;
+        // The preference compares the overlap itself (the seed's dy), without the margin.
+        const bool small = shift - lm <= options.around_preferred_shift;
+        if (around_ok && (small || tall || !over_ok)) {
+          op.swing[f] = SwingMode::kAround;
+        } else if (over_ok) {
+          op.swing[f] = SwingMode::kOver;
+          op.shift[f] = 0.0;
+        } else {
+          op.decision = ObstacleDecision::kTooLarge;
+          op.reason = "too high (" + metres(height) + ", the highest to step over is " +
+                      metres(options.max_over_height) + ") and too wide for the " +
+                      name(static_cast<Side>(f)) + " foot to swing around (shift " +
+                      metres(shift) + ", at most " + metres(options.max_around_shift) + ")";
+        }
+      }
+    }
+    if (op.decision == ObstacleDecision::kTooLarge) {
+      op.swing = {SwingMode::kNone, SwingMode::kNone};
+      op.shift = {0.0, 0.0};
+    }
+    plan.obstacles.push_back(op);
+  }
+
+  // Straddled boxes (both feet around, on either side): the stance feet stand wider.
+  std::vector<std::array<double, 2>> straddle(groups.size(), {0.0, 0.0});
+  for (std::size_t i = 0; i < groups.size(); ++i) {
+    const ObstaclePlan& op = plan.obstacles[i];
+    if (op.decision != ObstacleDecision::kOvercome || op.swing[0] != SwingMode::kAround ||
+        op.swing[1] != SwingMode::kAround || !(op.shift[0] > 0.0 && op.shift[1] < 0.0))
+      continue;
+    straddle[i] = {std::min(op.shift[0], options.straddle_widening),
+                   std::max(op.shift[1], -options.straddle_widening)};
+  }
+  // Footsteps. Feet side by side at x_path; the next swing foot alternates, right first.
+  double x_path = start_x;
+  std::array<FootPose, 2> feet{FootPose{start_x, foot_y[0], 0.0}, FootPose{start_x, foot_y[1], 0.0}};
+  Side next = Side::kRight;
+  // The foothold of foot f at x: shifted beside a step-beside obstacle it would stand on.
+  auto foothold = [&](int f, double x) {
+    FootPose p{x, foot_y[f], 0.0};
+    for (std::size_t i = 0; i < groups.size(); ++i) {
+      const ObstaclePlan& op = plan.obstacles[i];
+      if (op.decision != ObstacleDecision::kStepBeside || op.swing[f] != SwingMode::kAround)
+        continue;
+      if (x + 0.5 * fl + m > groups[i].x0 && x - 0.5 * fl - m < groups[i].x1) p.y += op.shift[f];
+    }
+    for (std::size_t i = 0; i < groups.size(); ++i) {
+      const double w = straddle[i][f];
+      const double reach = 0.5 * fl + m + lean_margin(groups[i].top) + 0.01;
+      if (w != 0.0 && x + reach > groups[i].x0 && x - reach < groups[i].x1) p.y += w;
+    }
+    return p;
+  };
+  auto push = [&](Side swing, const FootPose& target, double height, double time,
+                  SwingEdit edit) {
+    Footstep s;
+    s.swing = swing;
+    s.target = target;
+    s.step_height = height;
+    s.step_time = time;
+    const FootPose& from = feet[index(swing)];
+    // Step beside: a swing passing a step-beside obstacle's x range goes around it.
+    for (std::size_t i = 0; i < groups.size() && edit.mode == SwingMode::kNone; ++i) {
+      const ObstaclePlan& op = plan.obstacles[i];
+      if (op.decision != ObstacleDecision::kStepBeside ||
+          op.swing[index(swing)] != SwingMode::kAround)
+        continue;
+      const double lo = std::min(from.x, target.x) - 0.5 * fl - m;
+      const double hi = std::max(from.x, target.x) + 0.5 * fl + m;
+      if (hi > groups[i].x0 && lo < groups[i].x1) {
+        edit.mode = SwingMode::kAround;
+        edit.shift = foot_y[index(swing)] + op.shift[index(swing)] - 0.5 * (from.y + target.y);
+        edit.x_begin = groups[i].x0;
+        edit.x_end = groups[i].x1;
+        edit.obstacle = static_cast<int>(i);
+      }
+    }
+    plan.footsteps.push_back(s);
+    plan.edits.push_back(edit);
+    feet[index(swing)] = target;
+    next = other(swing);
+  };
+  // Walks from feet side by side at x_path to feet side by side at x_to.
+  auto approach = [&](double x_to) {
+    const double span = x_to - x_path;
+    if (span < 1e-3) return;
+    const int n = static_cast<int>(std::ceil(span / step_length - 1e-9));
+    const double l = span / n;
+    for (int k = 1; k <= n; ++k) {
+      push(next, foothold(index(next), x_path + k * l), limits.step_height, limits.step_time, {});
+    }
+    push(next, foothold(index(next), x_to), limits.step_height, limits.step_time, {});  // close
+    x_path = x_to;
+  };
+
+  for (std::size_t i = 0; i < groups.size(); ++i) {
+    ObstaclePlan& op = plan.obstacles[i];
+    const Footprint& g = groups[i];
+    if (op.decision == ObstacleDecision::kStepBeside) continue;
+    const double mx = m + lean_margin(g.top);
+    const double x_before = g.x0 - mx - 0.5 * fl, x_after = g.x1 + mx + 0.5 * fl;
+    if (op.decision == ObstacleDecision::kTooLarge) {
+      approach(std::min(x_before, goal));
+      plan.stops_early = true;
+      plan.stop_reason = "obstacle " + std::to_string(g.ids.front()) + " is too large: " +
+                         op.reason + "; the robot stops " + metres(m) + " in front of it";
+      break;
+    }
+    if (x_before > goal) break;  // the walk ends before it
+    approach(x_before);
+    // A foot going over leads: lifting high from behind the stance foot is where the ankle's
+    // flexion limit binds first.
+    if (op.swing[index(other(next))] == SwingMode::kOver && op.swing[index(next)] != SwingMode::kOver) {
+      next = other(next);
+    }
+    for (int k = 0; k < 2; ++k) {
+      const Side s = next;
+      const int f = index(s);
+      SwingEdit e;
+      e.mode = op.swing[f];
+      e.height = op.over_height;
+      e.shift = op.shift[f] - straddle[i][f];  // beyond the (widened) footholds
+      e.x_begin = g.x0;
+      e.x_end = g.x1;
+      e.pitch = options.over_pitch;
+      e.obstacle = static_cast<int>(i);
+      const double h = e.mode == SwingMode::kOver ? op.over_height : limits.step_height;
+      push(s, foothold(f, x_after), h, options.overcome_step_time, e);
+    }
+    x_path = x_after;
+  }
+  if (!plan.stops_early) approach(std::max(goal, x_path));
+  if (plan.footsteps.empty()) {
+    // Nothing to walk: a closing step in place keeps the walk well formed.
+    push(next, feet[index(next)], limits.step_height, limits.step_time, {});
+  }
+
+  // Every footstep within the limits (a step over an obstacle may be longer and higher).
+  StepLimits over = limits;
+  over.max_step_length = std::max(limits.max_step_length, options.max_overcome_step);
+  over.max_step_height = std::max(limits.max_step_height,
+                                  options.max_over_height + options.over_clearance);
+  over.max_step_time = std::max(limits.max_step_time, options.overcome_step_time);
+  over.max_step_width = std::max(limits.max_step_width,
+                                 limits.nominal_step_width + options.max_beside_shift);
+  std::array<FootPose, 2> at{FootPose{start_x, foot_y[0], 0.0}, FootPose{start_x, foot_y[1], 0.0}};
+  for (std::size_t k = 0; k < plan.footsteps.size(); ++k) {
+    const Footstep& s = plan.footsteps[k];
+    StepPlanner::check(plan.edits[k].obstacle >= 0 ? over : limits, s, at[index(other(s.swing))],
+                       "plan_ssta: footstep " + std::to_string(k));
+    at[index(s.swing)] = s.target;
+  }
+  plan.planning_time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - clock_start)
+          .count();
+  return plan;
+}
+
+SwingSupportPoints adapt_swing(const SwingSupportPoints& points, const SwingEdit& edit,
+                               double foot_length) {
+  if (edit.mode == SwingMode::kNone) return points;
+  SwingSupportPoints p = points;
+  const Vector6d from = points.w.front(), to = points.w.back();
+  if (edit.mode == SwingMode::kAround) {
+    for (std::size_t i = 1; i + 1 < p.w.size(); ++i) p.w[i](1) += edit.shift;
+    p.validate(std::min(from(2), to(2)));
+    return p;
+  }
+  // Over: rise nearly straight up to the height before the toe reaches the box, cross it level,
+  // come down after the heel has left it. Toes down while rising (the ankle's flexion limit binds
+  // first on the rear foot), level across, toes slightly up before touch-down.
+  const double half = 0.5 * foot_length;
+  const double dx = to(0) - from(0);
+  const double x_rise = std::clamp(edit.x_begin - half, from(0) + 0.1 * dx, from(0) + 0.4 * dx);
+  const double x_fall = std::clamp(edit.x_end + half, from(0) + 0.6 * dx, from(0) + 0.9 * dx);
+  auto at = [&](double x, double z, double pitch) {
+    const double u = dx != 0.0 ? (x - from(0)) / dx : 0.5;
+    Vector6d w = from + u * (to - from);
+    w(0) = x;
+    w(2) = z;
+    w(4) = pitch;
+    return w;
+  };
+  p.s = {0.0, 0.25, 0.5, 0.75, 1.0};
+  p.w = {from, at(x_rise, edit.height, edit.pitch), at(0.5 * (from(0) + to(0)), edit.height + 0.01, 0.0),
+         at(x_fall, edit.height, -0.5 * edit.pitch), to};
+  p.validate(std::min(from(2), to(2)));
+  return p;
+}
+
+}  // namespace hurdle::walking

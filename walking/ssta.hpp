@@ -1,0 +1,105 @@
+#pragma once
+
+/// @file
+/// Step sequence and heuristic trajectory adaption (SSTA, seed paper section III-B): once per
+/// step, from each obstacle's gravity-aligned box, decide whether one foot steps beside it, both
+/// feet overcome it (stance feet a safety margin in front of and behind it; each swing foot over
+/// it or around it, by the box's aspect ratio) or it is too large, in which case the robot stops
+/// before it. Then place the footsteps and shift the swing feet's supporting points: raised to
+/// the box's height for a foot going over, shifted sideways by the overlap for a foot going
+/// around. The result only approximately avoids the obstacles; RCA does the rest.
+///
+/// Straight walks along +x of W from feet side by side at x = start_x (the seed's experiments).
+
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "geometry/bounding_box.hpp"
+#include "geometry/collision_environment.hpp"
+#include "geometry/ssv.hpp"
+#include "walking/footstep.hpp"
+#include "walking/step_planner.hpp"
+#include "walking/swing_trajectory.hpp"
+
+namespace hurdle::walking {
+
+/// An obstacle as walking sees it: an id and SSVs in W (the collision environment's input).
+struct Obstacle {
+  geometry::ObstacleId id = 0;
+  std::vector<geometry::Ssv> ssvs_W;
+};
+
+struct SstaOptions {
+  double safety_margin = 0.03;    ///< between a stance sole and an obstacle's box, in x [m]
+  double lateral_margin = 0.03;   ///< between a swing foot going around and the box, in y [m]
+  double over_clearance = 0.03;   ///< swing sole above the box's top when going over [m]
+  double max_over_height = 0.22;  ///< highest box top a swing foot goes over [m]
+  double max_around_shift = 0.15;  ///< largest sideways shift of a swing foot going around [m]
+  /// A foot goes around rather than over when its overlap with the box (the shift less the
+  /// lateral margin) is at most this [m], whatever the box's aspect ratio (a small sideways
+  /// shift is cheaper than lifting the foot).
+  double around_preferred_shift = 0.05;
+  double max_beside_shift = 0.12;     ///< largest lateral shift of the footholds of one foot [m]
+  double max_overcome_step = 0.52;    ///< longest step from in front of a box to behind it [m]
+  double overcome_step_time = 1.4;    ///< the steps over or around a box [s]
+  double over_pitch = 0.20;           ///< toes-down pitch while rising over a box [rad]
+  /// Legs straddling a tall box in double support lean over it: the stance feet stand farther
+  /// from it by shank_lean x (box top - lean_height) [-, m].
+  double shank_lean = 0.35, lean_height = 0.20;
+  /// Feet that both swing around a box between them stand this much wider in front of and behind
+  /// it (at most their shift), so that the legs straddle it [m].
+  double straddle_widening = 0.04;
+  void validate() const;              ///< throws std::invalid_argument naming the field
+};
+
+enum class ObstacleDecision { kNotInPath, kStepBeside, kOvercome, kTooLarge };
+enum class SwingMode { kNone, kOver, kAround };
+const char* to_string(ObstacleDecision d);
+const char* to_string(SwingMode m);
+
+/// SSTA's decision for one obstacle (or one group of obstacles too close to stand between).
+struct ObstaclePlan {
+  std::vector<geometry::ObstacleId> ids;  ///< the obstacles of the group (one, usually)
+  geometry::GravityAlignedBox box;         ///< of the group's SSVs
+  ObstacleDecision decision = ObstacleDecision::kNotInPath;
+  std::array<SwingMode, 2> swing{SwingMode::kNone, SwingMode::kNone};  ///< per foot (Side)
+  std::array<double, 2> shift{0.0, 0.0};  ///< lateral shift of each foot [m] (+ = left)
+  double over_height = 0.0;               ///< swing sole height over the box [m]
+  std::string reason;                     ///< why too large (empty otherwise)
+};
+
+/// How SSTA changes one footstep's swing.
+struct SwingEdit {
+  SwingMode mode = SwingMode::kNone;
+  double height = 0.0;  ///< kOver: sole height across the box [m]
+  double shift = 0.0;   ///< kAround: lateral shift of the interior supporting points [m]
+  double x_begin = 0.0, x_end = 0.0;  ///< the box's x range in W [m]
+  double pitch = 0.0;                 ///< kOver: toes-down pitch while rising [rad]
+  int obstacle = -1;                  ///< index into SstaPlan::obstacles
+};
+
+struct SstaPlan {
+  std::vector<Footstep> footsteps;
+  std::vector<SwingEdit> edits;  ///< one per footstep
+  std::vector<ObstaclePlan> obstacles;
+  bool stops_early = false;  ///< an obstacle is too large: the footsteps end before it
+  std::string stop_reason;
+  double planning_time_ms = 0.0;
+};
+
+/// Plans a straight walk of `distance` [m] along +x from feet side by side at x = start_x (sole
+/// centres at y = +-nominal_step_width / 2) with steps of at most `step_length`, around and over
+/// `obstacles`. Throws std::invalid_argument on bad arguments (NaN, negative distance).
+SstaPlan plan_ssta(double start_x, double distance, double step_length,
+                   std::span<const Obstacle> obstacles, const StepLimits& limits,
+                   const SstaOptions& options = {});
+
+/// The footstep's default supporting points changed by `edit` (unchanged for kNone). The ends
+/// stay; z never goes below the lower end.
+SwingSupportPoints adapt_swing(const SwingSupportPoints& points, const SwingEdit& edit,
+                               double foot_length);
+
+}  // namespace hurdle::walking
