@@ -349,7 +349,14 @@ SwingSupportPoints adapt_swing(const SwingSupportPoints& points, const SwingEdit
   SwingSupportPoints p = points;
   const Vector6d from = points.w.front(), to = points.w.back();
   if (edit.mode == SwingMode::kAround) {
-    for (std::size_t i = 1; i + 1 < p.w.size(); ++i) p.w[i](1) += edit.shift;
+    // The whole shift where the sole is beside the box, half of it before and after (a foot far
+    // behind its stance foot reaches sideways badly).
+    const double half = 0.5 * foot_length;
+    for (std::size_t i = 1; i + 1 < p.w.size(); ++i) {
+      const double x = p.w[i](0);
+      const bool beside = x + half > edit.x_begin && x - half < edit.x_end;
+      p.w[i](1) += (beside ? 1.0 : 0.5) * edit.shift;
+    }
     p.validate(std::min(from(2), to(2)));
     return p;
   }

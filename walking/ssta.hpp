@@ -51,7 +51,7 @@ struct SstaOptions {
   double shank_lean = 0.35, lean_height = 0.20;
   /// Feet that both swing around a box between them stand this much wider in front of and behind
   /// it (at most their shift), so that the legs straddle it [m].
-  double straddle_widening = 0.04;
+  double straddle_widening = 0.05;
   void validate() const;              ///< throws std::invalid_argument naming the field
 };
 

@@ -78,6 +78,7 @@ void WalkingOptions::validate() const {
   check_in_range(o, "foot_width [m]", foot_width, 0.01, 1.0);
   check_in_range(o, "torso_mass [kg]", torso_mass, 1e-3, 1e4);
   check_in_range(o, "leg_mass [kg]", leg_mass, 0.0, 1e4);
+  check_in_range(o, "leg_follow", leg_follow, 0.0, 1.0);
   for (int i = 0; i < 3; ++i) {
     const char* n[] = {"p_FLeg.x [m]", "p_FLeg.y [m]", "p_FLeg.z [m]"};
     check_in_range(o, n[i], p_FLeg(i), i == 2 ? 0.0 : -1.0, i == 2 ? com_height : 1.0);
@@ -135,6 +136,7 @@ void WalkingPatternGenerator::reset(const FootPose& left, const FootPose& right,
   }
   feet_end_ = {left, right};
   midpoint0_ = Eigen::Vector2d(0.5 * (left.x + right.x), 0.5 * (left.y + right.y));
+  hip_half_width_ = 0.5 * std::hypot(left.x - right.x, left.y - right.y);
   steps_.clear();
   swings_.clear();
   phases_.clear();
@@ -339,7 +341,22 @@ Eigen::Vector2d WalkingPatternGenerator::three_mass_zmp(
   const WalkingOptions& o = options_;
   const double ml = o.leg_mass, mt = o.torso_mass, M = mt + 2.0 * ml, g = o.gravity;
   Eigen::Vector3d l[2], ddl[2];
-  for (int f = 0; f < 2; ++f) {
+  if (o.leg_follow > 0.0) {
+    const double k = o.leg_follow;
+    // The stance width the hips sit over: the feet's lateral offset from the CoM when standing.
+    for (int f = 0; f < 2; ++f) {
+      const double yaw = feet[f].w(5);
+      const Eigen::Vector2d side(-std::sin(yaw), std::cos(yaw));
+      const Eigen::Vector2d hip = c + (f == 0 ? 1.0 : -1.0) * hip_half_width_ * side;
+      const Eigen::Vector2d r = Eigen::Rotation2Dd(yaw) * o.p_FLeg.head<2>();
+      const Eigen::Vector2d foot = feet[f].w.head<2>() + r;
+      l[f].head<2>() = foot + k * (hip - foot);
+      l[f].z() = o.p_FLeg.z() + (1.0 - k) * feet[f].w(2);
+      ddl[f].head<2>() = (1.0 - k) * feet[f].ddw.head<2>() + k * ddc;
+      ddl[f].z() = (1.0 - k) * feet[f].ddw(2);
+    }
+  }
+  for (int f = 0; f < 2 && o.leg_follow == 0.0; ++f) {
     const Eigen::Vector3d rpy = feet[f].w.tail<3>();
     // A vertical offset turned by yaw alone stays put (the usual flat foot): skip the rotation.
     const bool vertical =

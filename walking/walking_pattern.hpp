@@ -59,8 +59,13 @@ struct WalkingOptions {
   double foot_width = 0.14;   ///< [m]
   double torso_mass = 46.0;   ///< three-mass model [kg]
   double leg_mass = 7.0;      ///< each leg [kg]
-  /// Each leg's point mass relative to its sole frame F (moving with the foot) [m].
+  /// Each leg's point mass relative to its sole frame F when standing [m].
   Eigen::Vector3d p_FLeg{0.0, 0.0, 0.30};
+  /// How the leg's mass follows its foot: 0 moves it rigidly with the sole frame; k > 0 keeps it
+  /// the fraction k of the way from the foot towards the point under the hip (the CoM shifted by
+  /// half the stance width) and lifts it by (1 - k) of the foot's height, turning with the foot's
+  /// yaw only. A real leg's CoM moves about half as far as its foot: 0.5.
+  double leg_follow = 0.5;
   /// Correct the CoM for the three-mass model's ZMP error (dynamics filter); off: cart-table only.
   bool three_mass_correction = true;
   /// Passes of the correction, each a preview servo on the three-mass ZMP error left by the
@@ -164,6 +169,7 @@ class WalkingPatternGenerator {
   bool finished_ = false;
   int planned_phases_ = 0;
   Eigen::Vector2d midpoint0_;
+  double hip_half_width_ = 0.09;  // half the starting stance width: where the hips sit over
 
   std::vector<double> ref_x_, ref_y_;                    // ZMP reference, final samples
   std::vector<Eigen::Matrix<double, 3, 2>> cart_state_;  // pass-1 state at each sample
