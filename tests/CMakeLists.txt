@@ -54,4 +54,5 @@ hurdle_add_tests(walking
     walking/step_planner_test.cpp
     walking/support_polygon_test.cpp
     walking/swing_trajectory_test.cpp
-    walking/walking_pattern_test.cpp)
+    walking/walking_pattern_test.cpp
+    walking/avoidance_test.cpp)

@@ -13,6 +13,8 @@ namespace hurdle::walking {
 
 namespace {
 
+constexpr double kFloorBand = 0.02;  // [m]
+
 bool starts_with(const std::string& s, const std::string& prefix) {
   return s.rfind(prefix, 0) == 0;
 }
@@ -89,6 +91,7 @@ void Rca::reset() {
   de_.setZero();
   filtered_.setZero();
   returning_ = false;
+  last_clearance_ = 0.0;
 }
 
 double Rca::accumulate(const KinematicsData& kin, const geometry::CollisionResult& collision,
@@ -223,6 +226,9 @@ void Rca::apply(const KinematicsData& kin, const geometry::CollisionResult& coll
       const double v = std::clamp(target[i], -options_.max_speed, options_.max_speed);
       de_[i] = std::clamp(v, de_[i] - dv, de_[i] + dv);
     }
+    // Near the floor the modification does not push the sole down (the floor clamp below
+    // would stop it within a cycle: a jump of the foot's velocity).
+    if (last_clearance_ < kFloorBand) de_[2] = std::max(de_[2], 0.0);
     e_ += dt * de_;
   }
   // w1 = w0 + e_F for the swing sole (orientation: the rotation vector applied in W).
@@ -257,6 +263,7 @@ void Rca::apply(const KinematicsData& kin, const geometry::CollisionResult& coll
     if (!returning_) de_[2] = std::max(de_[2], 0.0);
     ++report.floor_clamps;
   }
+  last_clearance_ = lowest(X) - floor;
   report.active = true;
   report.returning = returning_;
   report.error = e_;

@@ -119,6 +119,7 @@ class Rca {
   int foot_ = -1;
   Vector6d e_ = Vector6d::Zero(), de_ = Vector6d::Zero(), filtered_ = Vector6d::Zero();
   bool returning_ = false;
+  double last_clearance_ = 0.0;  // of the modified sole's lowest corner above the floor
   Vector6d return_e0_ = Vector6d::Zero(), return_v0_ = Vector6d::Zero();
   double return_t_ = 0.0, return_T_ = 0.0;
 

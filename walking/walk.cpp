@@ -79,6 +79,15 @@ void WalkOptions::validate() const {
   pattern.validate();
   controller.validate();
   ssta.validate();
+  for (std::size_t i = 0; i < obstacle_events.size(); ++i) {
+    const ObstacleEvent& e = obstacle_events[i];
+    const std::string at = "WalkOptions: obstacle_events[" + std::to_string(i) + "]";
+    geometry::check_in_range(at.c_str(), "t [s]", e.t, 0.0, 1e6);
+    if (e.kind != ObstacleEvent::Kind::kRemove && e.obstacle.ssvs_W.empty()) {
+      throw std::invalid_argument(at + ": expected at least one SSV for obstacle " +
+                                  std::to_string(e.obstacle.id) + ", got none");
+    }
+  }
   geometry::check_in_range("WalkOptions", "stop_task_error", stop_task_error, 1e-6, 1.0);
   if (std::abs(pattern.sample_time - controller.dt) > 1e-12) {
     throw std::invalid_argument(
@@ -169,7 +178,26 @@ void run_cycles(const WalkingPatternGenerator& generator, RmrcController& contro
   cycle_times.reserve(samples.size());
   rep.completed = true;
   bool in_contact = false;
+  std::size_t next_event = 0;
+  std::vector<ObstacleEvent> events = options.obstacle_events;
+  std::stable_sort(events.begin(), events.end(),
+                   [](const ObstacleEvent& a, const ObstacleEvent& b) { return a.t < b.t; });
   for (const TaskSample& s : samples) {
+    for (; next_event < events.size() && events[next_event].t <= s.t + 1e-12; ++next_event) {
+      const ObstacleEvent& e = events[next_event];
+      switch (e.kind) {
+        case ObstacleEvent::Kind::kAdd:
+          controller.add_obstacle(e.obstacle.id, e.obstacle.ssvs_W);
+          log.obstacle_models.push_back(e.obstacle);
+          break;
+        case ObstacleEvent::Kind::kUpdate:
+          controller.update_obstacle(e.obstacle.id, e.obstacle.ssvs_W);
+          break;
+        case ObstacleEvent::Kind::kRemove:
+          controller.remove_obstacle(e.obstacle.id);
+          break;
+      }
+    }
     WalkSample w;
     w.t = s.t;
     w.ideal = to_task_reference(s);

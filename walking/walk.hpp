@@ -50,8 +50,19 @@ Avoidance avoidance_from_string(const std::string& s);
 /// The controller settings of RCA walks (RcaOptions enabled).
 ControllerOptions rca_controller_options();
 
+/// A change of the environment during a walk, applied at the first cycle at or after t: the
+/// obstacle is added, changed (its SSVs replaced) or removed. SSTA does not re-plan on it (the
+/// footsteps stay); RCA reacts from the next cycle.
+struct ObstacleEvent {
+  enum class Kind { kAdd, kUpdate, kRemove };
+  double t = 0.0;  ///< [s]
+  Kind kind = Kind::kAdd;
+  Obstacle obstacle;  ///< kRemove: only the id counts
+};
+
 struct WalkOptions {
   StepLimits limits = lola_step_limits();
+  std::vector<ObstacleEvent> obstacle_events;
   Avoidance avoidance = Avoidance::kBoth;
   SstaOptions ssta;
   WalkingOptions pattern;

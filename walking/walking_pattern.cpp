@@ -94,7 +94,11 @@ void WalkingOptions::validate() const {
 
 double WalkingOptions::cart_height() const {
   const double M = torso_mass + 2.0 * leg_mass;
-  return (M * com_height - 2.0 * leg_mass * p_FLeg.z()) / torso_mass;
+  const double torso_z = (M * com_height - 2.0 * leg_mass * p_FLeg.z()) / torso_mass;
+  // With legs following the CoM by leg_follow, the fraction f of the mass at the legs' height
+  // accelerates with it too: the height whose cart-table ZMP the three-mass ZMP follows.
+  const double f = 2.0 * leg_mass * leg_follow / M;
+  return torso_z * (1.0 - f) + f * p_FLeg.z();
 }
 
 namespace {

@@ -75,8 +75,9 @@ struct WalkingOptions {
   SwingShape swing_shape;
   /// Throws std::invalid_argument naming the setting, the expected range and the value.
   void validate() const;
-  /// The cart height of the preview control: the torso point's height when standing, so that
-  /// with the legs at rest the three-mass ZMP equals the cart-table ZMP.
+  /// The cart height of the preview control: with the legs at rest, the height at which the
+  /// three-mass ZMP equals the cart-table ZMP (the torso point's height when standing, lowered
+  /// towards the legs' by the share of their mass that follows the CoM, see leg_follow).
   double cart_height() const;
 };
 

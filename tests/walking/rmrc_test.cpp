@@ -120,6 +120,31 @@ TEST_F(Fixture, ControlCycleAllocatesNothing) {
   EXPECT_EQ(g_allocations.load(), 0);
 }
 
+TEST_F(Fixture, RcaCycleWithTenObstaclesAllocatesNothing) {
+  ControllerOptions rca = options;
+  rca.rca.enabled = true;
+  RmrcController c(model, collision, rca, initial, posture(model));
+  TaskReference r = standing(0.85);
+  c.settle(r);
+  // Ten boxes around the right foot, within the activation distance.
+  const Eigen::Vector3d foot = c.achieved().X_WF[1].translation();
+  for (int i = 0; i < 10; ++i) {
+    const double a = 0.6 * i;
+    const Eigen::Vector3d p = foot + Eigen::Vector3d(0.2 * std::cos(a), 0.2 * std::sin(a) - 0.05, 0.05);
+    c.add_obstacle(static_cast<geometry::ObstacleId>(i + 1),
+                   {geometry::Ssv::line(p, p + Eigen::Vector3d(0, 0.05, 0), 0.04)});
+  }
+  const SwingContext swing{1, 0.3, 0.5};
+  c.step(r, swing);
+  ASSERT_GT(c.self_collision().pairs_evaluated, 10);
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < 100; ++k) c.step(r, swing);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_GT(c.step(r, swing).rca.active_pairs, 0);
+}
+
 TEST_F(Fixture, ANanReferenceStopsSafely) {
   RmrcController c(model, collision, options, initial, posture(model));
   c.settle(standing(0.85));

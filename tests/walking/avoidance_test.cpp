@@ -1,0 +1,357 @@
+// SSTA and RCA (the seed paper's sections III-B and III-C): the collision cost and the RCA
+// gradient against finite differences, the projection into the swing foot's coordinates only,
+// the overshoot-free return to the planned foothold, each SSTA decision, and whole walks among
+// the paper's obstacles (checked with the SSV distances of the collision model) and bad ones.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "tests/walking/walk_util.hpp"
+#include "walking/collision_cost.hpp"
+#include "walking/rca.hpp"
+#include "walking/rmrc.hpp"
+#include "walking/ssta.hpp"
+#include "walking/walk.hpp"
+
+namespace hurdle::walking {
+namespace {
+
+using Eigen::Vector3d;
+using geometry::Ssv;
+using ::testing::HasSubstr;
+
+// The paper's models, placed as the built-in scenes place them (datasets/scene.cpp).
+Obstacle exp1_model(double x = 1.2) {
+  return {1, {Ssv::line({x, -0.217 - 0.175, 0.07}, {x, -0.217 + 0.175, 0.07}, 0.10)}};
+}
+Obstacle exp2_model(double x = 1.2) {
+  return {2, {Ssv::triangle({x, -0.085, 0.0}, {x, 0.045, 0.0}, {x, -0.02, 0.30}, 0.045)}};
+}
+
+TEST(CollisionCost, SlopeAndCurvatureAreTheDerivativesAcrossThePieces) {
+  for (double tc : {0.0, 0.3, 0.5, 0.8}) {
+    const CollisionCost c{0.08, 1.5, tc};
+    EXPECT_NEAR(c.slope(0.0), -1.5, 1e-12) << tc;
+    for (double d = -0.05; d < 0.1; d += 0.00137) {
+      const double h = 1e-6;
+      EXPECT_NEAR(c.slope(d), (c.value(d + h) - c.value(d - h)) / (2 * h), 1e-6) << tc << " " << d;
+      EXPECT_NEAR(c.curvature(d), (c.slope(d + h) - c.slope(d - h)) / (2 * h), 1e-4)
+          << tc << " " << d;
+    }
+    // Continuous value, slope and curvature where the pieces join.
+    for (double d : {tc * 0.08, 0.08}) {
+      const double e = 1e-9;
+      EXPECT_NEAR(c.value(d - e), c.value(d + e), 1e-8);
+      EXPECT_NEAR(c.slope(d - e), c.slope(d + e), 1e-7);
+      EXPECT_NEAR(c.curvature(d - e), c.curvature(d + e), 1e-5);
+    }
+    EXPECT_EQ(c.value(0.08), 0.0);
+    EXPECT_EQ(c.slope(0.2), 0.0);
+    EXPECT_GT(c.value(-0.05), c.value(0.0));  // penetration costs more
+  }
+  EXPECT_THROW(CollisionCost({0.0, 1.0, 0.0}).validate("t"), std::invalid_argument);
+  EXPECT_THROW(CollisionCost({0.05, 1.0, 1.0}).validate("t"), std::invalid_argument);
+}
+
+// A posture with the right foot lifted near the exp1 obstacle, and the collision result.
+struct RcaFixture : ::testing::Test {
+  const RobotModel& model = test::lola();
+  const CollisionModel& collision = test::lola_collision();
+  RobotState state;
+  geometry::CollisionEnvironment env;
+  RcaFixture() {
+    state.q = nominal_posture(model);
+    state.q[model.joint_index("right_hip_flexion")] = -0.9;
+    state.q[model.joint_index("right_knee")] = 1.3;
+    state.X_WB.translation() = Vector3d(1.0, 0.0, 0.86);
+    geometry::CollisionEnvironment::Options o;
+    o.culling = false;
+    o.self_activation_distance = 0.05;
+    env = collision.make_environment(o);
+    // Skewed against the foot's edges: with parallel edges the distance has a kink under a
+    // rotation of the leg (the closest points jump along them), and no derivative to compare.
+    env.add_obstacle(1, {Ssv::line({1.12, -0.40, 0.06}, {1.26, -0.02, 0.09}, 0.10)});
+  }
+  double cost(Rca& rca, const RobotState& s, Eigen::VectorXd* g) {
+    KinematicsData kin(model);
+    forward_kinematics(model, s, kin);
+    std::vector<Eigen::Isometry3d> X(collision.segments.size());
+    for (std::size_t i = 0; i < X.size(); ++i) X[i] = kin.X_WB[collision.segments[i].body];
+    geometry::CollisionResult r;
+    env.evaluate(X, r);
+    return rca.evaluate_cost(kin, r, index(Side::kRight), s.q, g);
+  }
+};
+
+TEST_F(RcaFixture, GradientMatchesFiniteDifferences) {
+  RcaOptions o;
+  o.enabled = true;
+  o.obstacle.activation_distance = 0.3;  // every leg segment near the box contributes
+  o.limit_buffer = 0.8;                  // and several joints' limit costs
+  Rca rca(model, collision, o, Eigen::VectorXd::Ones(model.dof()));
+  Eigen::VectorXd g;
+  const double H = cost(rca, state, &g);
+  ASSERT_GT(H, 0.0);
+  int checked = 0;
+  for (int j = 0; j < model.joint_count(); ++j) {
+    const double h = 1e-6;
+    RobotState p = state, m = state;
+    p.q[j] += h;
+    m.q[j] -= h;
+    const double fd = (cost(rca, p, nullptr) - cost(rca, m, nullptr)) / (2 * h);
+    EXPECT_NEAR(g[6 + j], fd, 1e-5 * std::max(1.0, std::abs(fd))) << model.joint(j).name;
+    checked += std::abs(fd) > 1e-6;
+  }
+  EXPECT_GE(checked, 4);  // not a test of zeros
+}
+
+TEST_F(RcaFixture, ProjectsIntoTheSwingFootOnlyAndPushesItAway) {
+  ControllerOptions c;
+  c.rca.enabled = true;
+  RmrcController controller(model, collision, c, state, nominal_posture(model));
+  controller.add_obstacle(1, exp1_model().ssvs_W);
+  TaskReference ideal = controller.achieved();  // hold the current pose as w0
+  const double d0 = controller.self_collision().closest_obstacle_pair()->closest.distance;
+  ASSERT_LT(d0, c.rca.obstacle.activation_distance);
+  SwingContext swing{index(Side::kRight), 0.5, 0.3};
+  for (int k = 0; k < 20; ++k) controller.step(ideal, swing);
+  const TaskReference& w1 = controller.modified_reference();
+  // Untouched: the stance foot, the CoM and the torso.
+  EXPECT_TRUE(w1.X_WF[0].isApprox(ideal.X_WF[0], 0.0));
+  EXPECT_EQ(w1.p_WCm, ideal.p_WCm);
+  EXPECT_EQ(w1.R_WT, ideal.R_WT);
+  EXPECT_EQ(w1.v_WF[0], ideal.v_WF[0]);
+  // The swing foot moved and the obstacle is farther.
+  EXPECT_GT((w1.X_WF[1].translation() - ideal.X_WF[1].translation()).norm(), 1e-3);
+  const double d1 = controller.self_collision().closest_obstacle_pair()->closest.distance;
+  EXPECT_GT(d1, d0);
+}
+
+const WalkLog& exp1_walk() {
+  static const WalkLog log = [] {
+    WalkOptions o;
+    o.controller = rca_controller_options();
+    return run_obstacle_walk(test::lola(), test::lola_collision(), 2.4, 0.3, {exp1_model()}, o);
+  }();
+  return log;
+}
+const WalkLog& exp2_walk() {
+  static const WalkLog log = [] {
+    WalkOptions o;
+    o.controller = rca_controller_options();
+    return run_obstacle_walk(test::lola(), test::lola_collision(), 2.4, 0.3, {exp2_model()}, o);
+  }();
+  return log;
+}
+
+// No sole corner (toe and heel of a pitched foot too) below the floor; every value finite.
+void expect_sane(const WalkLog& log) {
+  for (const WalkSample& w : log.samples) {
+    for (int f = 0; f < 2; ++f) {
+      ASSERT_TRUE(w.achieved.X_WF[f].matrix().allFinite()) << w.t;
+      ASSERT_TRUE(w.modified.X_WF[f].matrix().allFinite()) << w.t;
+      for (double sx : {-0.11, 0.11}) {
+        for (double sy : {-0.07, 0.07}) {
+          ASSERT_GT((w.achieved.X_WF[f] * Vector3d(sx, sy, 0)).z(), -1e-3)
+              << "sole corner below the floor at t = " << w.t;
+        }
+      }
+    }
+  }
+  for (const RobotState& s : log.states) ASSERT_TRUE(s.q.allFinite());
+}
+
+TEST(Avoidance, Exp1RightFootOverLeftFootAroundWithoutContact) {
+  const WalkLog& log = exp1_walk();
+  const WalkReport& r = log.report;
+  ASSERT_TRUE(r.completed) << r.stop_reason;
+  ASSERT_EQ(log.obstacles.size(), 1u);
+  const ObstaclePlan& op = log.obstacles[0];
+  EXPECT_EQ(op.decision, ObstacleDecision::kOvercome);
+  EXPECT_EQ(op.swing[index(Side::kRight)], SwingMode::kOver);
+  EXPECT_EQ(op.swing[index(Side::kLeft)], SwingMode::kAround);
+  EXPECT_NEAR(op.shift[index(Side::kLeft)], 0.038 + SstaOptions{}.lateral_margin, 2e-3);
+  EXPECT_GT(r.min_clearance_m, 0.0);  // SSV distances of the collision model
+  EXPECT_EQ(r.contact_cycles, 0);
+  EXPECT_GT(r.max_swing_height_m[index(Side::kRight)], 0.17);  // over the paper's SSV top
+  EXPECT_TRUE(r.reached_goal);
+  EXPECT_LT(r.max_task_error_m, 5e-3);
+  // Both feet end beyond the obstacle.
+  for (int f = 0; f < 2; ++f) EXPECT_GT(log.samples.back().achieved.X_WF[f].translation().x(), 1.4);
+  expect_sane(log);
+}
+
+TEST(Avoidance, Exp2BothFeetAroundWithoutContact) {
+  const WalkLog& log = exp2_walk();
+  const WalkReport& r = log.report;
+  ASSERT_TRUE(r.completed) << r.stop_reason;
+  ASSERT_EQ(log.obstacles.size(), 1u);
+  EXPECT_EQ(log.obstacles[0].decision, ObstacleDecision::kOvercome);
+  EXPECT_EQ(log.obstacles[0].swing[0], SwingMode::kAround);
+  EXPECT_EQ(log.obstacles[0].swing[1], SwingMode::kAround);
+  EXPECT_GT(log.obstacles[0].shift[0], 0.0);  // left foot to the left
+  EXPECT_LT(log.obstacles[0].shift[1], 0.0);  // right foot to the right
+  EXPECT_GT(r.min_clearance_m, 0.0);
+  EXPECT_EQ(r.collisions, 0);
+  expect_sane(log);
+}
+
+TEST(Avoidance, WithoutAvoidanceTheSameWalkCollides) {
+  WalkOptions o;
+  o.avoidance = Avoidance::kNone;
+  const WalkLog log =
+      run_obstacle_walk(test::lola(), test::lola_collision(), 2.4, 0.3, {exp1_model()}, o);
+  EXPECT_LT(log.report.min_clearance_m, 0.0);
+  EXPECT_GE(log.report.collisions, 1);
+  EXPECT_GT(log.report.contact_cycles, 0);
+  EXPECT_THAT(log.report.closest_link, HasSubstr("_"));  // a named link
+}
+
+// RCA's return (equation 14): from its start to touch-down each coordinate of e_F = w1 - w0
+// keeps its sign (no overshoot) and is zero at touch-down: the foot lands on the foothold.
+TEST(Avoidance, ModificationReturnsToZeroWithoutOvershootByTouchDown) {
+  const WalkLog& log = exp1_walk();
+  int returns = 0;
+  Eigen::Matrix<double, 3, 1> start = Eigen::Vector3d::Zero();
+  bool returning = false;
+  for (std::size_t k = 0; k + 1 < log.samples.size(); ++k) {
+    const WalkSample& w = log.samples[k];
+    if (w.cycle.rca.returning && !returning) start = w.cycle.rca.error.head<3>(), ++returns;
+    returning = w.cycle.rca.returning;
+    if (returning) {
+      const Eigen::Vector3d e = w.cycle.rca.error.head<3>();
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_GE(e[i] * start[i], -1e-12) << "overshoot at t = " << w.t;
+      }
+    }
+    // Touch-down: the first double-support sample after a swing tracks w0 again.
+    if (!w.double_support && log.samples[k + 1].double_support) {
+      EXPECT_LT(w.cycle.rca.error.norm(), 1e-3) << w.t;
+      const WalkSample& n = log.samples[k + 1];
+      for (int f = 0; f < 2; ++f) {
+        EXPECT_LT((n.modified.X_WF[f].translation() - n.ideal.X_WF[f].translation()).norm(), 1e-12);
+      }
+    }
+  }
+  EXPECT_GE(returns, 4);
+}
+
+StepLimits limits() { return lola_step_limits(); }
+
+TEST(Ssta, StepsBesideAnObstacleInOneFootsPath) {
+  // A 6 cm ball between the feet's paths, reaching 6 cm into the left one's.
+  const Obstacle cube{7, {Ssv::point({1.0, 0.05, 0.03}, 0.03)}};
+  const SstaPlan plan = plan_ssta(0.0, 2.0, 0.3, std::span(&cube, 1), limits());
+  ASSERT_EQ(plan.obstacles.size(), 1u);
+  EXPECT_EQ(plan.obstacles[0].decision, ObstacleDecision::kStepBeside);
+  EXPECT_EQ(plan.obstacles[0].swing[index(Side::kLeft)], SwingMode::kAround);
+  EXPECT_GT(plan.obstacles[0].shift[index(Side::kLeft)], 0.0);  // outwards, away from it
+  EXPECT_FALSE(plan.stops_early);
+  // No left foothold overlaps the obstacle's box.
+  const geometry::GravityAlignedBox& b = plan.obstacles[0].box;
+  for (const Footstep& s : plan.footsteps) {
+    if (s.swing != Side::kLeft) continue;
+    const bool x_overlap = std::abs(s.target.x - b.center.x()) < 0.11 + 0.5 * b.size.x();
+    const bool y_overlap = std::abs(s.target.y - b.center.y()) < 0.07 + 0.5 * b.size.y();
+    EXPECT_FALSE(x_overlap && y_overlap) << s.target.x << " " << s.target.y;
+  }
+}
+
+TEST(Ssta, TooLargeObstacleStopsTheRobotInFrontOfItAndSaysWhy) {
+  // A wall 0.8 m high and 1.2 m wide across the path.
+  const Obstacle wall{3, {Ssv::triangle({1.5, -0.6, 0.0}, {1.5, 0.6, 0.0}, {1.5, 0.6, 0.8}, 0.05),
+                          Ssv::triangle({1.5, -0.6, 0.0}, {1.5, 0.6, 0.8}, {1.5, -0.6, 0.8}, 0.05)}};
+  const SstaPlan plan = plan_ssta(0.0, 3.0, 0.3, std::span(&wall, 1), limits());
+  ASSERT_EQ(plan.obstacles.size(), 1u);
+  EXPECT_EQ(plan.obstacles[0].decision, ObstacleDecision::kTooLarge);
+  EXPECT_TRUE(plan.stops_early);
+  EXPECT_THAT(plan.stop_reason, ::testing::AnyOf(HasSubstr("too high"), HasSubstr("too deep")));
+  EXPECT_THAT(plan.stop_reason, HasSubstr("obstacle 3"));
+  const double front = plan.obstacles[0].box.center.x() - 0.5 * plan.obstacles[0].box.size.x();
+  for (const Footstep& s : plan.footsteps) EXPECT_LE(s.target.x + 0.11, front - 0.03 + 1e-9);
+  // And walked: the robot stands in front of it, no contact.
+  WalkOptions o;
+  o.controller = rca_controller_options();
+  const WalkLog log = run_obstacle_walk(test::lola(), test::lola_collision(), 3.0, 0.3, {wall}, o);
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_FALSE(log.report.reached_goal);
+  EXPECT_GT(log.report.min_clearance_m, 0.0);
+  expect_sane(log);
+}
+
+TEST(Ssta, TooDeepObstacleIsTooLarge) {
+  const Obstacle deep{4, {Ssv::line({1.2, 0.0, 0.05}, {1.8, 0.0, 0.05}, 0.2)}};
+  const SstaPlan plan = plan_ssta(0.0, 3.0, 0.3, std::span(&deep, 1), limits());
+  ASSERT_EQ(plan.obstacles.size(), 1u);
+  EXPECT_EQ(plan.obstacles[0].decision, ObstacleDecision::kTooLarge);
+  EXPECT_THAT(plan.obstacles[0].reason, HasSubstr("too deep"));
+}
+
+TEST(Ssta, ObstaclesOutsideThePathChangeNothingAndBadInputIsRefused) {
+  const Obstacle aside{5, {Ssv::point({1.0, 1.0, 0.1}, 0.1)}};
+  const SstaPlan with = plan_ssta(0.0, 2.0, 0.3, std::span(&aside, 1), limits());
+  const SstaPlan without = plan_ssta(0.0, 2.0, 0.3, {}, limits());
+  ASSERT_EQ(with.footsteps.size(), without.footsteps.size());
+  EXPECT_TRUE(with.obstacles.empty());
+  EXPECT_THROW(plan_ssta(0.0, std::nan(""), 0.3, {}, limits()), std::invalid_argument);
+  EXPECT_THROW(plan_ssta(0.0, -1.0, 0.3, {}, limits()), std::invalid_argument);
+  const Obstacle empty{6, {}};
+  EXPECT_THROW(plan_ssta(0.0, 2.0, 0.3, std::span(&empty, 1), limits()), std::invalid_argument);
+}
+
+TEST(Ssta, SwingOverRisesToTheHeightAndKeepsTheEnds) {
+  SwingSupportPoints p = make_swing_points(Vector6d::Zero(), (Vector6d() << 0.48, 0, 0, 0, 0, 0).finished(),
+                                           0.05, 1.2);
+  SwingEdit e;
+  e.mode = SwingMode::kOver;
+  e.height = 0.2;
+  e.x_begin = 0.14;
+  e.x_end = 0.34;
+  e.pitch = 0.2;
+  const SwingTrajectory t(adapt_swing(p, e, 0.22));
+  EXPECT_TRUE(t.points().w.front().isApprox(p.w.front()));
+  EXPECT_TRUE(t.points().w.back().isApprox(p.w.back()));
+  // Level at the height while any part of the sole is over the box.
+  for (double tau = 0; tau <= 1.2; tau += 0.002) {
+    Vector6d w;
+    t.evaluate(tau, &w, nullptr, nullptr);
+    ASSERT_GE(w(2), -1e-12);
+    if (w(0) + 0.11 > e.x_begin + 0.02 && w(0) - 0.11 < e.x_end - 0.02) EXPECT_GT(w(2), 0.15) << tau;
+  }
+}
+
+TEST(Avoidance, AnObstacleAppearingMidSwingIsAvoidedOrReportedNeverNaN) {
+  // A low bar appears under the right foot's swing path at 0.05 s into a swing.
+  WalkOptions o;
+  o.controller = rca_controller_options();
+  const std::vector<Footstep> steps = test::footsteps({WalkCommand::walk_steps(1.2, 0.3)}, limits());
+  WalkLog plan = walk_footsteps(test::lola(), test::lola_collision(), steps, {}, {}, o);
+  double t_swing = -1.0;
+  for (const WalkSample& w : plan.samples) {
+    if (!w.double_support && w.step == 2) {
+      t_swing = w.t;
+      break;
+    }
+  }
+  ASSERT_GT(t_swing, 0.0);
+  const double x_mid = 0.5 * (steps[0].target.x + steps[2].target.x);
+  const Footstep& s2 = steps[2];
+  ObstacleEvent e;
+  e.t = t_swing + 0.05;
+  // Across the right foot's path only (the left foot stands beside it).
+  e.obstacle = {9, {Ssv::line({x_mid, s2.target.y - 0.06, 0.0}, {x_mid, s2.target.y + 0.04, 0.0}, 0.02)}};
+  o.obstacle_events = {e};
+  const WalkLog log = walk_footsteps(test::lola(), test::lola_collision(), steps, {}, {}, o);
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_GT(log.report.max_rca_shift_m[index(Side::kRight)], 1e-3);  // RCA reacted to it
+  EXPECT_EQ(log.report.collisions, 0) << "min clearance " << log.report.min_clearance_m << " at "
+                                       << log.report.closest_t << " s, "
+                                       << log.report.closest_link;
+  expect_sane(log);
+}
+
+}  // namespace
+}  // namespace hurdle::walking
