@@ -1,6 +1,12 @@
+find_package(PkgConfig REQUIRED)
+# PLplot's CMake package references bindings Debian ships separately; its pkg-config file is
+# complete.
+pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++)
+
 hurdle_add_module(pipeline
   obstacle_models.cpp
+  figures.cpp
 )
 target_link_libraries(hurdle_pipeline
   PUBLIC hurdle::geometry hurdle::datasets hurdle::walking
-  PRIVATE hurdle::perception)
+  PRIVATE hurdle::perception PkgConfig::PLPLOTCXX)

@@ -17,6 +17,7 @@ packages=(
   nlohmann-json3-dev
   libcli11-dev
   liburdfdom-dev
+  libplplot-dev plplot-driver-cairo
 )
 
 missing=()

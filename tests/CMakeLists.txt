@@ -56,3 +56,8 @@ hurdle_add_tests(walking
     walking/swing_trajectory_test.cpp
     walking/walking_pattern_test.cpp
     walking/avoidance_test.cpp)
+
+hurdle_add_tests(pipeline
+  SOURCES
+    pipeline/pipeline_test.cpp
+  LIBS opencv_core opencv_imgcodecs)

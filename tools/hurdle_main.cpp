@@ -13,6 +13,7 @@
 #include "perception/obstacle_detector.hpp"
 #include "perception/report.hpp"
 #include "perception/tracker.hpp"
+#include "pipeline/figures.hpp"
 #include "pipeline/obstacle_models.hpp"
 #include "geometry/bounding_box.hpp"
 #include "walking/walk.hpp"
@@ -100,7 +101,9 @@ int run_walk_command(const std::string& scene_name, int steps, double step_lengt
               r.cycle_time_us, r.cycle_time_max_us, r.rca_cycle_time_us, r.planning_time_ms);
   if (!out.empty()) {
     w::write_walk(log, model, out);
-    std::printf("wrote %s/trajectories.csv, joints.csv, report.json\n", out.c_str());
+    hurdle::pipeline::write_walk_figures(log, out);
+    std::printf("wrote %s/trajectories.csv, joints.csv, report.json, fig3.png, fig4.png\n",
+                out.c_str());
   }
   return r.completed ? 0 : 2;
 }

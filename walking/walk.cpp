@@ -213,6 +213,11 @@ void run_cycles(const WalkingPatternGenerator& generator, RmrcController& contro
     w.cycle_time_us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     w.modified = controller.modified_reference();
+    // Culled pairs report a lower bound of their distance: the least over all pairs bounds the
+    // clearance from below even when none was evaluated.
+    for (const geometry::PairDistance& p : controller.self_collision().obstacle_pairs) {
+      w.min_obstacle_distance = std::min(w.min_obstacle_distance, p.closest.distance);
+    }
     if (const geometry::PairDistance* p = controller.self_collision().closest_obstacle_pair()) {
       // The state the cycle started from was measured before the step; after it the result
       // belongs to the new state, which the next sample reports.

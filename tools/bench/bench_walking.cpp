@@ -117,6 +117,22 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
     std::printf("  one 2 ms cycle                                  %8.2f us   target < 20 us: %s\n",
                 cycle / 1e3, cycle < 2e4 ? "met" : "MISSED");
   }
+  const double rca = reporter.ns("rca_cycle_10_obstacles");
+  if (rca > 0) {
+    std::printf("  one cycle with RCA, 10 obstacles near the foot  %8.2f us   target < 30 us: %s",
+                rca / 1e3, rca < 3e4 ? "met" : "MISSED");
+    if (cycle > 0) std::printf("   (%.2fx the plain cycle)", rca / cycle);
+    std::printf("\n");
+  }
+  const double ssta = reporter.ns("ssta_exp1"), one = reporter.ns("ssta_one_step");
+  if (ssta > 0) {
+    std::printf("\nSSTA:\n  exp1 walk (decision, 11 footsteps, checks)      %8.2f us   target < 1000 us: %s\n",
+                ssta / 1e3, ssta < 1e6 ? "met" : "MISSED");
+  }
+  if (one > 0) {
+    std::printf("  one step's swing over a box (points + quintic)  %8.2f us   target < 1000 us: %s\n",
+                one / 1e3, one < 1e6 ? "met" : "MISSED");
+  }
 }
 
 }  // namespace

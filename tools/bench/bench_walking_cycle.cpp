@@ -4,6 +4,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <span>
 #include <vector>
 
 #include "walking/walk.hpp"
@@ -61,6 +63,81 @@ void control_cycle(benchmark::State& state) {
       benchmark::Counter(active, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(control_cycle)->Unit(benchmark::kMicrosecond);
+
+// One control cycle with RCA: the right foot swings among ten obstacles near it (line-SSVs
+// around the foot, all inside the robot's bounding line and most within the activation
+// distance), so every obstacle pair is evaluated and the gradient projected each cycle.
+void rca_cycle_10_obstacles(benchmark::State& state) {
+  const Lola& l = lola();
+  RobotState initial;
+  initial.q = nominal_posture(l.model);
+  ControllerOptions options;
+  options.rca.enabled = true;
+  RmrcController controller(l.model, l.collision, options, initial, initial.q);
+  const TaskReference still = l.walk.front();
+  controller.settle(still);
+  const Eigen::Vector3d foot = controller.achieved().X_WF[1].translation();
+  for (int i = 0; i < 10; ++i) {
+    const double a = 0.6 * i;
+    const Eigen::Vector3d p =
+        foot + Eigen::Vector3d(0.2 * std::cos(a), 0.2 * std::sin(a) - 0.05, 0.05);
+    controller.add_obstacle(static_cast<geometry::ObstacleId>(i + 1),
+                            {geometry::Ssv::line(p, p + Eigen::Vector3d(0, 0.05, 0), 0.04)});
+  }
+  const RobotState start = controller.state();
+  const SwingContext swing{1, 0.3, 0.5};
+  int active = 0, evaluated = 0, k = 0;
+  for (auto _ : state) {
+    const CycleReport& r = controller.step(still, swing);
+    active += r.rca.active_pairs;
+    evaluated += controller.self_collision().pairs_evaluated;
+    benchmark::DoNotOptimize(r.position_error);
+    if (++k == 200) {  // stay near the obstacles
+      k = 0;
+      state.PauseTiming();
+      controller.set_state(start);
+      controller.reset_rca();
+      state.ResumeTiming();
+    }
+  }
+  state.counters["active_obstacle_pairs"] =
+      benchmark::Counter(active, benchmark::Counter::kAvgIterations);
+  state.counters["pairs_evaluated"] =
+      benchmark::Counter(evaluated, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(rca_cycle_10_obstacles)->Unit(benchmark::kMicrosecond);
+
+// SSTA for a walk past the seed's exp1 obstacle: the decision, the footsteps and their checks.
+void ssta_exp1(benchmark::State& state) {
+  const Obstacle box{1, {geometry::Ssv::line({1.2, -0.392, 0.07}, {1.2, -0.042, 0.07}, 0.10)}};
+  const StepLimits limits = lola_step_limits();
+  std::size_t steps = 0;
+  for (auto _ : state) {
+    const SstaPlan plan = plan_ssta(0.0, 2.4, 0.3, std::span(&box, 1), limits);
+    steps = plan.footsteps.size();
+    benchmark::DoNotOptimize(plan.footsteps.data());
+  }
+  state.counters["footsteps"] = static_cast<double>(steps);
+}
+BENCHMARK(ssta_exp1)->Unit(benchmark::kMicrosecond);
+
+// SSTA for one step and the pattern of that step's swing adapted (adapt_swing + the quintic).
+void ssta_one_step(benchmark::State& state) {
+  Vector6d from = Vector6d::Zero(), to = Vector6d::Zero();
+  to(0) = 0.48;
+  const SwingSupportPoints points = make_swing_points(from, to, 0.05, 1.2);
+  SwingEdit e;
+  e.mode = SwingMode::kOver;
+  e.height = 0.2;
+  e.x_begin = 0.14;
+  e.x_end = 0.34;
+  e.pitch = 0.2;
+  for (auto _ : state) {
+    const SwingTrajectory t(adapt_swing(points, e, 0.22));
+    benchmark::DoNotOptimize(t.points().w.data());
+  }
+}
+BENCHMARK(ssta_one_step)->Unit(benchmark::kMicrosecond);
 
 void forward_kinematics_only(benchmark::State& state) {
   const Lola& l = lola();
