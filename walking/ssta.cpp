@@ -79,6 +79,7 @@ void SstaOptions::validate() const {
   check_in_range(o, "shank_lean", shank_lean, 0.0, 2.0);
   check_in_range(o, "lean_height [m]", lean_height, 0.0, 2.0);
   check_in_range(o, "straddle_widening [m]", straddle_widening, 0.0, 0.2);
+  check_in_range(o, "over_landing_margin [m]", over_landing_margin, 0.0, 0.3);
 }
 
 SstaPlan plan_ssta(double start_x, double distance, double step_length,
@@ -285,7 +286,14 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
     const Footprint& g = groups[i];
     if (op.decision == ObstacleDecision::kStepBeside) continue;
     const double mx = m + lean_margin(g.top);
-    const double x_before = g.x0 - mx - 0.5 * fl, x_after = g.x1 + mx + 0.5 * fl;
+    const double x_before = g.x0 - mx - 0.5 * fl;
+    double x_after = g.x1 + mx + 0.5 * fl;
+    // A foot going over needs room to come down behind the box: land farther, as far as the
+    // longest step allows.
+    if (op.swing[0] == SwingMode::kOver || op.swing[1] == SwingMode::kOver) {
+      x_after += std::clamp(options.max_overcome_step - (x_after - x_before), 0.0,
+                            options.over_landing_margin);
+    }
     if (op.decision == ObstacleDecision::kTooLarge) {
       approach(std::min(x_before, goal));
       plan.stops_early = true;
@@ -362,7 +370,8 @@ SwingSupportPoints adapt_swing(const SwingSupportPoints& points, const SwingEdit
   }
   // Over: rise nearly straight up to the height before the toe reaches the box, cross it level,
   // come down after the heel has left it. Toes down while rising (the ankle's flexion limit binds
-  // first on the rear foot), level across, toes slightly up before touch-down.
+  // first on the rear foot), level across and while coming down (a raised toe lowers the heel
+  // onto the box's back edge).
   const double half = 0.5 * foot_length;
   const double dx = to(0) - from(0);
   const double x_rise = std::clamp(edit.x_begin - half, from(0) + 0.1 * dx, from(0) + 0.4 * dx);
@@ -376,8 +385,8 @@ SwingSupportPoints adapt_swing(const SwingSupportPoints& points, const SwingEdit
     return w;
   };
   p.s = {0.0, 0.25, 0.5, 0.75, 1.0};
-  p.w = {from, at(x_rise, edit.height, edit.pitch), at(0.5 * (from(0) + to(0)), edit.height + 0.01, 0.0),
-         at(x_fall, edit.height, -0.5 * edit.pitch), to};
+  p.w = {from, at(x_rise, edit.height, edit.pitch),
+         at(0.5 * (from(0) + to(0)), edit.height + 0.01, 0.0), at(x_fall, edit.height, 0.0), to};
   p.validate(std::min(from(2), to(2)));
   return p;
 }

@@ -36,7 +36,7 @@ struct SstaOptions {
   double safety_margin = 0.03;    ///< between a stance sole and an obstacle's box, in x [m]
   double lateral_margin = 0.03;   ///< between a swing foot going around and the box, in y [m]
   double over_clearance = 0.03;   ///< swing sole above the box's top when going over [m]
-  double max_over_height = 0.22;  ///< highest box top a swing foot goes over [m]
+  double max_over_height = 0.26;  ///< highest box top a swing foot goes over [m]
   double max_around_shift = 0.15;  ///< largest sideways shift of a swing foot going around [m]
   /// A foot goes around rather than over when its overlap with the box (the shift less the
   /// lateral margin) is at most this [m], whatever the box's aspect ratio (a small sideways
@@ -52,6 +52,9 @@ struct SstaOptions {
   /// Feet that both swing around a box between them stand this much wider in front of and behind
   /// it (at most their shift), so that the legs straddle it [m].
   double straddle_widening = 0.05;
+  /// A foot going over lands this much farther behind the box (room to come down), within
+  /// max_overcome_step [m].
+  double over_landing_margin = 0.05;
   void validate() const;              ///< throws std::invalid_argument naming the field
 };
 

@@ -239,6 +239,35 @@ TEST(Avoidance, ModificationReturnsToZeroWithoutOvershootByTouchDown) {
   EXPECT_GE(returns, 4);
 }
 
+// An 8 cm deep, 35 cm wide box of height h where exp1's stands, enclosed exactly by two
+// triangle-SSVs over its mid-plane (radius half its depth).
+Obstacle box_8cm(double h) {
+  const Vector3d a(1.2, -0.392, 0.0), b(1.2, -0.042, 0.0), c(1.2, -0.042, h), d(1.2, -0.392, h);
+  return {11, {Ssv::triangle(a, b, c, 0.04), Ssv::triangle(a, c, d, 0.04)}};
+}
+
+// The highest 8 cm deep box stepped over: 22 cm (its SSV top 26 cm, SstaOptions::max_over_height);
+// 24 cm is too large and the robot stops in front of it.
+TEST(Avoidance, StepsOverA22cmBoxAndStopsBeforeA24cmOne) {
+  WalkOptions o;
+  o.controller = rca_controller_options();
+  const WalkLog over =
+      run_obstacle_walk(test::lola(), test::lola_collision(), 2.4, 0.3, {box_8cm(0.22)}, o);
+  ASSERT_TRUE(over.report.completed) << over.report.stop_reason;
+  ASSERT_EQ(over.obstacles.size(), 1u);
+  EXPECT_EQ(over.obstacles[0].swing[index(Side::kRight)], SwingMode::kOver);
+  EXPECT_TRUE(over.report.reached_goal);
+  EXPECT_GT(over.report.min_clearance_m, 0.0);
+  EXPECT_GT(over.report.max_swing_height_m[index(Side::kRight)], 0.26);
+  expect_sane(over);
+  const WalkLog stop =
+      run_obstacle_walk(test::lola(), test::lola_collision(), 2.4, 0.3, {box_8cm(0.24)}, o);
+  EXPECT_TRUE(stop.report.completed) << stop.report.stop_reason;
+  EXPECT_FALSE(stop.report.reached_goal);
+  EXPECT_THAT(stop.report.ssta_stop_reason, HasSubstr("too high"));
+  EXPECT_GT(stop.report.min_clearance_m, 0.0);
+}
+
 StepLimits limits() { return lola_step_limits(); }
 
 TEST(Ssta, StepsBesideAnObstacleInOneFootsPath) {
