@@ -8,6 +8,7 @@ hurdle_add_module(perception
   obstacle_detector.cpp
   report.cpp
   tracker.cpp
+  obstacle_fit.cpp
   tum_baseline.cpp
 )
 # PCL's include paths as system headers, privately: they stay out of our public headers.

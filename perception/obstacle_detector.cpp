@@ -16,8 +16,6 @@
 #include <pcl/segmentation/sac_segmentation.h>
 #include <opencv2/imgproc.hpp>
 
-#include "perception/ssv_fit.hpp"
-
 namespace hurdle::perception {
 namespace {
 
@@ -77,10 +75,32 @@ void DetectorOptions::validate() const {
   check("dropout_reach", dropout_reach, 0, 1e4);
   check("unseen_max_length", unseen_max_length, 0.0, 1e3);
   check("dropout_near_slack", dropout_near_slack, 0.0, 1e3);
+  check("shadow_baselines.size()", static_cast<double>(shadow_baselines.size()), 0, 4);
+  for (const double b : shadow_baselines) check("shadow_baselines[]", b, -1.0, 1.0);
+}
+
+FitOptions DetectorOptions::fit_options() const {
+  FitOptions f;
+  f.margin = margin;
+  f.noise_sigma_per_z2 = noise_sigma_per_z2;
+  f.foot_band = min_height + floor_band;
+  f.cluster_tolerance = cluster_tolerance;
+  f.max_ssvs = max_ssvs;
+  f.slab = slab;
+  return f;
 }
 
 struct ObstacleDetector::Impl {
   DetectorOptions options;
+  FitOptions fit_options;                      // options.fit_options()
+  int gw = 0, gh = 0;                          // the strided grid of the current frame
+  std::vector<Vector3d> cloud, strip, unseen;  // of the current cluster
+
+  int sample_grid(const datasets::Frame& frame);
+  void place_in_world(const datasets::Frame& frame, FrameObstacles& out);
+  std::vector<std::vector<int>> cluster(const FloorPlane& floor, const Vector3d& camera);
+  bool fit_cluster(const std::vector<int>& c, int stamp, const FrameObstacles& frame,
+                   const datasets::Intrinsics& K, DetectedObstacle& ob);
   // Buffers reused across frames.
   std::vector<Vector3d> points;  // strided grid, in W
   std::vector<std::uint8_t> valid;
@@ -112,6 +132,93 @@ struct ObstacleDetector::Impl {
     }
   }
   std::vector<std::pair<int, int>> stack;
+
+  // The views of a cluster from the viewpoints a depth pixel needs besides the camera's own: a
+  // structured-light projector beside the camera along its x axis (Kinect: 7.5 cm; Khoshelham
+  // and Elberink 2012), and for depth registered to a colour camera also the depth camera.
+  // Camera and viewpoint share rows, and a point at pixel column u and optical depth z lies at
+  // the viewpoint's column u - fx b / z. Per grid row, the nearest cluster depth over each
+  // column of the view the cluster covers: each cluster pixel covers its own column, and
+  // neighbouring cluster pixels in a row the columns between them (the surface between them).
+  struct ShadowView {
+    double fb = 0.0;  // fx * baseline [px m]
+    int row0 = 0, rows = 0, col0 = 0, cols = 0;
+    std::vector<float> depth;  // rows x cols: the nearest cluster depth over each column
+  };
+  std::vector<ShadowView> shadow_views;  // one per DetectorOptions::shadow_baselines
+  std::vector<int> cluster_stamp;        // last cluster that holds the grid pixel
+
+  void build_shadow_views(const std::vector<int>& cluster, int stamp, int gw,
+                          const Eigen::Isometry3d& X_WC, const datasets::Intrinsics& K,
+                          const DetectorOptions& o) {
+    shadow_views.resize(o.shadow_baselines.size());
+    if (cluster.empty()) return;
+    for (int i : cluster) cluster_stamp[static_cast<std::size_t>(i)] = stamp;
+    const Eigen::Isometry3d X_CW = X_WC.inverse();
+    cluster_depth.resize(cluster.size());
+    for (std::size_t k = 0; k < cluster.size(); ++k)
+      cluster_depth[k] = (X_CW * points[static_cast<std::size_t>(cluster[k])]).z();
+    for (std::size_t b = 0; b < o.shadow_baselines.size(); ++b)
+      build_shadow_view(cluster, stamp, gw, K.fx * o.shadow_baselines[b], o, shadow_views[b]);
+    // A zero baseline is the camera itself, from which no dropout ray is hidden.
+  }
+
+  void build_shadow_view(const std::vector<int>& cluster, int stamp, int gw, double fb,
+                         const DetectorOptions& o, ShadowView& view) const {
+    view.fb = fb;
+    int r0 = std::numeric_limits<int>::max(), r1 = -1;
+    double c0 = std::numeric_limits<double>::infinity(), c1 = -c0;
+    auto column = [&](int i, double z) { return (i % gw) * o.stride - fb / z; };
+    for (std::size_t k = 0; k < cluster.size(); ++k) {
+      const int i = cluster[k];
+      r0 = std::min(r0, i / gw);
+      r1 = std::max(r1, i / gw);
+      c0 = std::min(c0, column(i, cluster_depth[k]));
+      c1 = std::max(c1, column(i, cluster_depth[k]));
+    }
+    view.row0 = r0;
+    view.rows = r1 - r0 + 1;
+    view.col0 = static_cast<int>(std::floor(c0)) - 1;
+    view.cols = static_cast<int>(std::ceil(c1)) + 2 - view.col0;
+    view.depth.assign(static_cast<std::size_t>(view.rows) * view.cols,
+                      std::numeric_limits<float>::infinity());
+    auto cover = [&](int row, double a, double b, double z) {
+      if (a > b) std::swap(a, b);
+      const int from = std::max(0, static_cast<int>(std::lround(a)) - view.col0);
+      const int to = std::min(view.cols - 1, static_cast<int>(std::lround(b)) - view.col0);
+      float* line = view.depth.data() + static_cast<std::size_t>(row - view.row0) * view.cols;
+      for (int c = from; c <= to; ++c) line[c] = std::min(line[c], static_cast<float>(z));
+    };
+    // Cluster pixels are sorted by grid index, so a right neighbour in the cluster is the next.
+    for (std::size_t k = 0; k < cluster.size(); ++k) {
+      const int i = cluster[k];
+      const double z = cluster_depth[k];
+      const double ci = column(i, z);
+      cover(i / gw, ci, ci, z);
+      if (k + 1 < cluster.size() && cluster[k + 1] == i + 1 && (i % gw) + 1 < gw &&
+          cluster_stamp[static_cast<std::size_t>(i + 1)] == stamp) {
+        const double zj = cluster_depth[k + 1];
+        cover(i / gw, ci, column(i + 1, zj), std::max(z, zj));
+      }
+    }
+  }
+  std::vector<double> cluster_depth;  // optical depth of each cluster pixel
+
+  // True if the point at optical depth z on grid pixel j's ray is hidden by the cluster from one
+  // of the viewpoints the sensor needs (build_shadow_views): a cluster point at least 1 cm
+  // nearer covers its column in that view.
+  bool in_shadow(int j, double z, int gw, int stride) const {
+    if (!(z > 0.0)) return false;
+    constexpr double kNearer = 0.01;  // [m]
+    for (const ShadowView& v : shadow_views) {
+      const int row = j / gw - v.row0;
+      if (row < 0 || row >= v.rows) continue;
+      const int c = static_cast<int>(std::lround((j % gw) * stride - v.fb / z)) - v.col0;
+      if (c < 0 || c >= v.cols) continue;
+      if (v.depth[static_cast<std::size_t>(row) * v.cols + c] < z - kNearer) return true;
+    }
+    return false;
+  }
 
   // The sensor's dropouts next to a cluster: grid pixels with no depth (a structured-light
   // sensor returns nothing from faces seen at grazing angles), reached from the cluster through
@@ -149,6 +256,11 @@ struct ObstacleDetector::Impl {
         const double z_top = std::max(z_near, (h_camera - top) / descent);
         const double length = (z_floor - z_top) * d.norm();
         if (!(length > 0.0) || length > o.unseen_max_length || z_floor > o.max_range) continue;
+        // Where the ray meets the floor, the sensor would measure it unless something nearer
+        // is in the way or the projector does not light it: hidden from the projector (or
+        // another viewpoint the sensor needs) by the cluster, the dropout is the cluster's
+        // shadow and the ray is not filled.
+        if (in_shadow(j, z_floor, gw, o.stride)) continue;
         const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing)));
         for (int k = 0; k <= pieces; ++k) {
           out.push_back(camera + d * (z_top + (z_floor - z_top) * k / pieces));
@@ -288,62 +400,62 @@ ObstacleDetector::ObstacleDetector(const DetectorOptions& options)
     : impl_(std::make_unique<Impl>()) {
   options.validate();
   impl_->options = options;
+  impl_->fit_options = options.fit_options();
+  impl_->fit_options.validate();
 }
 ObstacleDetector::~ObstacleDetector() = default;
 ObstacleDetector::ObstacleDetector(ObstacleDetector&&) noexcept = default;
 ObstacleDetector& ObstacleDetector::operator=(ObstacleDetector&&) noexcept = default;
 
-FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
-  Impl& im = *impl_;
-  const DetectorOptions& o = im.options;
+// Stage 1: the strided grid in the camera frame; non-finite, non-positive and far depths are
+// invalid, and pixels without any depth are the sensor's dropouts.
+int ObstacleDetector::Impl::sample_grid(const datasets::Frame& frame) {
+  const DetectorOptions& o = options;
   const datasets::Intrinsics& K = frame.intrinsics;
-  frame.validate("ObstacleDetector");
-  FrameObstacles out;
-  out.timestamp = frame.timestamp;
-  out.pose_known = frame.X_WC.has_value();
-
-  // The strided grid in the camera frame; non-finite, non-positive and far depths are invalid.
-  const int gw = (K.width + o.stride - 1) / o.stride, gh = (K.height + o.stride - 1) / o.stride;
+  gw = (K.width + o.stride - 1) / o.stride;
+  gh = (K.height + o.stride - 1) / o.stride;
   const std::size_t n = static_cast<std::size_t>(gw) * gh;
-  im.points.resize(n);
-  im.valid.assign(n, 0);
-  im.dropout.assign(n, 0);
-  im.height.assign(n, 0.0);
+  points.resize(n);
+  valid.assign(n, 0);
+  dropout.assign(n, 0);
+  height.assign(n, 0.0);
+  int count = 0;
   for (int gv = 0; gv < gh; ++gv) {
     for (int gu = 0; gu < gw; ++gu) {
       const int u = gu * o.stride, v = gv * o.stride;
       const float z = frame.depth.at(u, v);
       const std::size_t i = static_cast<std::size_t>(gv) * gw + gu;
       if (!(z > 0.0f) || !std::isfinite(z)) {
-        im.dropout[i] = 1;
+        dropout[i] = 1;
         continue;
       }
       if (z > o.max_range) continue;
-      im.points[i] = datasets::back_project(K, u, v, z);
-      im.valid[i] = 1;
-      ++out.valid_points;
+      points[i] = datasets::back_project(K, u, v, z);
+      valid[i] = 1;
+      ++count;
     }
   }
-  if (out.valid_points == 0) {
-    out.note = "no valid depth in the frame";
-    return out;
-  }
-  if (o.dropout_reach > 0) im.keep_enclosed_dropouts(gw, gh);
-  // Into W where the pose is known; else find the floor in C and derive W from it.
+  return count;
+}
+
+// Stage 2: into W where the pose is known (and the floor found there); else the floor found in
+// C defines W. Sets out.floor, out.X_WC and a note where something is missing.
+void ObstacleDetector::Impl::place_in_world(const datasets::Frame& frame, FrameObstacles& out) {
+  const std::size_t n = points.size();
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   if (out.pose_known) {
     X_WC = *frame.X_WC;
     for (std::size_t i = 0; i < n; ++i) {
-      if (im.valid[i]) im.points[i] = X_WC * im.points[i];
+      if (valid[i]) points[i] = X_WC * points[i];
     }
-    out.floor = im.find_floor(true, X_WC.translation());
+    out.floor = find_floor(true, X_WC.translation());
     if (!out.floor.found) out.note = "no floor found: z = 0 of the pose assumed";
   } else {
-    const FloorPlane floor_C = im.find_floor(false, Vector3d::Zero());
+    const FloorPlane floor_C = find_floor(false, Vector3d::Zero());
     if (floor_C.found) {
       X_WC = floor_frame(floor_C);
       for (std::size_t i = 0; i < n; ++i) {
-        if (im.valid[i]) im.points[i] = X_WC * im.points[i];
+        if (valid[i]) points[i] = X_WC * points[i];
       }
       out.floor = floor_C;
       out.floor.normal = Vector3d::UnitZ();
@@ -355,115 +467,136 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
     }
   }
   out.X_WC = X_WC;
+}
 
-  // Obstacle points: valid and above the floor. Valid points under the cut are remembered: the
-  // strip at an obstacle's foot is among them.
-  im.under_cut.assign(n, 0);
+// Stage 3: obstacle points are valid and above the floor cut; valid points under the cut are
+// remembered (the strip at an obstacle's foot is among them). Then organized connected
+// components: 4-neighbours on the grid join when closer than the tolerance, which grows with
+// depth (noise and pixel footprint).
+std::vector<std::vector<int>> ObstacleDetector::Impl::cluster(const FloorPlane& floor,
+                                                              const Vector3d& camera) {
+  const DetectorOptions& o = options;
+  const std::size_t n = points.size();
+  under_cut.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    if (!im.valid[i]) continue;
-    im.height[i] = out.floor.height(im.points[i]);
-    if (im.height[i] <= o.min_height) {
-      im.valid[i] = 0;
-      im.under_cut[i] = 1;
+    if (!valid[i]) continue;
+    height[i] = floor.height(points[i]);
+    if (height[i] <= o.min_height) {
+      valid[i] = 0;
+      under_cut[i] = 1;
     }
   }
-  // Organized connected components: 4-neighbours on the grid join when closer than the
-  // tolerance, which grows with depth (noise and pixel footprint).
-  im.parent.resize(n);
-  std::iota(im.parent.begin(), im.parent.end(), 0);
-  const Vector3d camera = X_WC.translation();
+  parent.resize(n);
+  std::iota(parent.begin(), parent.end(), 0);
   for (int gv = 0; gv < gh; ++gv) {
     for (int gu = 0; gu < gw; ++gu) {
       const int i = gv * gw + gu;
-      if (!im.valid[static_cast<std::size_t>(i)]) continue;
-      const Vector3d& p = im.points[static_cast<std::size_t>(i)];
+      if (!valid[static_cast<std::size_t>(i)]) continue;
+      const Vector3d& p = points[static_cast<std::size_t>(i)];
       const double tol = o.cluster_tolerance + 0.02 * (p - camera).norm();
       for (const int j : {gu + 1 < gw ? i + 1 : -1, gv + 1 < gh ? i + gw : -1}) {
-        if (j < 0 || !im.valid[static_cast<std::size_t>(j)]) continue;
-        if ((im.points[static_cast<std::size_t>(j)] - p).squaredNorm() < tol * tol)
-          unite(im.parent, i, j);
+        if (j < 0 || !valid[static_cast<std::size_t>(j)]) continue;
+        if ((points[static_cast<std::size_t>(j)] - p).squaredNorm() < tol * tol)
+          unite(parent, i, j);
       }
     }
   }
   std::vector<std::vector<int>> clusters;
   std::vector<int> cluster_of(n, -1);
   for (int i = 0; i < static_cast<int>(n); ++i) {
-    if (!im.valid[static_cast<std::size_t>(i)]) continue;
-    const int r = find_root(im.parent, i);
+    if (!valid[static_cast<std::size_t>(i)]) continue;
+    const int r = find_root(parent, i);
     if (cluster_of[static_cast<std::size_t>(r)] < 0) {
       cluster_of[static_cast<std::size_t>(r)] = static_cast<int>(clusters.size());
       clusters.emplace_back();
     }
     clusters[static_cast<std::size_t>(cluster_of[static_cast<std::size_t>(r)])].push_back(i);
   }
+  return clusters;
+}
 
-  // Fit each cluster that matters, down to the floor.
-  std::vector<Vector3d> fit_points, strip, unseen;
-  std::vector<geometry::Ssv> box_ssvs;
+// Stage 4, per cluster: what the frame says about it (its points, the strip at its foot, the
+// dropouts and shadows it may hide), then the fitting recipe (fit_obstacle). False for clusters
+// too small or too low to matter.
+bool ObstacleDetector::Impl::fit_cluster(const std::vector<int>& c, int stamp,
+                                         const FrameObstacles& frame, const datasets::Intrinsics& K,
+                                         DetectedObstacle& ob) {
+  const DetectorOptions& o = options;
+  if (static_cast<int>(c.size()) < o.min_points) return false;
+  double top = 0.0;
+  for (int i : c) top = std::max(top, height[static_cast<std::size_t>(i)]);
+  if (top < o.min_obstacle_height) return false;
+  const Eigen::Isometry3d& X_WC = frame.X_WC;
+  const Vector3d camera = X_WC.translation();
+  const FloorPlane& floor = frame.floor;
+  const bool have_floor = floor.offset > -1e8;
+  cloud.clear();
+  double far = 0.0;
+  for (int i : c) {
+    const Vector3d& p = points[static_cast<std::size_t>(i)];
+    cloud.push_back(p);
+    far = std::max(far, (p - camera).norm());
+  }
+  // Neighbouring cluster points are at most this far apart: the spacing of unseen points.
+  const double spacing = o.cluster_tolerance + 0.02 * far;
+  strip.clear();
+  if (have_floor) add_strip(c, stamp, gw, gh, o.min_height + o.floor_band, floor, camera, o, strip);
+  unseen.clear();
+  if (have_floor && o.dropout_reach > 0) {
+    // The stretch starts no nearer than the cluster's nearest point, less a slack.
+    const Eigen::Isometry3d X_CW = X_WC.inverse();
+    double z_near = std::numeric_limits<double>::infinity();
+    for (int i : c) z_near = std::min(z_near, (X_CW * points[static_cast<std::size_t>(i)]).z());
+    z_near = std::max(0.0, z_near - o.dropout_near_slack);
+    build_shadow_views(c, stamp, gw, X_WC, K, o);
+    add_dropouts(c, stamp, gw, gh, top, z_near, spacing, floor, X_WC, K, o, unseen);
+  }
+  if (have_floor && o.shadow_side_contours) {
+    add_side_shadows(c, gw, spacing, floor, camera, o, unseen);
+  }
+  ObstaclePoints in;
+  in.measured = cloud;
+  in.strip = strip;
+  in.unseen = unseen;
+  in.range = far;
+  const ObstacleFit fit = fit_obstacle(in, floor, fit_options);
+  ob.points = static_cast<int>(c.size());
+  ob.range = far;
+  ob.ssvs = fit.ssvs;
+  ob.kind = fit.kind;
+  ob.volume = fit.volume;
+  ob.box = fit.box;
+  if (o.keep_clouds) {
+    ob.cloud = cloud;
+    ob.strip = strip;
+    ob.unseen = unseen;
+  }
+  return true;
+}
+
+FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
+  Impl& im = *impl_;
+  frame.validate("ObstacleDetector");
+  FrameObstacles out;
+  out.timestamp = frame.timestamp;
+  out.pose_known = frame.X_WC.has_value();
+  out.valid_points = im.sample_grid(frame);
+  if (out.valid_points == 0) {
+    out.note = "no valid depth in the frame";
+    return out;
+  }
+  if (im.options.dropout_reach > 0) im.keep_enclosed_dropouts(im.gw, im.gh);
+  im.place_in_world(frame, out);
+  const std::vector<std::vector<int>> clusters = im.cluster(out.floor, out.X_WC.translation());
+  const std::size_t n = im.points.size();
   im.strip_stamp.assign(n, -1);
   im.dropout_stamp.assign(n, -1);
-  int stamp = -1;
+  im.cluster_stamp.assign(n, -1);
+  int stamp = 0;
   for (const auto& c : clusters) {
-    if (static_cast<int>(c.size()) < o.min_points) continue;
-    double top = 0.0;
-    for (int i : c) top = std::max(top, im.height[static_cast<std::size_t>(i)]);
-    if (top < o.min_obstacle_height) continue;
-    // Down to the floor: the points of the lowest band (within floor_band of the cut at
-    // min_height) are also taken at their foot on the floor, which restores the strip of the
-    // obstacle that the floor cut removed without adding the shadow of overhanging parts.
-    fit_points.clear();
-    const double band = o.min_height + o.floor_band;
-    const bool have_floor = out.floor.offset > -1e8;
-    for (int i : c) {
-      const Vector3d& p = im.points[static_cast<std::size_t>(i)];
-      const double h = im.height[static_cast<std::size_t>(i)];
-      fit_points.push_back(p);
-      if (have_floor && h < band) fit_points.push_back(p - out.floor.normal * h);
-    }
-    strip.clear();
-    double far = 0.0;
-    for (int i : c) far = std::max(far, (im.points[static_cast<std::size_t>(i)] - camera).norm());
-    // Sets of SSVs: the parts of a split share the points as far apart as cluster neighbours.
-    const double overlap = o.cluster_tolerance + 0.02 * far;
-    ++stamp;
-    if (have_floor) im.add_strip(c, stamp, gw, gh, band, out.floor, camera, o, strip);
-    unseen.clear();
-    if (have_floor && o.dropout_reach > 0) {
-      // The stretch starts no nearer than the cluster's nearest point, less a slack.
-      const Eigen::Isometry3d X_CW = X_WC.inverse();
-      double z_near = std::numeric_limits<double>::infinity();
-      for (int i : c)
-        z_near = std::min(z_near, (X_CW * im.points[static_cast<std::size_t>(i)]).z());
-      z_near = std::max(0.0, z_near - o.dropout_near_slack);
-      im.add_dropouts(c, stamp, gw, gh, top, z_near, overlap, out.floor, X_WC, K, o, unseen);
-    }
-    if (have_floor && o.shadow_side_contours) {
-      im.add_side_shadows(c, gw, overlap, out.floor, camera, o, unseen);
-    }
-    fit_points.insert(fit_points.end(), strip.begin(), strip.end());
-    const std::size_t measured = fit_points.size();
-    fit_points.insert(fit_points.end(), unseen.begin(), unseen.end());
-    // Noise margin: the fixed one, or three sigma of the depth noise at the cluster's farthest
-    // point, whichever is larger.
-    const double margin = std::max(o.margin, 3.0 * o.noise_sigma_per_z2 * far * far);
-    const SsvFit fit = fit_ssvs(fit_points, margin, o.max_ssvs, overlap);
     DetectedObstacle ob;
-    ob.points = static_cast<int>(c.size());
-    ob.ssvs = fit.best().ssvs;
-    ob.kind = fit.best().kind;
-    ob.volume = fit.best().volume;
-    // The box of the points themselves (tight: the obstacle's height, width, depth and yaw).
-    box_ssvs.clear();
-    for (std::size_t k = 0; k < measured; ++k) {
-      box_ssvs.push_back(geometry::Ssv::point(fit_points[k], 0.0));
-    }
-    ob.box = geometry::gravity_aligned_box(box_ssvs);
-    if (o.keep_clouds) {
-      for (int i : c) ob.cloud.push_back(im.points[static_cast<std::size_t>(i)]);
-      ob.strip = strip;
-      ob.unseen = unseen;
-    }
-    out.obstacles.push_back(std::move(ob));
+    if (im.fit_cluster(c, stamp++, out, frame.intrinsics, ob))
+      out.obstacles.push_back(std::move(ob));
   }
   if (out.obstacles.empty() && out.note.empty()) out.note = "no obstacle above the floor";
   return out;

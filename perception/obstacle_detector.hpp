@@ -13,26 +13,22 @@
 #include "datasets/frame.hpp"
 #include "geometry/bounding_box.hpp"
 #include "geometry/ssv.hpp"
+#include "perception/floor_plane.hpp"
+#include "perception/obstacle_fit.hpp"
 
 namespace hurdle::perception {
-
-/// The support plane: n . p + offset = 0 with the unit normal n pointing up (towards the camera).
-struct FloorPlane {
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  double offset = 0.0;  ///< [m]
-  int inliers = 0;      ///< RANSAC inliers among the sampled points
-  bool found = false;   ///< false: no floor seen (then z = 0 of the frame is assumed)
-  double height(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
-};
 
 /// One obstacle of one frame, in the detector's world frame.
 struct DetectedObstacle {
   int points = 0;  ///< cluster points (at the detector's stride)
+  /// [m] the farthest cluster point's distance from the camera (sets the fit's noise margin)
+  double range = 0.0;
   /// Enclose every cluster point, the lowest ones' feet on the floor, the strip and the unseen
   /// points.
   std::vector<geometry::Ssv> ssvs;
-  const char* kind = "";  ///< the chosen fit: "point", "line", "triangle", "2 SSVs", "3 SSVs"
-  double volume = 0.0;    ///< of the SSVs [m^3]
+  /// the chosen fit: "point", "line", "triangle", "slab", "2 SSVs", "3 SSVs"
+  const char* kind = "";
+  double volume = 0.0;  ///< of the SSVs [m^3]
   /// Of the points (and feet): height above the floor, width, depth, yaw for step planning.
   geometry::GravityAlignedBox box;
   std::vector<Eigen::Vector3d> cloud;  ///< the cluster's points (kept if Options::keep_clouds)
@@ -79,6 +75,8 @@ struct DetectorOptions {
   double floor_band = 0.03;
   /// Up to this many SSVs per obstacle (1-3): sets after splitting the cluster (fit_ssvs).
   int max_ssvs = 3;
+  /// The slab candidate (two triangle-SSVs over a flat obstacle's rectangle; fit_ssvs).
+  bool slab = true;
   /// Dropouts next to an obstacle (pixels without depth, as a structured-light sensor gives on
   /// faces seen at grazing angles) up to this many grid steps away are filled: the stretch of
   /// their rays below the obstacle's top and above the floor is fitted too. 0: off.
@@ -93,10 +91,25 @@ struct DetectorOptions {
   /// at almost three times the volume, and it fills concave outlines (an L) so that sets of
   /// SSVs no longer pay.
   bool shadow_side_contours = false;
+  /// [m] offsets along the camera's x axis of the viewpoints that must see a point for it to
+  /// have depth, besides the camera: a structured-light projector (Kinect v1: 7.5 cm, on the
+  /// camera's +x side, so an object's shadow falls on its left in the image; kinect_shadows()),
+  /// and for depth registered to a colour camera the depth camera as well
+  /// (kinect_registered_shadows()). A dropout ray whose floor point the cluster hides from one
+  /// of them is the cluster's shadow, not the cluster, and is not filled. Empty: no shadow test.
+  std::vector<double> shadow_baselines = kinect_shadows();
+  /// The Kinect v1's projector, 7.5 cm along the depth camera's +x.
+  static std::vector<double> kinect_shadows() { return {0.075}; }
+  /// Depth registered to the Kinect v1's colour camera (which sits between the two, 2.5 cm from
+  /// the depth camera): the projector at +5 cm and the depth camera at -2.5 cm.
+  static std::vector<double> kinect_registered_shadows() { return {0.05, -0.025}; }
   /// [m] longer stretches of unseen rays (dropouts, shadows) are not filled: such rays look
   /// over the obstacle far into the room.
   double unseen_max_length = 1.0;
   bool keep_clouds = false;
+  /// The fitting recipe's options (fit_obstacle) from these: margin, noise, the foot band
+  /// (min_height + floor_band), cluster_tolerance and max_ssvs.
+  FitOptions fit_options() const;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };

@@ -193,6 +193,117 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
                 geometry::Ssv::triangle(lift(tri[0]), lift(tri[1]), lift(tri[2]), r + margin));
 }
 
+// A slab: a rectangle (two triangle-SSVs of one radius) perpendicular to one axis of the points'
+// gravity-aligned box about `up`, at the middle of their extent along it. A point at distance
+// d_k from the rectangle's plane and d_h beside the rectangle (in its plane) is covered by the
+// radius sqrt(d_h^2 + d_k^2) + margin: pulling the edges in by s shrinks the core's area and
+// perimeter and grows the radius; the inset of least volume (Steiner's formula of the
+// rectangle's SSV, exact for the union of the two triangles) is chosen among 0-2 times the
+// half thickness, on at most kSearch of the points, and the radius then taken over all of them.
+SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vector3d& up_in) {
+  const Vector3d up = up_in.normalized();
+  const Vector3d a = up.unitOrthogonal(), b = up.cross(a);
+  std::vector<K::Point_2> flat;
+  flat.reserve(points.size());
+  for (const auto& p : points) flat.emplace_back(a.dot(p), b.dot(p));
+  std::vector<K::Point_2> hull;
+  CGAL::convex_hull_2(flat.begin(), flat.end(), std::back_inserter(hull));
+  // The footprint's least-area rectangle has a side along an edge of its hull.
+  Vector2d dir(1.0, 0.0);
+  double best_area = std::numeric_limits<double>::infinity();
+  const std::size_t edges = hull.size() > 2 ? hull.size() : hull.size() == 2 ? 1 : 0;
+  for (std::size_t i = 0; i < edges; ++i) {
+    const auto& p = hull[i];
+    const auto& q = hull[(i + 1) % hull.size()];
+    Vector2d e(q.x() - p.x(), q.y() - p.y());
+    if (!(e.norm() > 0.0)) continue;
+    e.normalize();
+    double lo0 = std::numeric_limits<double>::infinity(), hi0 = -lo0, lo1 = lo0, hi1 = -lo0;
+    for (const auto& h : hull) {
+      const double s0 = e.x() * h.x() + e.y() * h.y(), s1 = -e.y() * h.x() + e.x() * h.y();
+      lo0 = std::min(lo0, s0);
+      hi0 = std::max(hi0, s0);
+      lo1 = std::min(lo1, s1);
+      hi1 = std::max(hi1, s1);
+    }
+    const double area = (hi0 - lo0) * (hi1 - lo1);
+    if (area < best_area) {
+      best_area = area;
+      dir = e;
+    }
+  }
+  Eigen::Matrix3d R;  // columns: the box's axes
+  R.col(0) = a * dir.x() + b * dir.y();
+  R.col(1) = up.cross(R.col(0));
+  R.col(2) = up;
+  std::vector<Vector3d> q(points.size());
+  Vector3d lo = Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    q[i] = R.transpose() * points[i];
+    lo = lo.cwiseMin(q[i]);
+    hi = hi.cwiseMax(q[i]);
+  }
+  constexpr std::size_t kSearch = 2048;
+  const std::size_t stride = (q.size() + kSearch - 1) / kSearch;
+  // The largest distance of the points (every stride-th) from the rectangle perpendicular to
+  // axis k at the middle, its edges pulled in by s from the box's.
+  auto reach = [&](int k, double s, std::size_t step) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    const double mid = 0.5 * (lo[k] + hi[k]);
+    const double si = std::min(s, 0.5 * (hi[i] - lo[i])), sj = std::min(s, 0.5 * (hi[j] - lo[j]));
+    double r2 = 0.0;
+    for (std::size_t n = 0; n < q.size(); n += step) {
+      const Vector3d& p = q[n];
+      const double di = std::max({0.0, lo[i] + si - p[i], p[i] - (hi[i] - si)});
+      const double dj = std::max({0.0, lo[j] + sj - p[j], p[j] - (hi[j] - sj)});
+      const double dk = p[k] - mid;
+      r2 = std::max(r2, di * di + dj * dj + dk * dk);
+    }
+    return std::sqrt(r2);
+  };
+  auto volume = [&](int k, double s, double r) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    const double wi = std::max(0.0, hi[i] - lo[i] - 2.0 * s);
+    const double wj = std::max(0.0, hi[j] - lo[j] - 2.0 * s);
+    return 2.0 * wi * wj * r + M_PI * (wi + wj) * r * r + 4.0 / 3.0 * M_PI * r * r * r;
+  };
+  int best_k = 2;
+  double best_s = 0.0, best_volume = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const double half = 0.5 * (hi[k] - lo[k]);
+    for (const double f : {0.0, 0.125, 0.25, 0.375, 0.5, 0.75, 1.0, 1.5, 2.0}) {
+      const double s = f * half;
+      const double v = volume(k, s, reach(k, s, stride) + margin);
+      if (v < best_volume) {
+        best_volume = v;
+        best_k = k;
+        best_s = s;
+      }
+    }
+  }
+  const int k = best_k, i = (k + 1) % 3, j = (k + 2) % 3;
+  const double r = reach(k, best_s, 1) + margin;
+  const double si = std::min(best_s, 0.5 * (hi[i] - lo[i]));
+  const double sj = std::min(best_s, 0.5 * (hi[j] - lo[j]));
+  auto corner = [&](double ci, double cj) {
+    Vector3d c;
+    c[i] = ci;
+    c[j] = cj;
+    c[k] = 0.5 * (lo[k] + hi[k]);
+    return Vector3d(R * c);
+  };
+  const Vector3d c00 = corner(lo[i] + si, lo[j] + sj), c10 = corner(hi[i] - si, lo[j] + sj),
+                 c11 = corner(hi[i] - si, hi[j] - sj), c01 = corner(lo[i] + si, hi[j] - sj);
+  SsvCandidate out;
+  out.kind = "slab";
+  out.ssvs = {geometry::Ssv::triangle(c00, c10, c11, r), geometry::Ssv::triangle(c00, c11, c01, r)};
+  // The union of the two triangles' SSVs is the rectangle's SSV: Steiner's formula with the
+  // rectangle's own sides.
+  const double wi = (c10 - c00).norm(), wj = (c01 - c00).norm();
+  out.volume = 2.0 * wi * wj * r + M_PI * (wi + wj) * r * r + 4.0 / 3.0 * M_PI * r * r * r;
+  return out;
+}
+
 SsvCandidate best_single(std::span<const Vector3d> points, double margin) {
   SsvCandidate best = fit_point(points, margin);
   if (points.size() < 2) return best;
@@ -301,7 +412,8 @@ double ssv_volume(const geometry::Ssv& s) {
   return 2.0 * area * r + M_PI / 2.0 * perimeter * r * r + 4.0 / 3.0 * M_PI * r * r * r;
 }
 
-SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, double overlap) {
+SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, double overlap,
+                const Vector3d& up) {
   if (max_ssvs < 1 || max_ssvs > 3) {
     throw std::invalid_argument("fit_ssvs: max_ssvs must be 1, 2 or 3, got " +
                                 std::to_string(max_ssvs));
@@ -316,6 +428,7 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
     s << "fit_ssvs: margin must be finite and >= 0 m, got " << margin;
     throw std::invalid_argument(s.str());
   }
+  if (!up.allFinite()) throw std::invalid_argument("fit_ssvs: up must be finite");
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite()) {
       throw std::invalid_argument("fit_ssvs: point " + std::to_string(i) + " is not finite");
@@ -328,6 +441,8 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
     const auto cgal = to_cgal(points);
     fit.candidates.push_back(fit_line(points, cgal, margin));
     if (points.size() >= 3) fit.candidates.push_back(fit_triangle(points, cgal, margin));
+    if (points.size() >= 3 && max_ssvs >= 2 && up.norm() > 0.0)
+      fit.candidates.push_back(fit_slab(points, margin, up));
   }
   // Sets: the best split in two, then the better of splitting either part again. The cuts are
   // chosen on at most kSearchPoints of the points (every k-th), and the parts of all points at

@@ -14,7 +14,7 @@ namespace hurdle::perception {
 
 /// One candidate approximation: SSVs that together enclose every point, and their volume.
 struct SsvCandidate {
-  const char* kind = "";  ///< "point", "line", "triangle", "2 SSVs" or "3 SSVs"
+  const char* kind = "";  ///< "point", "line", "triangle", "slab", "2 SSVs" or "3 SSVs"
   std::vector<geometry::Ssv> ssvs;
   /// [m^3]: exact for one SSV (Steiner's formula); for a set, the sum of its members' volumes,
   /// an upper bound of the volume of their union.
@@ -44,11 +44,20 @@ struct SsvFit {
 ///   the cut: with the spacing of neighbouring points, the surface between them stays inside.
 /// The least volume wins, a set counted by the sum of its members' volumes (an upper bound of
 /// its union's volume, so a chosen set is surely smaller than the single SSV it beats); a
-/// candidate with more SSVs must be below 0.8 times the best with fewer. Any point set works:
+/// candidate with more SSVs must be below 0.8 times the best with fewer.
+/// - a slab, given the vertical `up` (non-zero, and max_ssvs >= 2): a rectangle cut in two
+///   triangle-SSVs of one radius, perpendicular to one axis of the points' gravity-aligned box
+///   (the footprint's least-area rectangle about `up`, and `up` itself), at the middle of the
+///   points' extent along that axis; its edges are pulled in from the box's by the inset, among
+///   0-2 times the slab's half thickness, that gives the least volume, the radius being the
+///   largest distance of a point from the rectangle plus the margin. A flat box is enclosed with
+///   a radius of about half its height. Counted as two SSVs, its volume is the exact volume of
+///   their union (the rectangle's SSV).
+/// Any point set works:
 /// one point, collinear or coplanar points give degenerate but valid cores. Throws
 /// std::invalid_argument on non-finite points, margin or overlap, or max_ssvs outside 1-3.
 SsvFit fit_ssvs(std::span<const Eigen::Vector3d> points, double margin, int max_ssvs = 3,
-                double overlap = 0.0);
+                double overlap = 0.0, const Eigen::Vector3d& up = Eigen::Vector3d::Zero());
 
 /// Volume of one SSV [m^3] (Steiner: 2 A r + (pi/2) P r^2 + 4/3 pi r^3 for a flat core of area A
 /// and perimeter P; a segment's perimeter counts twice its length).

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <unordered_set>
 
-#include "perception/ssv_fit.hpp"
+#include "perception/obstacle_fit.hpp"
 
 namespace hurdle::perception {
 namespace {
@@ -59,21 +59,20 @@ Vector3d fit_velocity(const std::vector<std::pair<double, Vector3d>>& h) {
   return v;
 }
 
-void refit(TrackedObstacle& t, double margin) {
+// The merged views through the detector's recipe, on the frame's floor, with the margin of the
+// farthest view merged.
+void refit(TrackedObstacle& t, const FloorPlane& floor, const FitOptions& options) {
   if (t.cloud.empty()) return;
-  std::vector<Vector3d> pts = t.cloud;
-  for (const auto& p : t.cloud) {
-    if (p.z() < 0.05) pts.push_back(Vector3d(p.x(), p.y(), 0.0));  // down to the floor (z = 0)
-  }
-  pts.insert(pts.end(), t.strip.begin(), t.strip.end());
-  std::vector<geometry::Ssv> box;
-  for (const auto& p : pts) box.push_back(geometry::Ssv::point(p, 0.0));
-  pts.insert(pts.end(), t.unseen.begin(), t.unseen.end());
-  // Sets of SSVs: the parts of a split share the points within 5 cm of the cut, about the
-  // spacing of a cluster's neighbours.
-  const SsvFit fit = fit_ssvs(pts, margin, 3, 0.05);
-  t.ssvs = fit.best().ssvs;
-  t.box = geometry::gravity_aligned_box(box);
+  ObstaclePoints in;
+  in.measured = t.cloud;
+  in.strip = t.strip;
+  in.unseen = t.unseen;
+  in.range = t.range;
+  const ObstacleFit fit = fit_obstacle(in, floor, options);
+  t.ssvs = fit.ssvs;
+  t.kind = fit.kind;
+  t.volume = fit.volume;
+  t.box = fit.box;
   t.points = static_cast<int>(t.cloud.size());
 }
 
@@ -88,7 +87,7 @@ void TrackerOptions::validate() const {
   check("remove_after", remove_after, 1, 1000);
   check("keep_near_feet", keep_near_feet, 0.0, 100.0);
   check("moving_speed", moving_speed, 0.0, 100.0);
-  check("margin", margin, 0.0, 1.0);
+  fit.validate();
   check("max_points", max_points, 10, 1e7);
 }
 
@@ -152,16 +151,20 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     const bool moving = t.velocity.norm() > options_.moving_speed;
     if (moving || det.cloud.empty()) {
       t.ssvs = det.ssvs;  // a moving obstacle: the newest view
+      t.kind = det.kind;
+      t.volume = det.volume;
       t.box = det.box;
       t.points = det.points;
       t.cloud = det.cloud;
       t.strip = det.strip;
       t.unseen = det.unseen;
+      t.range = det.range;
     } else {
       merge_cells(t.cloud, det.cloud, options_.max_points);
       t.strip = det.strip;
       t.unseen = det.unseen;
-      refit(t, options_.margin);
+      t.range = std::max(t.range, det.range);
+      refit(t, frame.floor, options_.fit);
     }
     ++t.hits;
     t.misses = 0;
@@ -180,11 +183,14 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     TrackedObstacle t;
     t.id = next_id_++;
     t.ssvs = det.ssvs;
+    t.kind = det.kind;
+    t.volume = det.volume;
     t.box = det.box;
     t.points = det.points;
     t.cloud = det.cloud;
     t.strip = det.strip;
     t.unseen = det.unseen;
+    t.range = det.range;
     if (!t.cloud.empty()) merge_cells(t.cloud, {}, options_.max_points);
     t.hits = 1;
     t.last_seen = frame.timestamp;

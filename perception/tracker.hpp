@@ -17,8 +17,12 @@ namespace hurdle::perception {
 struct TrackedObstacle {
   geometry::ObstacleId id = 0;
   std::vector<geometry::Ssv> ssvs;  ///< in W
+  const char* kind = "";            ///< of the fit (DetectedObstacle::kind)
+  double volume = 0.0;              ///< [m^3] of the SSVs (DetectedObstacle::volume)
   geometry::GravityAlignedBox box;
-  int points = 0;          ///< points of the merged views
+  int points = 0;  ///< points of the merged views
+  /// [m] the largest range of the merged views (DetectedObstacle::range): the refits' margin
+  double range = 0.0;
   int hits = 0;            ///< frames it was seen in
   int misses = 0;          ///< consecutive frames it was not seen while visible
   bool confirmed = false;  ///< sent on (hits >= confirm_after)
@@ -52,7 +56,9 @@ struct TrackerOptions {
   /// [m/s] faster tracks count as moving: replaced by each view (not merged), predicted while
   /// unseen, and not kept near the feet. Partial views at the image border fake up to 0.1 m/s.
   double moving_speed = 0.2;
-  double margin = 0.01;    ///< [m] of the refits of merged views
+  /// The fitting recipe of the refits of merged views: pass the detector's
+  /// (DetectorOptions::fit_options()) so that both fit alike; the defaults are the same.
+  FitOptions fit;
   int max_points = 20000;  ///< per track, after merging into 1 cm cells
   void validate() const;
 };

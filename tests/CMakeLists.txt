@@ -1,5 +1,6 @@
 include(GoogleTest)
 find_package(fcl REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 
 # hurdle_<module>_tests from the listed sources, linked to hurdle::<module>, GoogleTest and LIBS;
@@ -42,7 +43,8 @@ hurdle_add_tests(perception
     perception/tracker_test.cpp
     perception/report_test.cpp
     perception/accuracy_test.cpp
-  LIBS opencv_core opencv_imgcodecs)
+    perception/tight_fit_test.cpp
+  LIBS opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 hurdle_add_tests(walking
   SOURCES

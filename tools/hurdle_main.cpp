@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--seed", synth.seed, "Seed of the sensor noise")->capture_default_str();
 
   std::string perceive_input, perceive_out, perceive_ply, perceive_overlay, perceive_intrinsics;
+  std::vector<double> perceive_shadows = hurdle::perception::DetectorOptions::kinect_shadows();
   CLI::App* perceive_cmd = app.add_subcommand(
       "perceive",
       "Detect obstacles and fit SSVs in a TUM dataset, PCD file or folder, or depth image");
@@ -111,6 +112,13 @@ int main(int argc, char** argv) {
   perceive_cmd->add_option("--overlay", perceive_overlay,
                            "Write a PNG per frame (depth, clusters, unseen points, SSVs, boxes) "
                            "into this folder");
+  perceive_cmd
+      ->add_option("--shadow-baselines", perceive_shadows,
+                   "Offsets [m] along the camera's x of the viewpoints a depth pixel needs besides "
+                   "the camera (the projector; for registered depth also the depth camera), "
+                   "comma-separated; 0: no shadow test")
+      ->delimiter(',')
+      ->capture_default_str();
   perceive_cmd->add_option("--intrinsics", perceive_intrinsics,
                            "PCL grabber intrinsics XML (for a depth image)");
 
@@ -156,8 +164,14 @@ int main(int argc, char** argv) {
       const hurdle::datasets::FrameReader frames(perceive_input, perceive_intrinsics);
       hurdle::perception::DetectorOptions options;
       options.keep_clouds = true;  // the tracker merges views
+      options.shadow_baselines.clear();
+      for (const double b : perceive_shadows) {
+        if (b != 0.0) options.shadow_baselines.push_back(b);
+      }
       hurdle::perception::ObstacleDetector detector(options);
-      hurdle::perception::ObstacleTracker tracker;
+      hurdle::perception::TrackerOptions tracker_options;
+      tracker_options.fit = options.fit_options();  // one fitting recipe for both
+      hurdle::perception::ObstacleTracker tracker(tracker_options);
       std::vector<hurdle::perception::FrameObstacles> results;
       int ply_files = 0;
       if (!perceive_overlay.empty()) std::filesystem::create_directories(perceive_overlay);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 #include "datasets/sensor_model.hpp"
 #include "geometry/distance.hpp"
 #include "perception/obstacle_detector.hpp"
+#include "perception/obstacle_fit.hpp"
 #include "perception/tum_baseline.hpp"
 
 namespace hurdle::perception {
@@ -59,7 +61,8 @@ struct MethodStats {
 
 struct Study {
   int truths = 0, found = 0, detections = 0, matched = 0, split = 0, fitted = 0, tighter = 0;
-  int sets = 0;  // obstacles our fit gave a set of SSVs
+  int sets = 0;   // obstacles our fit gave a set of SSVs
+  int slabs = 0;  // obstacles our fit gave a slab
   MethodStats ours, tum;
   MethodStats tum_measured;  // the heuristic on the measured points only, as TUM's system had
   double height_error = 0.0, height_error_abs = 0.0;  // box top - true height, summed
@@ -139,29 +142,31 @@ Study run_study(bool noise, bool shadows = false) {
     std::vector<geometry::Ssv> ours;
     std::vector<geometry::Ssv> theirs, theirs_measured;
     int parts = 0;
-    double top = 0.0;
+    double top = 0.0, our_volume = 0.0;
     for (const auto& ob : r.obstacles) {
       if ((ob.box.center - o.X_WO.translation()).head<2>().norm() >= 0.3) continue;
       ++st.matched;
       ++parts;
       top = std::max(top, ob.box.top());
-      st.sets += ob.ssvs.size() > 1;
+      const bool slab = std::string(ob.kind) == "slab";
+      st.slabs += slab;
+      st.sets += ob.ssvs.size() > 1 && !slab;
       ours.insert(ours.end(), ob.ssvs.begin(), ob.ssvs.end());
-      // The baseline gets the same points and margin as our fit.
-      std::vector<Vector3d> pts;
-      double far = 0.0;
-      for (const auto& p : ob.cloud) {
-        pts.push_back(p);
-        if (p.z() < dopt.min_height + dopt.floor_band) pts.push_back(Vector3d(p.x(), p.y(), 0.0));
-        far = std::max(far, (p - X_WC.translation()).norm());
-      }
-      pts.insert(pts.end(), ob.strip.begin(), ob.strip.end());
-      const double margin = std::max(dopt.margin, 3.0 * dopt.noise_sigma_per_z2 * far * far);
-      const SsvCandidate measured = fit_tum_heuristic(pts, margin);
-      theirs_measured.insert(theirs_measured.end(), measured.ssvs.begin(), measured.ssvs.end());
-      pts.insert(pts.end(), ob.unseen.begin(), ob.unseen.end());
-      const SsvCandidate tum = fit_tum_heuristic(pts, margin);
+      our_volume += ob.volume;  // a slab: its union's; a set: the sum of its members' volumes
+      // The baseline: the same recipe (points, feet, strip, margin) with the heuristic's fit,
+      // once with the unseen points as ours gets them and once on what was measured only.
+      FitOptions tum_options = dopt.fit_options();
+      tum_options.method = FitMethod::kTumHeuristic;
+      ObstaclePoints in;
+      in.measured = ob.cloud;
+      in.strip = ob.strip;
+      in.unseen = ob.unseen;
+      in.range = ob.range;
+      const ObstacleFit tum = fit_obstacle(in, r.floor, tum_options);
       theirs.insert(theirs.end(), tum.ssvs.begin(), tum.ssvs.end());
+      tum_options.include_unseen = false;
+      const ObstacleFit measured = fit_obstacle(in, r.floor, tum_options);
+      theirs_measured.insert(theirs_measured.end(), measured.ssvs.begin(), measured.ssvs.end());
     }
     if (parts == 0) continue;
     ++st.found;
@@ -185,7 +190,7 @@ Study run_study(bool noise, bool shadows = false) {
           o.shape.size.z(), o.X_WO.translation().x(), o.X_WO.translation().y(), visible.size(), eo,
           et, seen.size(), so, sn);
     }
-    const double to = volume_of(ours) / true_volume, tt = volume_of(theirs) / true_volume;
+    const double to = our_volume / true_volume, tt = volume_of(theirs) / true_volume;
     st.ours.tightness += to;
     st.tum.tightness += tt;
     st.tum_measured.tightness += volume_of(theirs_measured) / true_volume;
@@ -220,9 +225,9 @@ Study run_study(bool noise, bool shadows = false) {
       "  (TUM heuristic: on the same points as hurdle; TUM, measured: on the measured points "
       "only,\n"
       "  without the unseen ones that hurdle adds for dropouts%s)\n"
-      "  hurdle tighter on %d of %d, a set of SSVs on %d; box height - true height: mean %+.4f m, "
-      "|mean| %.4f m\n",
-      shadows ? " and side-contour shadows" : "", st.tighter, st.fitted, st.sets,
+      "  hurdle tighter on %d of %d, a slab on %d, a set of SSVs on %d; box height - true height: "
+      "mean %+.4f m, |mean| %.4f m\n",
+      shadows ? " and side-contour shadows" : "", st.tighter, st.fitted, st.slabs, st.sets,
       st.height_error / st.fitted, st.height_error_abs / st.fitted);
   return st;
 }

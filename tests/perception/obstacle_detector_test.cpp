@@ -186,6 +186,66 @@ TEST(ObstacleDetector, OnlyDropoutsTheImageEnclosesAreFilled) {
   EXPECT_TRUE(open.obstacles[0].unseen.empty());
 }
 
+// A structured-light sensor's projector shadow, rendered: a box half a metre high seen by the head
+// camera, and every pixel whose surface point the projector (7.5 cm along the camera's +x) does not
+// see set to no depth. The shadow test leaves that shadow unfilled; a projector assumed on the
+// wrong side (or none) fills it. What the camera sees of the box stays inside.
+TEST(ObstacleDetector, ProjectorShadowIsNotFilled) {
+  const std::string json =
+      R"({"obstacles": [{"id": 1, "shape": "box", "size": [0.1, 0.3, 0.5],
+      "position": [1.3, 0.0, 0], "yaw": 0.2}]})";
+  const datasets::EmbreeScene es(datasets::parse_scene(json, "tall box", "."));
+  datasets::Frame f = render(es, kPath.pose_at(0.0), false);
+  const datasets::Intrinsics& K = f.intrinsics;
+  const Vector3d baseline(0.075, 0.0, 0.0);
+  Eigen::Isometry3d X_CP = Eigen::Isometry3d::Identity();
+  X_CP.translation() = baseline;
+  const datasets::DepthImage projector = es.render(K, *f.X_WC * X_CP);
+  const datasets::DepthImage seen = f.depth;
+  int shadowed = 0;
+  for (int v = 0; v < K.height; ++v) {
+    for (int u = 0; u < K.width; ++u) {
+      const float z = seen.at(u, v);
+      if (!(z > 0.0f)) continue;
+      const Vector3d p_P = datasets::back_project(K, u, v, z) - baseline;
+      const double up = K.fx * p_P.x() / p_P.z() + K.cx, vp = K.fy * p_P.y() / p_P.z() + K.cy;
+      const int u0 = static_cast<int>(std::floor(up)), v0 = static_cast<int>(std::floor(vp));
+      if (u0 < 0 || v0 < 0 || u0 + 1 >= K.width || v0 + 1 >= K.height) continue;
+      // Hidden if all four projector pixels around it see something at least 1 cm nearer.
+      bool hidden = true;
+      for (int dv = 0; dv <= 1; ++dv) {
+        for (int du = 0; du <= 1; ++du) {
+          const float zp = projector.at(u0 + du, v0 + dv);
+          hidden = hidden && zp > 0.0f && zp < p_P.z() - 0.01;
+        }
+      }
+      if (!hidden) continue;
+      f.depth.depth_m[static_cast<std::size_t>(v) * K.width + u] = 0.0f;
+      ++shadowed;
+    }
+  }
+  ASSERT_GT(shadowed, 150);
+  DetectorOptions right;
+  right.keep_clouds = true;
+  ASSERT_EQ(right.shadow_baselines, std::vector<double>{0.075});  // the default: a Kinect's
+  DetectorOptions none = right, wrong = right;
+  none.shadow_baselines.clear();
+  wrong.shadow_baselines = {-0.075};
+  ObstacleDetector d_right(right), d_none(none), d_wrong(wrong);
+  const FrameObstacles r = d_right.detect(f), r0 = d_none.detect(f), rw = d_wrong.detect(f);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  ASSERT_EQ(r0.obstacles.size(), 1u);
+  ASSERT_EQ(rw.obstacles.size(), 1u);
+  std::printf("  %d shadowed pixels; unseen points: projector at +x %zu, none %zu, at -x %zu\n",
+              shadowed, r.obstacles[0].unseen.size(), r0.obstacles[0].unseen.size(),
+              rw.obstacles[0].unseen.size());
+  ASSERT_GT(r0.obstacles[0].unseen.size(), 100u);
+  EXPECT_LT(r.obstacles[0].unseen.size(), r0.obstacles[0].unseen.size() / 5);
+  EXPECT_GT(rw.obstacles[0].unseen.size(), r0.obstacles[0].unseen.size() / 2);
+  EXPECT_LT(r.obstacles[0].volume, r0.obstacles[0].volume);
+  EXPECT_GE(enclosed_fraction(es, 1, f, r), 0.999);
+}
+
 // A thin prism whose end face the camera sees at about 88 degrees: a fraction of a pixel wide,
 // so no pixel measures how far back it reaches (case 1 of the accuracy study). The side-contour
 // shadows enclose it; by default (off) part of it stays outside.
@@ -289,12 +349,17 @@ TEST(ObstacleDetector, BadInput) {
   EXPECT_TRUE(det.detect(f).obstacles.empty());
   for (float& z : f.depth.depth_m) z = std::numeric_limits<float>::infinity();
   EXPECT_TRUE(det.detect(f).obstacles.empty());
-  // A wall filling the view, no floor: one huge obstacle, finite.
+  // A wall filling the view, no floor: one huge obstacle, finite, holding every pixel.
   for (float& z : f.depth.depth_m) z = 1.0f;
   f.X_WC = kPath.pose_at(0.0);
   r = det.detect(f);
-  for (const auto& ob : r.obstacles) {
-    for (const auto& s : ob.ssvs) EXPECT_TRUE(std::isfinite(s.radius()));
+  EXPECT_FALSE(r.floor.found);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  EXPECT_EQ(r.obstacles[0].points, r.valid_points);
+  EXPECT_GT(r.obstacles[0].box.size.y(), 1.0);  // the wall is over a metre wide at 1 m
+  for (const auto& s : r.obstacles[0].ssvs) {
+    EXPECT_TRUE(std::isfinite(s.radius()));
+    for (int i = 0; i < s.vertex_count(); ++i) EXPECT_TRUE(s.vertex(i).allFinite());
   }
   // Wrong sizes and intrinsics.
   f.depth = datasets::DepthImage(320, 240);

@@ -1,11 +1,12 @@
-// The perceive report: PLY files per obstacle, the JSON's required fields, and the overlay
-// picture against Embree's pixel labels.
+// The perceive report: PLY files per obstacle, the JSON parsed against the frame it reports, and
+// the overlay picture against Embree's pixel labels.
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "datasets/embree_scene.hpp"
@@ -55,12 +56,42 @@ TEST(Report, PlyFilesHoldTheCloudTheUnseenPointsAndTheSsvs) {
   EXPECT_GT(r.obstacles[0].unseen.size(), 0u);
   const auto ssv = datasets::read_mesh(dir / "frame_3_obstacle_1_ssv.ply");  // a closed mesh
   EXPECT_GT(ssv.triangles.size(), 0u);
-  // The JSON names what the issue asks for.
-  const std::string out = to_json({r});
-  for (const char* key : {"\"frames\"", "\"timestamp\"", "\"obstacles\"", "\"ssvs\"", "\"box\"",
-                          "\"floor\"", "\"radius\"", "\"vertices\""}) {
-    EXPECT_NE(out.find(key), std::string::npos) << key;
+  // The JSON, parsed: its structure and the values of the frame it reports.
+  const nlohmann::json j = nlohmann::json::parse(to_json({r}));
+  EXPECT_EQ(j.at("frame"), "world");
+  ASSERT_EQ(j.at("frames").size(), 1u);
+  const auto& jf = j.at("frames").at(0);
+  EXPECT_DOUBLE_EQ(jf.at("timestamp").get<double>(), r.timestamp);
+  ASSERT_EQ(jf.at("obstacles").size(), r.obstacles.size());
+  const auto& jo = jf.at("obstacles").at(0);
+  const DetectedObstacle& ob = r.obstacles[0];
+  EXPECT_EQ(jo.at("points").get<int>(), ob.points);
+  EXPECT_EQ(jo.at("kind").get<std::string>(), ob.kind);
+  ASSERT_EQ(jo.at("ssvs").size(), ob.ssvs.size());
+  for (std::size_t k = 0; k < ob.ssvs.size(); ++k) {
+    const auto& js = jo.at("ssvs").at(k);
+    const geometry::Ssv& s = ob.ssvs[k];
+    EXPECT_EQ(js.at("type").get<std::string>(), geometry::to_string(s.type()));
+    EXPECT_DOUBLE_EQ(js.at("radius").get<double>(), s.radius());
+    ASSERT_EQ(js.at("vertices").size(), static_cast<std::size_t>(s.vertex_count()));
+    for (int v = 0; v < s.vertex_count(); ++v) {
+      const auto& jv = js.at("vertices").at(static_cast<std::size_t>(v));
+      ASSERT_EQ(jv.size(), 3u);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_DOUBLE_EQ(jv.at(static_cast<std::size_t>(c)).get<double>(), s.vertex(v)[c]);
+    }
   }
+  const auto& jb = jo.at("box");
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_DOUBLE_EQ(jb.at("center").at(static_cast<std::size_t>(c)).get<double>(),
+                     ob.box.center[c]);
+    EXPECT_DOUBLE_EQ(jb.at("size").at(static_cast<std::size_t>(c)).get<double>(), ob.box.size[c]);
+    EXPECT_DOUBLE_EQ(j.at("floor").at("normal").at(static_cast<std::size_t>(c)).get<double>(),
+                     r.floor.normal[c]);
+  }
+  EXPECT_DOUBLE_EQ(jb.at("yaw").get<double>(), ob.box.yaw);
+  EXPECT_DOUBLE_EQ(j.at("floor").at("offset").get<double>(), r.floor.offset);
+  EXPECT_EQ(j.at("environment").size(), r.obstacles.size());
   fs::remove_all(dir);
 }
 

@@ -1,7 +1,10 @@
+#include <cmath>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
+#include "geometry/bounding_box.hpp"
 #include "geometry/distance.hpp"
 #include "geometry/tessellation.hpp"
 #include "perception/ssv_fit.hpp"
@@ -152,6 +155,72 @@ TEST(SsvFit, VolumeMatchesSteiner) {
   const auto m = geometry::tessellate(t, 2e-4);
   EXPECT_LE(m.mesh.volume(), ssv_volume(t));
   EXPECT_GE(m.mesh.volume(), ssv_volume(t) * (1 - 5e-3));
+}
+
+}  // namespace
+}  // namespace hurdle::perception
+
+namespace hurdle::perception {
+namespace {
+
+// A flat box on a (slightly tilted) floor: the slab, a rectangle of two triangle-SSVs of about
+// half the box's height, encloses every point with the margin, wins against every single SSV,
+// and its volume (Steiner's formula of the rectangle) matches a Monte Carlo estimate of the
+// union of its two SSVs.
+TEST(SsvFit, SlabEnclosesAFlatBoxWithAboutHalfItsHeight) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 30; ++k) {
+    const Vector3d size(0.1 + 0.5 * u(rng), 0.1 + 0.5 * u(rng), 0.0);
+    const double height = (0.1 + 0.23 * u(rng)) * std::min(size.x(), size.y());
+    auto pts = sample_box(rng, Vector3d(size.x(), size.y(), height), 400);
+    const Vector3d up = Vector3d(0.05 * (u(rng) - 0.5), 0.05 * (u(rng) - 0.5), 1.0).normalized();
+    const Eigen::Matrix3d R =
+        Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), up) *
+        Eigen::AngleAxisd(u(rng) * 6.28, Vector3d::UnitZ()).toRotationMatrix();
+    for (auto& p : pts) p = R * p + Vector3d(2.0, -0.3, 0.5 * height);
+    const double margin = 0.005;
+    const SsvFit fit = fit_ssvs(pts, margin, 3, 0.0, up);
+    const SsvCandidate* slab = nullptr;
+    for (const auto& c : fit.candidates) {
+      if (std::string(c.kind) == "slab") slab = &c;
+    }
+    ASSERT_NE(slab, nullptr) << "case " << k;
+    ASSERT_EQ(slab->ssvs.size(), 2u);
+    for (const auto& p : pts) {
+      double inside = 1e9;
+      for (const auto& s : slab->ssvs)
+        inside = std::min(inside, geometry::distance(geometry::Ssv::point(p, 0), s).distance);
+      ASSERT_LE(inside, -margin + 1e-9) << "case " << k;
+    }
+    // Tight: a radius of at most sqrt(5) half heights (the largest inset tried) plus the margin,
+    // at most 2.5 times the box's volume, and better than the best single SSV by the set rule.
+    EXPECT_LE(slab->ssvs[0].radius(), std::sqrt(5.0) * 0.5 * height + margin + 1e-9);
+    EXPECT_LE(slab->volume, 2.5 * size.x() * size.y() * height) << "case " << k;
+    EXPECT_STREQ(fit.best().kind, "slab") << "case " << k;
+    const SsvFit single = fit_ssvs(pts, margin, 1, 0.0, up);
+    EXPECT_LT(slab->volume, 0.8 * single.best().volume) << "case " << k;
+    if (k < 5) {  // the volume against Monte Carlo, seeded, in the union's bounding box
+      const geometry::AxisAlignedBox bb = geometry::axis_aligned_box(slab->ssvs);
+      std::uniform_real_distribution<double> ux(bb.min.x(), bb.max.x()), uy(bb.min.y(), bb.max.y()),
+          uz(bb.min.z(), bb.max.z());
+      constexpr int kSamples = 40000;
+      int in = 0;
+      for (int i = 0; i < kSamples; ++i) {
+        const geometry::Ssv q = geometry::Ssv::point(Vector3d(ux(rng), uy(rng), uz(rng)), 0.0);
+        in += geometry::distance(q, slab->ssvs[0]).distance <= 0.0 ||
+              geometry::distance(q, slab->ssvs[1]).distance <= 0.0;
+      }
+      const double estimate = bb.size().prod() * in / kSamples;
+      EXPECT_NEAR(slab->volume, estimate, 0.02 * estimate) << "case " << k;
+    }
+  }
+  // Without `up`, or with one SSV, there is no slab.
+  auto pts = sample_box(rng, Vector3d(0.4, 0.3, 0.05), 200);
+  for (const auto& c : fit_ssvs(pts, 0.005).candidates) EXPECT_STRNE(c.kind, "slab");
+  for (const auto& c : fit_ssvs(pts, 0.005, 1, 0.0, Vector3d::UnitZ()).candidates)
+    EXPECT_STRNE(c.kind, "slab");
+  EXPECT_THROW(fit_ssvs(pts, 0.005, 3, 0.0, Vector3d(NAN, 0, 1)), std::invalid_argument);
 }
 
 }  // namespace

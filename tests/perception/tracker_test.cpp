@@ -33,18 +33,24 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
   DetectorOptions dopt;
   dopt.keep_clouds = true;
   ObstacleDetector detector(dopt);
-  ObstacleTracker tracker;
+  TrackerOptions topt;
+  topt.fit = dopt.fit_options();
+  TrackerOptions forgetful = topt;  // the same without keeping what is near the feet
+  forgetful.keep_near_feet = 0.0;
+  ObstacleTracker tracker(topt), plain(forgetful);
   geometry::CollisionEnvironment env;
   env.add_segment("foot", {geometry::Ssv::line({0, 0, 0}, {0.2, 0, 0}, 0.03)});
   std::set<geometry::ObstacleId> added;
+  constexpr int kFrames = 90;
   int last_seen_box = -1;
-  for (int i = 0; i < 90; ++i) {
+  for (int i = 0; i < kFrames; ++i) {
     const double t = i / 30.0;
     const FrameObstacles r = detector.detect(render(es, path.pose_at(t), t, 10 + i));
     for (const auto& ob : r.obstacles) {
       if (std::abs(ob.box.center.x() - 1.2) < 0.2) last_seen_box = i;
     }
     const EnvironmentUpdate up = tracker.update(r);
+    plain.update(r);
     for (const auto& a : up.added) EXPECT_TRUE(added.insert(a.id).second);
     up.apply(env);
     EXPECT_EQ(env.obstacle_count(), static_cast<int>(tracker.environment().size()));
@@ -52,10 +58,17 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
   EXPECT_EQ(added.size(), 2u);
   const auto final_env = tracker.environment();
   ASSERT_EQ(final_env.size(), 2u);
-  EXPECT_LT(last_seen_box, 89);  // the box left the view...
-  bool box_kept = false;
-  for (const auto& t : final_env) box_kept = box_kept || std::abs(t.box.center.x() - 1.2) < 0.1;
-  EXPECT_TRUE(box_kept);  // ...and is still there
+  // The box left the view: unseen for more frames than a track survives unseen...
+  ASSERT_GE(last_seen_box, 0);
+  EXPECT_GE(kFrames - 1 - last_seen_box, topt.remove_after);
+  auto has_box = [](const std::vector<TrackedObstacle>& tracks) {
+    for (const auto& t : tracks) {
+      if (std::abs(t.box.center.x() - 1.2) < 0.1) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has_box(final_env));             // ...and is still there, near the feet,
+  EXPECT_FALSE(has_box(plain.environment()));  // which a tracker that keeps nothing drops
   for (const auto& t : final_env) {
     EXPECT_GT(t.hits, 5);
     if (std::abs(t.box.center.x() - 1.2) < 0.1) {
