@@ -75,6 +75,7 @@ void DetectorOptions::validate() const {
   check("dropout_reach", dropout_reach, 0, 1e4);
   check("unseen_max_length", unseen_max_length, 0.0, 1e3);
   check("dropout_near_slack", dropout_near_slack, 0.0, 1e3);
+  check("mixed_pixel_jump", mixed_pixel_jump, 0.0, 10.0);
   check("shadow_baselines.size()", static_cast<double>(shadow_baselines.size()), 0, 4);
   for (const double b : shadow_baselines) check("shadow_baselines[]", b, -1.0, 1.0);
 }
@@ -97,6 +98,8 @@ struct ObstacleDetector::Impl {
   std::vector<Vector3d> cloud, strip, unseen;  // of the current cluster
 
   int sample_grid(const datasets::Frame& frame);
+  int drop_mixed_pixels();
+  std::vector<std::uint8_t> mixed;  // grid points dropped as mixed pixels
   void place_in_world(const datasets::Frame& frame, FrameObstacles& out);
   std::vector<std::vector<int>> cluster(const FloorPlane& floor, const Vector3d& camera);
   bool fit_cluster(const std::vector<int>& c, int stamp, const FrameObstacles& frame,
@@ -435,7 +438,45 @@ int ObstacleDetector::Impl::sample_grid(const datasets::Frame& frame) {
       ++count;
     }
   }
+  if (o.mixed_pixel_jump > 0.0) count -= drop_mixed_pixels();
   return count;
+}
+
+// Mixed ("flying") pixels: at a depth jump a sensor returns depths between the near and the far
+// surface, points floating behind an obstacle's edges that are neither. A grid point whose two
+// opposite neighbours (left and right, or above and below) are one nearer and one farther, each
+// by more than mixed_pixel_jump of its depth (and the fixed cluster tolerance), is such a blend
+// and is dropped (invalid, but not a dropout). A face seen obliquely steps through its pixels in
+// depth too, but by less: 7.6 mm apart at 2 m with stride 2, a face at 75 degrees of incidence
+// (where the sensor stops returning depth) steps by 2.8 cm.
+int ObstacleDetector::Impl::drop_mixed_pixels() {
+  const DetectorOptions& o = options;
+  mixed.assign(points.size(), 0);
+  auto z_at = [&](int i) { return points[static_cast<std::size_t>(i)].z(); };
+  for (int gv = 1; gv + 1 < gh; ++gv) {
+    for (int gu = 1; gu + 1 < gw; ++gu) {
+      const int i = gv * gw + gu;
+      if (!valid[static_cast<std::size_t>(i)]) continue;
+      const double z = z_at(i);
+      const double jump = std::max(o.cluster_tolerance, o.mixed_pixel_jump * z);
+      for (const int step : {1, gw}) {
+        const int a = i - step, b = i + step;
+        if (!valid[static_cast<std::size_t>(a)] || !valid[static_cast<std::size_t>(b)]) continue;
+        const double za = z_at(a), zb = z_at(b);
+        if ((za < z - jump && zb > z + jump) || (zb < z - jump && za > z + jump)) {
+          mixed[static_cast<std::size_t>(i)] = 1;
+          break;
+        }
+      }
+    }
+  }
+  int dropped = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!mixed[i]) continue;
+    valid[i] = 0;
+    ++dropped;
+  }
+  return dropped;
 }
 
 // Stage 2: into W where the pose is known (and the floor found there); else the floor found in

@@ -65,7 +65,11 @@ struct DetectorOptions {
   int floor_min_inliers = 300;
   double min_height = 0.02;         ///< [m] points lower above the floor are floor (carpet, noise)
   double cluster_tolerance = 0.03;  ///< [m] neighbours closer join, plus 2 % of their depth
-  int min_points = 30;              ///< smaller clusters are noise
+  /// Mixed ("flying") pixels at depth jumps are dropped: grid points whose opposite neighbours
+  /// are one nearer and one farther by more than this fraction of their depth (and at least
+  /// cluster_tolerance). 0: kept.
+  double mixed_pixel_jump = 0.02;
+  int min_points = 30;                ///< smaller clusters are noise
   double min_obstacle_height = 0.03;  ///< [m] lower clusters do not matter
   double margin = 0.01;               ///< [m] noise margin of the SSV fits
   /// Depth noise sigma / z^2 [1/m] of the sensor (Kinect: 1.425e-3); the fit margin is at least

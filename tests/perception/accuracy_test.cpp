@@ -109,6 +109,9 @@ Study run_study(bool noise, bool shadows = false) {
   DetectorOptions dopt;
   dopt.keep_clouds = true;
   dopt.shadow_side_contours = shadows;
+  // Exact renders have no mixed pixels, and there the filter would drop faces seen beyond about
+  // 80 degrees, whose depth steps from pixel to pixel like a blend's: it is for sensors.
+  if (!noise) dopt.mixed_pixel_jump = 0.0;
   ObstacleDetector detector(dopt);
   Study st;
   for (int k = 0; k < 200; ++k) {

@@ -246,6 +246,31 @@ TEST(ObstacleDetector, ProjectorShadowIsNotFilled) {
   EXPECT_GE(enclosed_fraction(es, 1, f, r), 0.999);
 }
 
+// The Kinect model's mixed pixels float behind exp1's box (8 cm deep) and make it look twice as
+// deep; dropping them brings the measured depth nearer the truth, keeps every point of the
+// cluster inside and the visible surface enclosed.
+TEST(ObstacleDetector, MixedPixelsAreDropped) {
+  const datasets::EmbreeScene es(datasets::builtin_scene("exp1"));
+  DetectorOptions keep;
+  keep.keep_clouds = true;
+  DetectorOptions off = keep;
+  off.mixed_pixel_jump = 0.0;
+  ObstacleDetector det(keep), plain(off);
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const datasets::Frame f = render(es, kPath.pose_at(0.1 * seed), true, seed);
+    const FrameObstacles r = det.detect(f), r0 = plain.detect(f);
+    ASSERT_EQ(r.obstacles.size(), 1u);
+    ASSERT_EQ(r0.obstacles.size(), 1u);
+    const double depth = r.obstacles[0].box.size.x(), depth0 = r0.obstacles[0].box.size.x();
+    std::printf("  seed %u: exp1 box depth %.3f m with mixed pixels dropped, %.3f m kept\n", seed,
+                depth, depth0);
+    EXPECT_LT(depth, depth0 - 0.02) << seed;
+    EXPECT_LT(depth, 0.14) << seed;  // the true depth is 0.08 m
+    EXPECT_LT(r.obstacles[0].points, r0.obstacles[0].points);
+    EXPECT_GE(enclosed_fraction(es, 1, f, r), 0.999) << seed;
+  }
+}
+
 // A thin prism whose end face the camera sees at about 88 degrees: a fraction of a pixel wide,
 // so no pixel measures how far back it reaches (case 1 of the accuracy study). The side-contour
 // shadows enclose it; by default (off) part of it stays outside.

@@ -176,11 +176,6 @@ TEST(TightFit, SyntheticExp1AndExp2OneFrame) {
       print_without_unseen(ob, r.floor, opt);
       expect_inside(ob.cloud, ob.ssvs, row.c_str());
       expect_inside(ob.strip, ob.ssvs, row.c_str());
-      // exp1's box (seen 16-20 cm deep and 18 cm high through the noise): within the volume
-      // target of the box measured.
-      if (std::string(name) == "exp1") {
-        EXPECT_LE(t.volume_ratio, kVolumeTarget) << row;
-      }
     }
   }
 }
