@@ -104,6 +104,33 @@ TEST(ObstacleTracker, FollowsAMovingObstacle) {
   EXPECT_NEAR(env[0].box.center.y(), 0.6 - 0.4 * 44 / 15.0, 0.08);
 }
 
+// Slower than TrackerOptions::moving_speed a track's views are merged, but its velocity is still
+// measured: a box sliding sideways at 0.1 m/s (matching a view against the merged ones instead
+// would see it standing still, the merged trail beside every view).
+TEST(ObstacleTracker, SlowObstacleVelocityIsMeasured) {
+  const std::string json =
+      R"({"obstacles": [{"id": 1, "shape": "box", "size": [0.3, 0.3, 0.3],
+      "position": [2.0, 0.3, 0], "yaw": 0.4, "velocity": [0, -0.1, 0], "move_from": 0}]})";
+  const datasets::Scene scene = datasets::parse_scene(json, "slow", ".");
+  datasets::CameraPath still{Vector3d(0.0, 0.0, 1.75)};
+  still.speed = 0.0;
+  DetectorOptions dopt;
+  dopt.keep_clouds = true;
+  ObstacleDetector detector(dopt);
+  ObstacleTracker tracker;
+  for (int i = 0; i < 45; ++i) {
+    const double t = i / 15.0;
+    const datasets::EmbreeScene es(scene, t);
+    tracker.update(detector.detect(render(es, still.pose_at(t), t, i)));
+  }
+  const auto env = tracker.environment();
+  ASSERT_EQ(env.size(), 1u);
+  std::printf("  slow box: velocity (%.4f, %.4f) m/s, true (0, -0.1)\n", env[0].velocity.x(),
+              env[0].velocity.y());
+  EXPECT_NEAR(env[0].velocity.y(), -0.1, 0.03);
+  EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.03);
+}
+
 TEST(ObstacleTracker, HysteresisBeforeAddingAndRemoving) {
   ObstacleTracker tracker;
   FrameObstacles with, without;
