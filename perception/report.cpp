@@ -56,7 +56,14 @@ std::string to_json(const std::vector<FrameObstacles>& frames,
   j["frame"] = frame;
   j["frames"] = json::array();
   for (const auto& f : frames) {
-    json jf = {{"timestamp", f.timestamp}, {"obstacles", obstacles_json(f)}};
+    // The camera's pose in the frame of the results (X_WC; W is the floor frame the detector
+    // made when the input had no pose), so that obstacles map back onto the image and the robot.
+    const Eigen::Quaterniond q(f.X_WC.linear());
+    json jf = {{"timestamp", f.timestamp},
+               {"X_WC",
+                {{"translation", vec(f.X_WC.translation())},
+                 {"quaternion_xyzw", json::array({q.x(), q.y(), q.z(), q.w()})}}},
+               {"obstacles", obstacles_json(f)}};
     if (!f.note.empty()) jf["note"] = f.note;
     j["frames"].push_back(jf);
   }

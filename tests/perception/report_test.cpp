@@ -62,6 +62,16 @@ TEST(Report, PlyFilesHoldTheCloudTheUnseenPointsAndTheSsvs) {
   ASSERT_EQ(j.at("frames").size(), 1u);
   const auto& jf = j.at("frames").at(0);
   EXPECT_DOUBLE_EQ(jf.at("timestamp").get<double>(), r.timestamp);
+  {  // the camera's pose: maps the camera's origin and axes as the detector's X_WC does
+    const auto& t = jf.at("X_WC").at("translation");
+    const auto& q = jf.at("X_WC").at("quaternion_xyzw");
+    const Eigen::Quaterniond Q(q.at(3).get<double>(), q.at(0).get<double>(), q.at(1).get<double>(),
+                               q.at(2).get<double>());
+    const Eigen::Vector3d T(t.at(0).get<double>(), t.at(1).get<double>(), t.at(2).get<double>());
+    EXPECT_NEAR(Q.norm(), 1.0, 1e-12);
+    const Eigen::Vector3d p_C(0.3, -0.2, 1.5);
+    EXPECT_LT((Q * p_C + T - r.X_WC * p_C).norm(), 1e-9);
+  }
   ASSERT_EQ(jf.at("obstacles").size(), r.obstacles.size());
   const auto& jo = jf.at("obstacles").at(0);
   const DetectedObstacle& ob = r.obstacles[0];
@@ -92,6 +102,13 @@ TEST(Report, PlyFilesHoldTheCloudTheUnseenPointsAndTheSsvs) {
   EXPECT_DOUBLE_EQ(jb.at("yaw").get<double>(), ob.box.yaw);
   EXPECT_DOUBLE_EQ(j.at("floor").at("offset").get<double>(), r.floor.offset);
   EXPECT_EQ(j.at("environment").size(), r.obstacles.size());
+  // Without a pose the results are in the floor frame the detector made; the JSON says where
+  // the camera is in it: the head camera 1.75 m above the floor.
+  datasets::Frame no_pose = f;
+  no_pose.X_WC.reset();
+  const nlohmann::json jn = nlohmann::json::parse(to_json({det.detect(no_pose)}));
+  EXPECT_EQ(jn.at("frame"), "floor");
+  EXPECT_NEAR(jn.at("frames").at(0).at("X_WC").at("translation").at(2).get<double>(), 1.75, 0.01);
   fs::remove_all(dir);
 }
 
