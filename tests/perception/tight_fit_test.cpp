@@ -176,6 +176,7 @@ TEST(TightFit, SyntheticExp1AndExp2OneFrame) {
       print_without_unseen(ob, r.floor, opt);
       expect_inside(ob.cloud, ob.ssvs, row.c_str());
       expect_inside(ob.strip, ob.ssvs, row.c_str());
+      expect_inside(ob.unseen, ob.ssvs, row.c_str());
     }
   }
 }
