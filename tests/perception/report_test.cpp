@@ -1,11 +1,12 @@
-// The perceive report: PLY files per obstacle, the JSON's required fields, and the overlay
-// picture against Embree's pixel labels.
+// The perceive report: PLY files per obstacle, the JSON parsed against the frame it reports, and
+// the overlay picture against Embree's pixel labels.
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "datasets/embree_scene.hpp"
@@ -55,12 +56,59 @@ TEST(Report, PlyFilesHoldTheCloudTheUnseenPointsAndTheSsvs) {
   EXPECT_GT(r.obstacles[0].unseen.size(), 0u);
   const auto ssv = datasets::read_mesh(dir / "frame_3_obstacle_1_ssv.ply");  // a closed mesh
   EXPECT_GT(ssv.triangles.size(), 0u);
-  // The JSON names what the issue asks for.
-  const std::string out = to_json({r});
-  for (const char* key : {"\"frames\"", "\"timestamp\"", "\"obstacles\"", "\"ssvs\"", "\"box\"",
-                          "\"floor\"", "\"radius\"", "\"vertices\""}) {
-    EXPECT_NE(out.find(key), std::string::npos) << key;
+  // The JSON, parsed: its structure and the values of the frame it reports.
+  const nlohmann::json j = nlohmann::json::parse(to_json({r}));
+  EXPECT_EQ(j.at("frame"), "world");
+  ASSERT_EQ(j.at("frames").size(), 1u);
+  const auto& jf = j.at("frames").at(0);
+  EXPECT_DOUBLE_EQ(jf.at("timestamp").get<double>(), r.timestamp);
+  {  // the camera's pose: maps the camera's origin and axes as the detector's X_WC does
+    const auto& t = jf.at("X_WC").at("translation");
+    const auto& q = jf.at("X_WC").at("quaternion_xyzw");
+    const Eigen::Quaterniond Q(q.at(3).get<double>(), q.at(0).get<double>(), q.at(1).get<double>(),
+                               q.at(2).get<double>());
+    const Eigen::Vector3d T(t.at(0).get<double>(), t.at(1).get<double>(), t.at(2).get<double>());
+    EXPECT_NEAR(Q.norm(), 1.0, 1e-12);
+    const Eigen::Vector3d p_C(0.3, -0.2, 1.5);
+    EXPECT_LT((Q * p_C + T - r.X_WC * p_C).norm(), 1e-9);
   }
+  ASSERT_EQ(jf.at("obstacles").size(), r.obstacles.size());
+  const auto& jo = jf.at("obstacles").at(0);
+  const DetectedObstacle& ob = r.obstacles[0];
+  EXPECT_EQ(jo.at("points").get<int>(), ob.points);
+  EXPECT_EQ(jo.at("kind").get<std::string>(), ob.kind);
+  ASSERT_EQ(jo.at("ssvs").size(), ob.ssvs.size());
+  for (std::size_t k = 0; k < ob.ssvs.size(); ++k) {
+    const auto& js = jo.at("ssvs").at(k);
+    const geometry::Ssv& s = ob.ssvs[k];
+    EXPECT_EQ(js.at("type").get<std::string>(), geometry::to_string(s.type()));
+    EXPECT_DOUBLE_EQ(js.at("radius").get<double>(), s.radius());
+    ASSERT_EQ(js.at("vertices").size(), static_cast<std::size_t>(s.vertex_count()));
+    for (int v = 0; v < s.vertex_count(); ++v) {
+      const auto& jv = js.at("vertices").at(static_cast<std::size_t>(v));
+      ASSERT_EQ(jv.size(), 3u);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_DOUBLE_EQ(jv.at(static_cast<std::size_t>(c)).get<double>(), s.vertex(v)[c]);
+    }
+  }
+  const auto& jb = jo.at("box");
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_DOUBLE_EQ(jb.at("center").at(static_cast<std::size_t>(c)).get<double>(),
+                     ob.box.center[c]);
+    EXPECT_DOUBLE_EQ(jb.at("size").at(static_cast<std::size_t>(c)).get<double>(), ob.box.size[c]);
+    EXPECT_DOUBLE_EQ(j.at("floor").at("normal").at(static_cast<std::size_t>(c)).get<double>(),
+                     r.floor.normal[c]);
+  }
+  EXPECT_DOUBLE_EQ(jb.at("yaw").get<double>(), ob.box.yaw);
+  EXPECT_DOUBLE_EQ(j.at("floor").at("offset").get<double>(), r.floor.offset);
+  EXPECT_EQ(j.at("environment").size(), r.obstacles.size());
+  // Without a pose the results are in the floor frame the detector made; the JSON says where
+  // the camera is in it: the head camera 1.75 m above the floor.
+  datasets::Frame no_pose = f;
+  no_pose.X_WC.reset();
+  const nlohmann::json jn = nlohmann::json::parse(to_json({det.detect(no_pose)}));
+  EXPECT_EQ(jn.at("frame"), "floor");
+  EXPECT_NEAR(jn.at("frames").at(0).at("X_WC").at("translation").at(2).get<double>(), 1.75, 0.01);
   fs::remove_all(dir);
 }
 

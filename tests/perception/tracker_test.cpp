@@ -33,18 +33,24 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
   DetectorOptions dopt;
   dopt.keep_clouds = true;
   ObstacleDetector detector(dopt);
-  ObstacleTracker tracker;
+  TrackerOptions topt;
+  topt.fit = dopt.fit_options();
+  TrackerOptions forgetful = topt;  // the same without keeping what is near the feet
+  forgetful.keep_near_feet = 0.0;
+  ObstacleTracker tracker(topt), plain(forgetful);
   geometry::CollisionEnvironment env;
   env.add_segment("foot", {geometry::Ssv::line({0, 0, 0}, {0.2, 0, 0}, 0.03)});
   std::set<geometry::ObstacleId> added;
+  constexpr int kFrames = 90;
   int last_seen_box = -1;
-  for (int i = 0; i < 90; ++i) {
+  for (int i = 0; i < kFrames; ++i) {
     const double t = i / 30.0;
     const FrameObstacles r = detector.detect(render(es, path.pose_at(t), t, 10 + i));
     for (const auto& ob : r.obstacles) {
       if (std::abs(ob.box.center.x() - 1.2) < 0.2) last_seen_box = i;
     }
     const EnvironmentUpdate up = tracker.update(r);
+    plain.update(r);
     for (const auto& a : up.added) EXPECT_TRUE(added.insert(a.id).second);
     up.apply(env);
     EXPECT_EQ(env.obstacle_count(), static_cast<int>(tracker.environment().size()));
@@ -52,10 +58,17 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
   EXPECT_EQ(added.size(), 2u);
   const auto final_env = tracker.environment();
   ASSERT_EQ(final_env.size(), 2u);
-  EXPECT_LT(last_seen_box, 89);  // the box left the view...
-  bool box_kept = false;
-  for (const auto& t : final_env) box_kept = box_kept || std::abs(t.box.center.x() - 1.2) < 0.1;
-  EXPECT_TRUE(box_kept);  // ...and is still there
+  // The box left the view: unseen for more frames than a track survives unseen...
+  ASSERT_GE(last_seen_box, 0);
+  EXPECT_GE(kFrames - 1 - last_seen_box, topt.remove_after);
+  auto has_box = [](const std::vector<TrackedObstacle>& tracks) {
+    for (const auto& t : tracks) {
+      if (std::abs(t.box.center.x() - 1.2) < 0.1) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has_box(final_env));             // ...and is still there, near the feet,
+  EXPECT_FALSE(has_box(plain.environment()));  // which a tracker that keeps nothing drops
   for (const auto& t : final_env) {
     EXPECT_GT(t.hits, 5);
     if (std::abs(t.box.center.x() - 1.2) < 0.1) {
@@ -89,6 +102,33 @@ TEST(ObstacleTracker, FollowsAMovingObstacle) {
   EXPECT_NEAR(env[0].velocity.y(), -0.4, 0.1);
   EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.1);
   EXPECT_NEAR(env[0].box.center.y(), 0.6 - 0.4 * 44 / 15.0, 0.08);
+}
+
+// Slower than TrackerOptions::moving_speed a track's views are merged, but its velocity is still
+// measured: a box sliding sideways at 0.1 m/s (matching a view against the merged ones instead
+// would see it standing still, the merged trail beside every view).
+TEST(ObstacleTracker, SlowObstacleVelocityIsMeasured) {
+  const std::string json =
+      R"({"obstacles": [{"id": 1, "shape": "box", "size": [0.3, 0.3, 0.3],
+      "position": [2.0, 0.3, 0], "yaw": 0.4, "velocity": [0, -0.1, 0], "move_from": 0}]})";
+  const datasets::Scene scene = datasets::parse_scene(json, "slow", ".");
+  datasets::CameraPath still{Vector3d(0.0, 0.0, 1.75)};
+  still.speed = 0.0;
+  DetectorOptions dopt;
+  dopt.keep_clouds = true;
+  ObstacleDetector detector(dopt);
+  ObstacleTracker tracker;
+  for (int i = 0; i < 45; ++i) {
+    const double t = i / 15.0;
+    const datasets::EmbreeScene es(scene, t);
+    tracker.update(detector.detect(render(es, still.pose_at(t), t, i)));
+  }
+  const auto env = tracker.environment();
+  ASSERT_EQ(env.size(), 1u);
+  std::printf("  slow box: velocity (%.4f, %.4f) m/s, true (0, -0.1)\n", env[0].velocity.x(),
+              env[0].velocity.y());
+  EXPECT_NEAR(env[0].velocity.y(), -0.1, 0.03);
+  EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.03);
 }
 
 TEST(ObstacleTracker, HysteresisBeforeAddingAndRemoving) {
