@@ -134,11 +134,13 @@ TEST(EmbreeScene, ClosestPointMatchesBruteForceAndIsSigned) {
     }
   }
   // Inside a box: negative, by the distance to its nearest face.
-  const EmbreeScene e1(builtin_scene("exp1"));
-  const auto in = e1.closest_point({1.2 + 0.01, 0.0, 0.1});
+  const Scene exp1 = builtin_scene("exp1");
+  const double y0 = exp1.obstacles.at(0).X_WO.translation().y();  // the box's centre line
+  const EmbreeScene e1(exp1);
+  const auto in = e1.closest_point({1.2 + 0.01, y0, 0.1});
   EXPECT_NEAR(in.distance, -0.03, 1e-9);
   EXPECT_EQ(in.obstacle_id, 1);
-  const auto out = e1.closest_point({1.2, 0.0, 0.5});
+  const auto out = e1.closest_point({1.2, y0, 0.5});
   EXPECT_NEAR(out.distance, 0.5 - 0.161, 1e-9);
   // SSVs and meshes: a capsule above the box, a box mesh beside it.
   const auto cap = e1.closest_to_ssv(geometry::Ssv::line({1.0, -1, 0.3}, {1.4, 1, 0.3}, 0.05));
@@ -146,7 +148,7 @@ TEST(EmbreeScene, ClosestPointMatchesBruteForceAndIsSigned) {
   const auto pierce = e1.closest_to_ssv(geometry::Ssv::line({1.2, -1, 0.1}, {1.2, 1, 0.1}, 0.02));
   EXPECT_LT(pierce.distance, 0.0);
   geometry::TriangleMesh link = shape_mesh(ShapeKind::kBox, {0.2, 0.1, 0.05});
-  for (auto& v : link.vertices) v += Vector3d(1.2 - 0.04 - 0.1 - 0.07, 0, 0.02);
+  for (auto& v : link.vertices) v += Vector3d(1.2 - 0.04 - 0.1 - 0.07, y0, 0.02);
   EXPECT_NEAR(e1.closest_to_mesh(link).distance, 0.07, 1e-9);
   // No obstacles: infinite distance.
   EXPECT_TRUE(std::isinf(EmbreeScene(builtin_scene("flat")).closest_point({0, 0, 1}).distance));
@@ -161,7 +163,8 @@ TEST(EmbreeScene, SurfaceSamplesAndTheirVisiblePart) {
   Intrinsics K;
   const auto seen = es.visible(samples, K, head_camera({0.0, 0.0, 1.75}, 0.58));
   EXPECT_GT(seen.size(), samples.size() / 5);
-  EXPECT_LT(seen.size(), samples.size() / 2);
+  // The box stands right of the camera's path: its front, top and one end face are seen.
+  EXPECT_LT(seen.size(), samples.size() * 6 / 10);
   for (const auto& p : seen) EXPECT_LT(p.x(), 1.2 + 0.04 - 1e-6);  // never the back face
   EXPECT_THROW(es.surface_samples(42, 100, 1), std::out_of_range);
 }

@@ -68,7 +68,7 @@ TEST(ObstacleDetector, Exp1NoiseFreeOneObstacleEnclosedOnTheFloor) {
   EXPECT_NEAR(ob.box.top(), 0.161, 2e-3);   // the box of the points: the true height
   EXPECT_NEAR(ob.box.bottom(), 0.0, 2e-3);  // reaches the (fitted) floor
   EXPECT_NEAR(ob.box.center.x(), 1.2, 0.08);
-  EXPECT_NEAR(ob.box.center.y(), 0.0, 0.03);
+  EXPECT_NEAR(ob.box.center.y(), scene.obstacles[0].X_WO.translation().y(), 0.03);
 }
 
 TEST(ObstacleDetector, CourseAndExp2NoiseFree) {
