@@ -83,6 +83,8 @@ Rca::Rca(const RobotModel& model, const CollisionModel& collision, const RcaOpti
   J_F_.setZero(6, model.dof());
   J_p_.setZero(6, model.dof());
   JW_.setZero(6, model.dof());
+  force_.assign(collision.segments.size(), Eigen::Vector3d::Zero());
+  moment_.assign(collision.segments.size(), Eigen::Vector3d::Zero());
 }
 
 void Rca::reset() {
@@ -100,6 +102,15 @@ double Rca::accumulate(const KinematicsData& kin, const geometry::CollisionResul
   double cost = 0.0;
   const int stance = 1 - swing;
   // Obstacle pairs of the swing leg: dd/dv = n_BA^T J_A(p_A) (obstacles do not move with q).
+  // Each pair's push f = H'(d) n_BA at p_A is summed per segment as a force and a moment about
+  // the segment's origin o: f^T J(p) = F^T J_lin(o) + M^T J_ang(o), F = sum f, M = sum (p - o) x f,
+  // so one frame Jacobian per segment replaces one point Jacobian per pair.
+  for (std::size_t s = 0; s < force_.size(); ++s) force_[s].setZero(), moment_[s].setZero();
+  const auto push = [&](int segment, const Eigen::Vector3d& p, const Eigen::Vector3d& f) {
+    const Eigen::Vector3d o = kin.X_WB[collision_->segments[segment].body].translation();
+    force_[segment] += f;
+    moment_[segment] += (p - o).cross(f);
+  };
   for (const geometry::PairDistance& pair : collision.obstacle_pairs) {
     const double d = pair.closest.distance;
     if (report) report->min_obstacle_distance = std::min(report->min_obstacle_distance, d);
@@ -108,12 +119,10 @@ double Rca::accumulate(const KinematicsData& kin, const geometry::CollisionResul
         std::min(report->min_swing_obstacle_distance, d);
     if (!pair.evaluated || d >= options_.obstacle.activation_distance) continue;
     cost += options_.obstacle.value(d);
-    const double slope = options_.obstacle.slope(d);
     if (report) ++report->active_pairs;
-    point_jacobian(*model_, kin, collision_->segments[pair.segment].body, pair.closest.p_core_A, J_p_);
-    grad_q_.noalias() += (slope * J_p_.topRows<3>().transpose()) * pair.closest.n_BA;
+    push(pair.segment, pair.closest.p_core_A, options_.obstacle.slope(d) * pair.closest.n_BA);
   }
-  // Swing leg against stance leg.
+  // Swing leg against stance leg: both segments move, B with the opposite push.
   for (const geometry::PairDistance& pair : collision.self_pairs) {
     const bool a_swing = leg_segment_[swing][pair.segment], b_swing = leg_segment_[swing][pair.other];
     const bool a_stance = leg_segment_[stance][pair.segment],
@@ -122,12 +131,16 @@ double Rca::accumulate(const KinematicsData& kin, const geometry::CollisionResul
     const double d = pair.closest.distance;
     if (!pair.evaluated || d >= options_.self.activation_distance) continue;
     cost += options_.self.value(d);
-    const double slope = options_.self.slope(d);
     if (report) ++report->active_pairs;
-    point_jacobian(*model_, kin, collision_->segments[pair.segment].body, pair.closest.p_core_A, J_p_);
-    grad_q_.noalias() += (slope * J_p_.topRows<3>().transpose()) * pair.closest.n_BA;
-    point_jacobian(*model_, kin, collision_->segments[pair.other].body, pair.closest.p_core_B, J_p_);
-    grad_q_.noalias() -= (slope * J_p_.topRows<3>().transpose()) * pair.closest.n_BA;
+    const Eigen::Vector3d f = options_.self.slope(d) * pair.closest.n_BA;
+    push(pair.segment, pair.closest.p_core_A, f);
+    push(pair.other, pair.closest.p_core_B, -f);
+  }
+  for (std::size_t s = 0; s < force_.size(); ++s) {
+    if (force_[s].isZero(0.0) && moment_[s].isZero(0.0)) continue;
+    frame_jacobian(*model_, kin, collision_->segments[s].body, J_p_);
+    grad_q_.noalias() += J_p_.topRows<3>().transpose() * force_[s];
+    grad_q_.noalias() += J_p_.bottomRows<3>().transpose() * moment_[s];
   }
   // Joint limits of the chain stance foot -> swing foot (both legs).
   const double b = options_.limit_buffer;

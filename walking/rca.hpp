@@ -126,6 +126,7 @@ class Rca {
   // Workspace.
   Eigen::VectorXd grad_q_, wg_;
   Jacobian6 J_F_, J_p_, JW_;
+  std::vector<Eigen::Vector3d> force_, moment_;  // per segment: summed pushes about its origin
   Eigen::Matrix<double, 6, 6> A_;
   Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt_;
   Vector6d grad_x_ = Vector6d::Zero();
