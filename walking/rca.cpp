@@ -83,6 +83,9 @@ Rca::Rca(const RobotModel& model, const CollisionModel& collision, const RcaOpti
   J_F_.setZero(6, model.dof());
   J_p_.setZero(6, model.dof());
   JW_.setZero(6, model.dof());
+  // Eigen's LLT leaves its status uninitialised until compute(): factor once so that copies of
+  // this object (the controller assigns one) read a valid value.
+  llt_.compute(Eigen::Matrix<double, 6, 6>::Identity());
   force_.assign(collision.segments.size(), Eigen::Vector3d::Zero());
   moment_.assign(collision.segments.size(), Eigen::Vector3d::Zero());
 }
