@@ -179,9 +179,17 @@ void run_cycles(const WalkingPatternGenerator& generator, RmrcController& contro
   rep.completed = true;
   bool in_contact = false;
   std::size_t next_event = 0;
-  std::vector<ObstacleEvent> events = options.obstacle_events;
-  std::stable_sort(events.begin(), events.end(),
-                   [](const ObstacleEvent& a, const ObstacleEvent& b) { return a.t < b.t; });
+  // In time order, events at the same time in the order given (std::sort with the index as the
+  // tie-break: stable_sort's temporary buffer comes from the nothrow operator new).
+  std::vector<std::size_t> order(options.obstacle_events.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const double ta = options.obstacle_events[a].t, tb = options.obstacle_events[b].t;
+    return ta < tb || (ta == tb && a < b);
+  });
+  std::vector<ObstacleEvent> events;
+  events.reserve(order.size());
+  for (std::size_t i : order) events.push_back(options.obstacle_events[i]);
   for (const TaskSample& s : samples) {
     for (; next_event < events.size() && events[next_event].t <= s.t + 1e-12; ++next_event) {
       const ObstacleEvent& e = events[next_event];
