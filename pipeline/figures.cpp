@@ -186,10 +186,10 @@ void write_walk_figures(const WalkLog& log, const std::string& dir) {
         p.line(t, ideal[f], col, 2);
         p.line(t, tracked[f], col, 1);
       }
-      p.key(0.48, 0.90, "right, with RCA", kBlack, 1);
-      p.key(0.48, 0.80, "right, ideal", kBlack, 2);
-      p.key(0.74, 0.90, "left, with RCA", kGreen, 1);
-      p.key(0.74, 0.80, "left, ideal", kGreen, 2);
+      p.key(0.62, 0.90, "right, with RCA", kBlack, 1);
+      p.key(0.62, 0.80, "right, ideal", kBlack, 2);
+      p.key(0.80, 0.90, "left, with RCA", kGreen, 1);
+      p.key(0.80, 0.80, "left, ideal", kGreen, 2);
     }
   }
   check_written((std::filesystem::path(dir) / "fig4.png").string());

@@ -229,7 +229,6 @@ void run_cycles(const WalkingPatternGenerator& generator, RmrcController& contro
     if (const geometry::PairDistance* p = controller.self_collision().closest_obstacle_pair()) {
       // The state the cycle started from was measured before the step; after it the result
       // belongs to the new state, which the next sample reports.
-      w.min_obstacle_distance = p->closest.distance;
       w.closest_segment = p->segment;
       w.closest_obstacle = p->obstacle_id;
       w.closest_p_W = p->closest.p_surface_A;
