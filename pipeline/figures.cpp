@@ -3,6 +3,7 @@
 #include <plstream.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -19,7 +20,16 @@ using walking::WalkLog;
 using walking::WalkSample;
 
 // Colour map 0 entries, set in open().
-enum Colour { kBackground = 0, kBlack = 1, kGreen = 2, kRed = 3, kGrey = 4, kLightRed = 5 };
+enum Colour {
+  kBackground = 0,
+  kBlack = 1,
+  kGreen = 2,
+  kRed = 3,
+  kGrey = 4,
+  kLightRed = 5,
+  kBlue = 6,
+  kOrange = 7
+};
 
 struct Plot {
   plstream pls;
@@ -33,6 +43,8 @@ struct Plot {
     pls.scol0(kRed, 210, 0, 0);
     pls.scol0(kGrey, 110, 110, 110);
     pls.scol0(kLightRed, 255, 200, 200);
+    pls.scol0(kBlue, 30, 90, 220);
+    pls.scol0(kOrange, 240, 140, 0);
     pls.init();
   }
   void line(const std::vector<PLFLT>& x, const std::vector<PLFLT>& y, Colour c, int style) {
@@ -193,6 +205,44 @@ void write_walk_figures(const WalkLog& log, const std::string& dir) {
     }
   }
   check_written((std::filesystem::path(dir) / "fig4.png").string());
+}
+
+void write_outcome_plot(const std::vector<OutcomePoint>& points, const std::string& path,
+                        const std::string& title) {
+  double hmax = 0.3, wmax = 0.5;
+  for (const OutcomePoint& q : points) {
+    hmax = std::max(hmax, q.height_m);
+    wmax = std::max(wmax, q.width_m);
+  }
+  {
+    Plot p(path, 1000, 760);
+    p.pls.col0(kBlack);
+    p.pls.env(0.0, 1.05 * hmax, 0.0, 1.05 * wmax, 0, 0);
+    p.pls.lab("height of the tallest obstacle [m]", "width of the widest obstacle (across the walk) [m]",
+              title.c_str());
+    // Outcome order: crossed, stopped safely, collided, failed.
+    const std::array<Colour, 4> colour{kGreen, kBlue, kRed, kOrange};
+    for (const OutcomePoint& q : points) {
+      PLFLT x = q.height_m, y = q.width_m;
+      p.pls.col0(colour[std::clamp(q.outcome, 0, 3)]);
+      const PLINT marker[] = {4, 6, 5};  // circle: passable, square: marginal, cross: impassable
+      p.pls.poin(1, &x, &y, marker[std::clamp(q.label, 0, 2)]);
+    }
+    // Keys in the viewport's corner.
+    PLFLT xmin, xmax, ymin, ymax;
+    p.pls.gvpw(xmin, xmax, ymin, ymax);
+    const char* names[] = {"crossed", "stopped safely", "collided", "failed"};
+    for (int i = 0; i < 7; ++i) {
+      PLFLT x = xmin + 0.70 * (xmax - xmin), y = ymin + (0.95 - 0.05 * i) * (ymax - ymin);
+      p.pls.col0(i < 4 ? colour[i] : kBlack);
+      const char* labels[] = {"label passable", "label marginal", "label impassable"};
+      const PLINT marker[] = {4, 6, 5};
+      p.pls.poin(1, &x, &y, i < 4 ? 4 : marker[i - 4]);
+      p.pls.col0(kBlack);
+      p.pls.ptex(x + 0.03 * (xmax - xmin), y, 1.0, 0.0, 0.0, i < 4 ? names[i] : labels[i - 4]);
+    }
+  }
+  check_written(path);
 }
 
 }  // namespace hurdle::pipeline

@@ -7,6 +7,7 @@
 /// (ideal w0 dashed, the tracked reference with RCA's modification solid).
 
 #include <string>
+#include <vector>
 
 #include "walking/walk.hpp"
 
@@ -15,5 +16,19 @@ namespace hurdle::pipeline {
 /// Writes fig3.png and fig4.png into `dir` (which must exist). Throws std::runtime_error naming
 /// the file when it cannot be written, std::invalid_argument for an empty walk.
 void write_walk_figures(const walking::WalkLog& log, const std::string& dir);
+
+/// One scene of an evaluation in the outcome plot.
+struct OutcomePoint {
+  double height_m = 0.0;  ///< the tallest obstacle's height
+  double width_m = 0.0;   ///< the widest obstacle's extent across the walk
+  int outcome = 0;        ///< Outcome (evaluation.hpp) as an int: crossed, stopped, collided, failed
+  int label = 0;  ///< Label (evaluation.hpp) as an int: passable, marginal, impassable
+};
+
+/// Writes a scatter plot of scenes' outcomes (colour) and labels (circle: passable, square:
+/// marginal, cross: impassable) against obstacle height and width to `path` (PNG). Throws like
+/// write_walk_figures().
+void write_outcome_plot(const std::vector<OutcomePoint>& points, const std::string& path,
+                        const std::string& title);
 
 }  // namespace hurdle::pipeline

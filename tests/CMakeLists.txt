@@ -62,4 +62,5 @@ hurdle_add_tests(walking
 hurdle_add_tests(pipeline
   SOURCES
     pipeline/pipeline_test.cpp
-  LIBS opencv_core opencv_imgcodecs)
+    pipeline/evaluation_test.cpp
+  LIBS opencv_core opencv_imgcodecs opencv_imgproc)

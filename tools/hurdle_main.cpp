@@ -2,7 +2,11 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <tuple>
+#include <utility>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +17,7 @@
 #include "perception/obstacle_detector.hpp"
 #include "perception/report.hpp"
 #include "perception/tracker.hpp"
+#include "pipeline/evaluation.hpp"
 #include "pipeline/figures.hpp"
 #include "pipeline/obstacle_models.hpp"
 #include "geometry/bounding_box.hpp"
@@ -21,13 +26,88 @@
 namespace {
 
 // A one-line progress bar on stderr.
-void progress_bar(int done, int total) {
+void progress_bar_of(int done, int total, const char* unit) {
   const int width = 40;
   const int filled = total > 0 ? done * width / total : width;
-  std::fprintf(stderr, "\r[%.*s%*s] %d/%d frames", filled,
-               "========================================", width - filled, "", done, total);
+  std::fprintf(stderr, "\r[%.*s%*s] %d/%d %s", filled,
+               "========================================", width - filled, "", done, total, unit);
   if (done == total) std::fprintf(stderr, "\n");
   std::fflush(stderr);
+}
+void progress_bar(int done, int total) { progress_bar_of(done, total, "frames"); }
+
+// "K/N" with 0 <= K < N.
+std::pair<int, int> parse_shard(const std::string& s) {
+  const auto slash = s.find('/');
+  try {
+    if (slash != std::string::npos) {
+      std::size_t a = 0, b = 0;
+      const int k = std::stoi(s.substr(0, slash), &a);
+      const int n = std::stoi(s.substr(slash + 1), &b);
+      if (a == slash && b == s.size() - slash - 1 && n >= 1 && k >= 0 && k < n) return {k, n};
+    }
+  } catch (const std::exception&) {
+  }
+  throw std::invalid_argument("eval: --shard '" + s + "': expected K/N with 0 <= K < N, e.g. 0/4");
+}
+
+int run_eval_command(const std::string& scenes, const hurdle::pipeline::EvalOptions& base,
+                     const std::string& shard, const std::vector<std::string>& merge_dirs,
+                     const std::string& out, const std::string& model_dir) {
+  namespace p = hurdle::pipeline;
+  p::EvalSummary summary;
+  if (!merge_dirs.empty()) {
+    std::vector<p::EvalSummary> parts;
+    for (const std::string& d : merge_dirs) {
+      const std::filesystem::path f = std::filesystem::path(d) / "summary.json";
+      std::ifstream in(f);
+      if (!in) throw std::runtime_error("eval --merge: cannot read " + f.string());
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      parts.push_back(p::summary_from_json(text, f.string()));
+    }
+    summary = p::merge(parts);
+  } else {
+    if (scenes != "random") {
+      throw std::invalid_argument("eval: --scenes '" + scenes + "': expected random");
+    }
+    p::EvalOptions options = base;
+    std::tie(options.shard, options.shards) = parse_shard(shard);
+    const hurdle::walking::RobotModel model =
+        hurdle::walking::RobotModel::from_urdf_file(model_dir + "/lola.urdf");
+    const hurdle::walking::CollisionModel collision =
+        hurdle::walking::CollisionModel::from_json_file(model_dir + "/lola_collision.json", model);
+    summary = p::run_evaluation(model, collision, options,
+                                [](int d, int t) { progress_bar_of(d, t, "scenes"); });
+  }
+  p::write_summary(summary, out);
+  std::printf("%d scenes: %d passable, %d marginal, %d impassable; %d crossed (%d of the "
+              "passable, %d of the marginal), %d stopped safely (%d of the impassable), %d "
+              "collided, %d failed\n",
+              summary.scenes, summary.passable, summary.marginal, summary.impassable,
+              summary.crossed, summary.passable_crossed, summary.marginal_crossed,
+              summary.stopped_safely, summary.impassable_stopped, summary.collided,
+              summary.failed);
+  for (const p::SceneResult& r : summary.rows) {
+    const bool expected =
+        (r.label == p::Label::kPassable && r.outcome == p::Outcome::kCrossed) ||
+        (r.label == p::Label::kImpassable && r.outcome == p::Outcome::kStoppedSafely) ||
+        (r.label == p::Label::kMarginal && (r.outcome == p::Outcome::kCrossed ||
+                                            r.outcome == p::Outcome::kStoppedSafely));
+    if (expected) continue;
+    std::printf("  seed %u (%s, %s): %s%s%s\n", r.seed, r.shapes.c_str(), p::to_string(r.label),
+                p::to_string(r.outcome), r.reason.empty() ? "" : ": ", r.reason.c_str());
+  }
+  std::printf("wrote %s/summary.json, summary.png\n", out.c_str());
+  return summary.collided > 0 ? 3 : 0;
+}
+
+unsigned parse_seed(const std::string& digits, const std::string& name) {
+  if (digits.empty() || digits.size() > 9 ||
+      digits.find_first_not_of("0123456789") != std::string::npos) {
+    throw std::invalid_argument("scene '" + name + "': expected eval:SEED with a non-negative "
+                                "integer seed");
+  }
+  return static_cast<unsigned>(std::stoul(digits));
 }
 
 int run_walk_command(const std::string& scene_name, int steps, double step_length,
@@ -35,7 +115,11 @@ int run_walk_command(const std::string& scene_name, int steps, double step_lengt
                      const std::string& avoidance, const std::string& out,
                      const std::string& model_dir) {
   namespace w = hurdle::walking;
-  const hurdle::datasets::Scene scene = hurdle::datasets::load_scene(scene_name);
+  // eval:SEED is the evaluation suite's scene of that seed (hurdle eval's rows).
+  const hurdle::datasets::Scene scene =
+      scene_name.rfind("eval:", 0) == 0
+          ? hurdle::pipeline::evaluation_scene(parse_seed(scene_name.substr(5), scene_name))
+          : hurdle::datasets::load_scene(scene_name);
   if (steps < 1 || steps > 1000) {
     throw std::invalid_argument("walk: --steps must be in [1, 1000], got " + std::to_string(steps));
   }
@@ -167,7 +251,7 @@ int main(int argc, char** argv) {
   CLI::App* walk_cmd = app.add_subcommand(
       "walk", "Walk the simulated kinematic Lola (2 ms control cycle) and report how well it went");
   walk_cmd->add_option("--scene", walk_scene,
-                       "Scene to walk through: flat, exp1, exp2, course, random:SEED or a file")
+                       "Scene to walk through: flat, exp1, exp2, course, random:SEED, eval:SEED (hurdle eval's scene) or a file")
       ->capture_default_str();
   walk_cmd->add_option("--steps", walk_steps, "Number of walking steps")->capture_default_str();
   walk_cmd->add_option("--step-length", walk_step_length, "Step length [m]")->capture_default_str();
@@ -183,6 +267,32 @@ int main(int argc, char** argv) {
   walk_cmd->add_option("--out", walk_out,
                        "Write trajectories.csv, joints.csv and report.json into this folder");
   walk_cmd->add_option("--model", walk_model, "Folder with lola.urdf and lola_collision.json")
+      ->capture_default_str();
+
+  hurdle::pipeline::EvalOptions eval_options;
+  std::string eval_scenes = "random", eval_shard = "0/1", eval_out = "hurdle-eval",
+              eval_model = hurdle::walking::default_model_dir();
+  std::vector<std::string> eval_merge;
+  CLI::App* eval_cmd = app.add_subcommand(
+      "eval",
+      "Walk a seeded suite of random scenes (each labelled passable or not from its true "
+      "geometry) and count crossed, stopped safely and collided; or merge shards' summaries");
+  eval_cmd->add_option("--scenes", eval_scenes, "Scene suite: random")->capture_default_str();
+  eval_cmd->add_option("--count", eval_options.count, "Scenes in the suite")->capture_default_str();
+  eval_cmd->add_option("--seed", eval_options.seed, "Seed of the first scene (scene k: seed + k)")
+      ->capture_default_str();
+  eval_cmd->add_option("--jobs", eval_options.jobs, "Parallel walks (0: one per hardware thread)")
+      ->capture_default_str();
+  eval_cmd->add_option("--shard", eval_shard,
+                       "Run only slice K of N (K/N, 0 <= K < N: scenes k with k % N == K), e.g. "
+                       "--shard $SLURM_ARRAY_TASK_ID/N with --array=0-(N-1)")
+      ->capture_default_str();
+  eval_cmd->add_option("--merge", eval_merge,
+                       "Join the summary.json of these folders (shards) instead of walking")
+      ->expected(1, -1);
+  eval_cmd->add_option("--out", eval_out, "Folder for summary.json and summary.png")
+      ->capture_default_str();
+  eval_cmd->add_option("--model", eval_model, "Folder with lola.urdf and lola_collision.json")
       ->capture_default_str();
 
   try {
@@ -271,6 +381,9 @@ int main(int argc, char** argv) {
       if (ply_files > 0) std::printf("wrote %d PLY files to %s\n", ply_files, perceive_ply.c_str());
       return 0;
     }
+    if (*eval_cmd)
+      return run_eval_command(eval_scenes, eval_options, eval_shard, eval_merge, eval_out,
+                              eval_model);
     if (*walk_cmd)
       return run_walk_command(walk_scene, walk_steps, walk_step_length, walk_step_height,
                               walk_step_time, walk_distance, walk_avoidance, walk_out, walk_model);

@@ -150,7 +150,9 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
       // The smaller of the two sideways shifts that clear the box, unless it runs into the
       // other foot's path.
       const double to_left = g.y1 + lm - lo, to_right = hi - (g.y0 - lm);
-      const double inward_room = 2.0 * half_w - fw - limits.min_foot_clearance;
+      // Inward, the feet must keep their clearance and the step width its minimum.
+      const double inward_room = std::min(2.0 * half_w - fw - limits.min_foot_clearance,
+                                          2.0 * half_w - limits.min_step_width);
       const bool left_is_outward = f == index(Side::kLeft);
       const double outward = left_is_outward ? to_left : -to_right;
       const double inward = left_is_outward ? -to_right : to_left;
@@ -201,6 +203,16 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
                       metres(shift) + ", at most " + metres(options.max_around_shift) + ")";
         }
       }
+    }
+    if (op.decision == ObstacleDecision::kOvercome && op.swing[0] == SwingMode::kOver &&
+        op.swing[1] == SwingMode::kOver) {
+      // Measured with `hurdle walk` on planks across the path (4 cm deep, 2-8 cm high): the
+      // second foot over rises from 0.35 m behind its stance foot and its ankle's flexion
+      // reaches the hardware limit, whatever the toe pitch. One foot over per obstacle.
+      op.decision = ObstacleDecision::kTooLarge;
+      op.reason = "too wide for either foot to swing around it, and only one foot steps over an "
+                  "obstacle (the trailing foot would rise from behind its stance foot beyond the "
+                  "ankle's flexion range)";
     }
     if (op.decision == ObstacleDecision::kTooLarge) {
       op.swing = {SwingMode::kNone, SwingMode::kNone};
