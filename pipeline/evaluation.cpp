@@ -263,6 +263,7 @@ SceneResult evaluate_scene(const Scene& scene, unsigned seed, const walking::Rob
     r.min_clearance_m = w.min_clearance_m;
     r.clearance_source = "ssv";
     r.contact_cycles = w.contact_cycles;
+    r.collisions = w.collisions;
     if (w.contact_cycles > 0) {
       r.outcome = Outcome::kCollided;
       r.failing_obstacle = static_cast<long long>(w.closest_obstacle);
@@ -335,6 +336,7 @@ std::string to_json(const EvalSummary& s) {
                     {"min_clearance_m", r.min_clearance_m},
                     {"clearance_source", r.clearance_source},
                     {"contact_cycles", r.contact_cycles},
+                    {"collisions", r.collisions},
                     {"steps", r.steps},
                     {"failing_obstacle", r.failing_obstacle},
                     {"walk_time_s", r.walk_time_s}});
@@ -393,6 +395,7 @@ EvalSummary summary_from_json(const std::string& text, const std::string& source
       r.min_clearance_m = row.at("min_clearance_m").get<double>();
       r.clearance_source = row.at("clearance_source").get<std::string>();
       r.contact_cycles = row.at("contact_cycles").get<int>();
+      r.collisions = row.at("collisions").get<int>();
       r.steps = row.at("steps").get<int>();
       r.failing_obstacle = row.at("failing_obstacle").get<long long>();
       r.walk_time_s = row.at("walk_time_s").get<double>();

@@ -79,6 +79,7 @@ struct SceneResult {
   double min_clearance_m = 0.0;
   std::string clearance_source;  ///< what min_clearance_m measures
   int contact_cycles = 0;
+  int collisions = 0;  ///< contact events (runs of contact cycles)
   int steps = 0;
   long long failing_obstacle = -1;  ///< the obstacle stopped at or hit, else -1
   double walk_time_s = 0.0;         ///< wall time of the scene

@@ -51,7 +51,8 @@ std::pair<int, int> parse_shard(const std::string& s) {
   throw std::invalid_argument("eval: --shard '" + s + "': expected K/N with 0 <= K < N, e.g. 0/4");
 }
 
-int run_eval_command(const std::string& scenes, const hurdle::pipeline::EvalOptions& base,
+int run_eval_command(const std::string& scenes, const std::string& avoidance,
+                     const hurdle::pipeline::EvalOptions& base,
                      const std::string& shard, const std::vector<std::string>& merge_dirs,
                      const std::string& out, const std::string& model_dir) {
   namespace p = hurdle::pipeline;
@@ -71,6 +72,7 @@ int run_eval_command(const std::string& scenes, const hurdle::pipeline::EvalOpti
       throw std::invalid_argument("eval: --scenes '" + scenes + "': expected random");
     }
     p::EvalOptions options = base;
+    options.avoidance = hurdle::walking::avoidance_from_string(avoidance);
     std::tie(options.shard, options.shards) = parse_shard(shard);
     const hurdle::walking::RobotModel model =
         hurdle::walking::RobotModel::from_urdf_file(model_dir + "/lola.urdf");
@@ -273,6 +275,7 @@ int main(int argc, char** argv) {
   std::string eval_scenes = "random", eval_shard = "0/1", eval_out = "hurdle-eval",
               eval_model = hurdle::walking::default_model_dir();
   std::vector<std::string> eval_merge;
+  std::string eval_avoidance = "both";
   CLI::App* eval_cmd = app.add_subcommand(
       "eval",
       "Walk a seeded suite of random scenes (each labelled passable or not from its true "
@@ -286,6 +289,9 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--shard", eval_shard,
                        "Run only slice K of N (K/N, 0 <= K < N: scenes k with k % N == K), e.g. "
                        "--shard $SLURM_ARRAY_TASK_ID/N with --array=0-(N-1)")
+      ->capture_default_str();
+  eval_cmd->add_option("--avoidance", eval_avoidance, "none, ssta, rca or both")
+      ->check(CLI::IsMember({"none", "ssta", "rca", "both"}))
       ->capture_default_str();
   eval_cmd->add_option("--merge", eval_merge,
                        "Join the summary.json of these folders (shards) instead of walking")
@@ -382,7 +388,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*eval_cmd)
-      return run_eval_command(eval_scenes, eval_options, eval_shard, eval_merge, eval_out,
+      return run_eval_command(eval_scenes, eval_avoidance, eval_options, eval_shard, eval_merge, eval_out,
                               eval_model);
     if (*walk_cmd)
       return run_walk_command(walk_scene, walk_steps, walk_step_length, walk_step_height,

@@ -246,7 +246,7 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
 
 TEST(RealFixtures, PcdAndTiffOfTheSameFrameAgreeWithin1mm) {
   const fs::path dir = test::real_fixtures();
-  if (dir.empty()) GTEST_SKIP() << "../shared/fixtures/real is absent: real-data test skipped";
+  HURDLE_REAL_FIXTURES_OR_SKIP(dir);
   for (const std::string stem : {"frame_20121214T142255.814212", "frame_20121214T142256.068683"}) {
     const Frame pcd = read_pcd(dir / (stem + ".pcd"));
     EXPECT_NEAR(pcd.intrinsics.fx, 525.0, 0.5);

@@ -327,7 +327,7 @@ TEST(ObstacleDetector, WithoutAPoseTheFloorDefinesTheFrame) {
 
 TEST(ObstacleDetector, RealFramesLaptopAndBoxOnTheCarpet) {
   const fs::path dir = test::real_fixtures();
-  if (dir.empty()) GTEST_SKIP() << "../shared/fixtures/real is absent: real-data test skipped";
+  HURDLE_REAL_FIXTURES_OR_SKIP(dir);
   DetectorOptions opt;
   opt.keep_clouds = true;
   ObstacleDetector det(opt);

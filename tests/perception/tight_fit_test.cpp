@@ -112,7 +112,7 @@ constexpr double kTopTarget = 0.03, kBeyondTarget = 0.05, kVolumeTarget = 3.0;
 
 TEST(TightFit, RecordedFramesLaptopAndBox) {
   const fs::path dir = test::real_fixtures();
-  if (dir.empty()) GTEST_SKIP() << "../shared/fixtures/real is absent: real-data test skipped";
+  HURDLE_REAL_FIXTURES_OR_SKIP(dir);
   DetectorOptions opt;
   opt.keep_clouds = true;
   opt.shadow_baselines = {-0.05, 0.025};
