@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "datasets/frame.hpp"
 #include "datasets/sensor_model.hpp"
@@ -36,5 +37,17 @@ struct SynthSummary {
 /// Renders and writes the dataset; `progress(done, total)` is called after each frame.
 SynthSummary synthesize(const SynthOptions& options,
                         const std::function<void(int, int)>& progress = {});
+
+/// Frames built to be hard for perception (a 30 Hz camera needs its worst case, not its median),
+/// 640x480 from the head camera's pose 0.6 m behind the origin at 1.75 m over the floor:
+/// kNoise every pixel a random depth in 0.3-8 m; kWall a wall 0.4 m in front filling the view;
+/// kTinyClusters the floor with thousands of 3x3-pixel spikes; kOneCluster one surface of every
+/// pixel; kFlyingPixels the floor with a third of its pixels at random depths; kEmpty no valid
+/// pixel; kNonFinite the floor with every third pixel NaN, inf, negative or 1e30.
+enum class Adversarial { kNoise, kWall, kTinyClusters, kOneCluster, kFlyingPixels, kEmpty, kNonFinite };
+const char* to_string(Adversarial kind);
+std::vector<Adversarial> all_adversarial();
+/// The frame, seeded (same seed, same frame).
+Frame adversarial_frame(Adversarial kind, unsigned seed = 7);
 
 }  // namespace hurdle::datasets

@@ -95,6 +95,24 @@ GravityAlignedBox gravity_aligned_box(std::span<const Ssv> ssvs) {
     candidates.push_back(wrap_quarter(std::atan2(e.y(), e.x())));
   }
 
+  // The extents along a direction come from the footprint's hull when every SSV has the same
+  // radius (e.g. a cloud's points): O(hull) per candidate instead of O(points), which keeps a
+  // cluster of a whole frame's pixels cheap. Otherwise every vertex with its own radius.
+  double r_min = std::numeric_limits<double>::infinity(), r_max = -r_min;
+  for (const Ssv& s : ssvs) {
+    r_min = std::min(r_min, s.radius());
+    r_max = std::max(r_max, s.radius());
+  }
+  std::vector<std::pair<Vector2d, double>> extreme;
+  if (r_max - r_min <= 0.0 && !hull.empty()) {
+    for (const Vector2d& p : hull) extreme.emplace_back(p, r_max);
+  } else {
+    for (const Ssv& s : ssvs) {
+      for (int i = 0; i < s.vertex_count(); ++i) {
+        extreme.emplace_back(s.vertex(i).head<2>(), s.radius());
+      }
+    }
+  }
   GravityAlignedBox best;
   double best_area = std::numeric_limits<double>::infinity();
   for (double yaw : candidates) {
@@ -102,14 +120,11 @@ GravityAlignedBox gravity_aligned_box(std::span<const Ssv> ssvs) {
     const Vector2d v(-u.y(), u.x());
     double u_lo = std::numeric_limits<double>::infinity(), u_hi = -u_lo;
     double v_lo = u_lo, v_hi = -u_lo;
-    for (const Ssv& s : ssvs) {
-      for (int i = 0; i < s.vertex_count(); ++i) {
-        const Vector2d p = s.vertex(i).head<2>();
-        u_lo = std::min(u_lo, u.dot(p) - s.radius());
-        u_hi = std::max(u_hi, u.dot(p) + s.radius());
-        v_lo = std::min(v_lo, v.dot(p) - s.radius());
-        v_hi = std::max(v_hi, v.dot(p) + s.radius());
-      }
+    for (const auto& [p, r] : extreme) {
+      u_lo = std::min(u_lo, u.dot(p) - r);
+      u_hi = std::max(u_hi, u.dot(p) + r);
+      v_lo = std::min(v_lo, v.dot(p) - r);
+      v_hi = std::max(v_hi, v.dot(p) + r);
     }
     const double area = (u_hi - u_lo) * (v_hi - v_lo);
     // Prefer the smaller turn among (numerically) equal areas.

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <unordered_set>
 #include <stdexcept>
 
 #include <pcl/ModelCoefficients.h>
@@ -76,6 +79,8 @@ void DetectorOptions::validate() const {
   check("unseen_max_length", unseen_max_length, 0.0, 1e3);
   check("dropout_near_slack", dropout_near_slack, 0.0, 1e3);
   check("mixed_pixel_jump", mixed_pixel_jump, 0.0, 10.0);
+  check("max_fit_points", max_fit_points, 100, 1e8);
+  check("fit_cell", fit_cell, 1e-4, 1.0);
   check("shadow_baselines.size()", static_cast<double>(shadow_baselines.size()), 0, 4);
   for (const double b : shadow_baselines) check("shadow_baselines[]", b, -1.0, 1.0);
 }
@@ -96,6 +101,9 @@ struct ObstacleDetector::Impl {
   FitOptions fit_options;                      // options.fit_options()
   int gw = 0, gh = 0;                          // the strided grid of the current frame
   std::vector<Vector3d> cloud, strip, unseen;  // of the current cluster
+  // The current cluster's reduction to cells (max_fit_points), if it had more points.
+  int reduced_from = 0, reduced_points = 0;
+  double reduced_cell = 0.0;
 
   int sample_grid(const datasets::Frame& frame);
   int drop_mixed_pixels();
@@ -595,12 +603,48 @@ bool ObstacleDetector::Impl::fit_cluster(const std::vector<int>& c, int stamp,
   if (have_floor && o.shadow_side_contours) {
     add_side_shadows(c, gw, spacing, floor, camera, o, unseen);
   }
+  // Bounded time: a huge cluster is fitted on its occupied cells' centres, every point within
+  // half a cell's diagonal of its centre, which the margin takes up.
+  FitOptions fo = fit_options;
+  reduced_from = 0;
+  if (static_cast<int>(cloud.size() + strip.size() + unseen.size()) > o.max_fit_points) {
+    reduced_from = static_cast<int>(cloud.size() + strip.size() + unseen.size());
+    double cell = o.fit_cell;
+    std::vector<Vector3d> sets[3];
+    for (;;) {
+      std::unordered_set<std::uint64_t> seen;
+      auto reduce = [&](const std::vector<Vector3d>& from, std::vector<Vector3d>& to) {
+        to.clear();
+        for (const Vector3d& p : from) {
+          const Eigen::Array3d k = (p.array() / cell).floor();
+          // 21 bits per axis: cells within 10 km at 1 cm stay distinct.
+          auto bits = [](double i) {
+            return static_cast<std::uint64_t>(static_cast<std::int64_t>(i)) & 0x1fffffu;
+          };
+          const std::uint64_t key = bits(k.x()) << 42 | bits(k.y()) << 21 | bits(k.z());
+          if (seen.insert(key).second) to.push_back((k + 0.5).matrix() * cell);
+        }
+      };
+      reduce(cloud, sets[0]);
+      reduce(strip, sets[1]);
+      reduce(unseen, sets[2]);
+      if (static_cast<int>(sets[0].size() + sets[1].size() + sets[2].size()) <= o.max_fit_points)
+        break;
+      cell *= 2.0;
+    }
+    cloud.swap(sets[0]);
+    strip.swap(sets[1]);
+    unseen.swap(sets[2]);
+    fo.margin = fit_margin(far, fit_options) + 0.5 * std::sqrt(3.0) * cell;
+    reduced_points = static_cast<int>(cloud.size() + strip.size() + unseen.size());
+    reduced_cell = cell;
+  }
   ObstaclePoints in;
   in.measured = cloud;
   in.strip = strip;
   in.unseen = unseen;
   in.range = far;
-  const ObstacleFit fit = fit_obstacle(in, floor, fit_options);
+  const ObstacleFit fit = fit_obstacle(in, floor, fo);
   ob.points = static_cast<int>(c.size());
   ob.range = far;
   ob.ssvs = fit.ssvs;
@@ -636,8 +680,17 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
   int stamp = 0;
   for (const auto& c : clusters) {
     DetectedObstacle ob;
-    if (im.fit_cluster(c, stamp++, out, frame.intrinsics, ob))
+    if (im.fit_cluster(c, stamp++, out, frame.intrinsics, ob)) {
+      if (im.reduced_from > 0) {
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      "%sobstacle %zu: %d points fitted as %d cells of %.0f mm (max_fit_points)",
+                      out.note.empty() ? "" : "; ", out.obstacles.size() + 1, im.reduced_from,
+                      im.reduced_points, 1000.0 * im.reduced_cell);
+        out.note += text;
+      }
       out.obstacles.push_back(std::move(ob));
+    }
   }
   if (out.obstacles.empty() && out.note.empty()) out.note = "no obstacle above the floor";
   return out;

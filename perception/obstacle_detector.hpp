@@ -53,7 +53,7 @@ struct FrameObstacles {
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   bool pose_known = false;
   int valid_points = 0;  ///< valid pixels sampled
-  std::string note;      ///< why a frame gave nothing, if it did
+  std::string note;  ///< why a frame gave nothing, or what was degraded (max_fit_points)
 };
 
 struct DetectorOptions {
@@ -111,6 +111,13 @@ struct DetectorOptions {
   /// over the obstacle far into the room.
   double unseen_max_length = 1.0;
   bool keep_clouds = false;
+  /// Bounded time on any frame (a wall filling the view is one cluster of every pixel): a
+  /// cluster with more points than this (measured, strip and unseen together) is fitted on the
+  /// centres of the cubic cells it occupies, fit_cell wide (doubled until at most this many),
+  /// with the margin grown by half a cell's diagonal so that every point stays inside; the
+  /// frame's note says so.
+  int max_fit_points = 6000;
+  double fit_cell = 0.01;  ///< [m]
   /// The fitting recipe's options (fit_obstacle) from these: margin, noise, the foot band
   /// (min_height + floor_band), cluster_tolerance and max_ssvs.
   FitOptions fit_options() const;

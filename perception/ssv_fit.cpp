@@ -180,13 +180,27 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
   for (const auto& h : hull_cgal) hull.emplace_back(h.x(), h.y());
   Vector2d tri[3];
   if (!enclosing_triangle(hull, tri)) {
-    // Collinear or coincident projections: CGAL's hull is their two ends (or one point), and
-    // the triangle degenerates to that segment.
-    const Vector2d a = hull.empty() ? Vector2d::Zero() : hull.front();
-    const Vector2d b = hull.empty() ? Vector2d::Zero() : hull.back();
-    tri[0] = a;
-    tri[1] = b;
-    tri[2] = b;
+    if (hull.size() >= 3) {
+      // A hull the search gives up on (a regular grid's rectangle, with parallel sides): the
+      // right triangle over its bounding rectangle's corner, twice as long in each axis,
+      // encloses the rectangle and so the hull.
+      Vector2d lo = hull.front(), hi = hull.front();
+      for (const Vector2d& h : hull) {
+        lo = lo.cwiseMin(h);
+        hi = hi.cwiseMax(h);
+      }
+      tri[0] = lo;
+      tri[1] = Vector2d(lo.x() + 2.0 * (hi.x() - lo.x()), lo.y());
+      tri[2] = Vector2d(lo.x(), lo.y() + 2.0 * (hi.y() - lo.y()));
+    } else {
+      // Collinear or coincident projections: CGAL's hull is their two ends (or one point), and
+      // the triangle degenerates to that segment.
+      const Vector2d a = hull.empty() ? Vector2d::Zero() : hull.front();
+      const Vector2d b = hull.empty() ? Vector2d::Zero() : hull.back();
+      tri[0] = a;
+      tri[1] = b;
+      tri[2] = b;
+    }
   }
   auto lift = [&](const Vector2d& q) { return Vector3d(origin + u * q.x() + v * q.y()); };
   return single("triangle",

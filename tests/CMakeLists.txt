@@ -44,6 +44,7 @@ hurdle_add_tests(perception
     perception/report_test.cpp
     perception/accuracy_test.cpp
     perception/tight_fit_test.cpp
+    perception/adversarial_test.cpp
   LIBS opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 hurdle_add_tests(walking

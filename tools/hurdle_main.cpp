@@ -339,8 +339,7 @@ int main(int argc, char** argv) {
       if (!perceive_overlay.empty()) std::filesystem::create_directories(perceive_overlay);
       for (std::size_t i = 0; i < frames.size(); ++i) {
         const hurdle::datasets::Frame frame = frames.read(i);
-        results.push_back(detector.detect(frame));
-        const auto& r = results.back();
+        hurdle::perception::FrameObstacles r = detector.detect(frame);
         const auto update = tracker.update(r);
         std::printf(
             "frame %zu  t=%.3f s  floor %s  %zu obstacles  environment +%zu ~%zu -%zu%s%s\n", i,
@@ -363,10 +362,15 @@ int main(int argc, char** argv) {
               std::filesystem::path(perceive_overlay) / ("frame_" + std::to_string(i) + ".png"),
               frame, r);
         }
-        for (auto& ob : results.back().obstacles) {  // the JSON needs none of them
-          std::vector<Eigen::Vector3d>().swap(ob.cloud);
-          std::vector<Eigen::Vector3d>().swap(ob.strip);
-          std::vector<Eigen::Vector3d>().swap(ob.unseen);
+        // Kept for the JSON only (without the clouds, which it does not need): without --out
+        // the memory stays flat however many frames there are.
+        if (!perceive_out.empty()) {
+          for (auto& ob : r.obstacles) {
+            std::vector<Eigen::Vector3d>().swap(ob.cloud);
+            std::vector<Eigen::Vector3d>().swap(ob.strip);
+            std::vector<Eigen::Vector3d>().swap(ob.unseen);
+          }
+          results.push_back(std::move(r));
         }
       }
       const auto environment = tracker.environment();

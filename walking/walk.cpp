@@ -483,7 +483,8 @@ void write_walk(const WalkLog& log, const RobotModel& model, const std::string& 
   }
   traj << ",zmp_ref_x,zmp_ref_y,zmp_x,zmp_y,zmp_margin,zmp_achieved_x,zmp_achieved_y,"
           "zmp_achieved_margin,double_support,task_error_m,"
-          "task_error_rad,min_self_distance,min_obstacle_distance,rca_active,rca_active_pairs\n";
+          "task_error_rad,min_self_distance,min_obstacle_distance,rca_active,rca_active_pairs,"
+          "cycle_time_us\n";
   for (const WalkSample& w : log.samples) {
     traj << w.t;
     for (const TaskReference* r : {&w.ideal, &w.achieved}) {
@@ -496,7 +497,8 @@ void write_walk(const WalkLog& log, const RobotModel& model, const std::string& 
          << w.zmp_achieved_margin << ',' << (w.double_support ? 1 : 0) << ','
          << w.cycle.position_error << ',' << w.cycle.orientation_error << ','
          << w.cycle.min_self_distance << ',' << w.min_obstacle_distance << ','
-         << (w.cycle.rca.active ? 1 : 0) << ',' << w.cycle.rca.active_pairs << '\n';
+         << (w.cycle.rca.active ? 1 : 0) << ',' << w.cycle.rca.active_pairs << ','
+         << w.cycle_time_us << '\n';
   }
   if (!traj) throw std::runtime_error("cannot write " + (root / "trajectories.csv").string());
 

@@ -4,8 +4,11 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <random>
 #include <string>
 
 #include <pcl/filters/extract_indices.h>
@@ -19,6 +22,7 @@
 #include "datasets/io.hpp"
 #include "datasets/scene.hpp"
 #include "datasets/sensor_model.hpp"
+#include "datasets/synth.hpp"
 #include "perception/obstacle_detector.hpp"
 #include "tools/bench/summary_reporter.hpp"
 
@@ -139,6 +143,29 @@ void hurdle_real(benchmark::State& state, int max_ssvs) {
 BENCHMARK_CAPTURE(hurdle_real, sets, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(hurdle_real, single_ssv, 1)->Unit(benchmark::kMillisecond);
 
+void adversarial(benchmark::State& state, hurdle::datasets::Adversarial kind) {
+  const Frame f = hurdle::datasets::adversarial_frame(kind);
+  hurdle::perception::ObstacleDetector detector;
+  std::size_t obstacles = 0;
+  for (auto _ : state) {
+    auto r = detector.detect(f);
+    obstacles = r.obstacles.size();
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["obstacles"] = static_cast<double>(obstacles);
+}
+BENCHMARK_CAPTURE(adversarial, noise, hurdle::datasets::Adversarial::kNoise)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(adversarial, wall_0_4m, hurdle::datasets::Adversarial::kWall)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(adversarial, tiny_clusters, hurdle::datasets::Adversarial::kTinyClusters)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(adversarial, one_cluster, hurdle::datasets::Adversarial::kOneCluster)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(adversarial, flying_pixels, hurdle::datasets::Adversarial::kFlyingPixels)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(adversarial, empty, hurdle::datasets::Adversarial::kEmpty)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(adversarial, non_finite, hurdle::datasets::Adversarial::kNonFinite)
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -154,6 +181,23 @@ int main(int argc, char** argv) {
         "ratio %.1fx (target >= 10x: %s)\n",
         ours, ours < 5.0 ? "met" : "MISSED", theirs, theirs / ours,
         theirs / ours >= 10.0 ? "met" : "MISSED");
+  }
+  // Perception's worst case on the frames built to be hard, beside the median.
+  std::vector<std::pair<double, std::string>> hard;
+  for (const char* name : {"noise", "wall_0_4m", "tiny_clusters", "one_cluster", "flying_pixels",
+                           "empty", "non_finite"}) {
+    const double ms = reporter.ns(std::string("adversarial/") + name) / 1e6;
+    if (ms > 0) hard.emplace_back(ms, name);
+  }
+  if (!hard.empty()) {
+    std::sort(hard.begin(), hard.end());
+    const auto& worst = hard.back();
+    std::printf("adversarial frames: median %.2f ms, worst %.2f ms (%s; target < 33 ms: %s)%s\n",
+                hard[hard.size() / 2].first, worst.first, worst.second.c_str(),
+                worst.first < 33.0 ? "met" : "MISSED",
+                ours > 0 ? (" = " + std::to_string(worst.first / ours).substr(0, 4) +
+                            "x the exp1 frame in this run").c_str()
+                         : "");
   }
   benchmark::Shutdown();
   return 0;
