@@ -5,6 +5,7 @@ hurdle_add_module(geometry
   collision_environment.cpp
   bounding_box.cpp
   tessellation.cpp
+  convex_distance.cpp
 )
 target_link_libraries(hurdle_geometry PUBLIC Eigen3::Eigen)
 # The batch kernels must round like the scalar ones (no fused multiply-adds in the AVX2/AVX-512
