@@ -10,6 +10,7 @@ hurdle_add_module(datasets
   io.cpp
   sensor_model.cpp
   synth.cpp
+  ground_truth.cpp
 )
 # PCL's include paths as system headers, privately: they stay out of our public headers.
 target_include_directories(hurdle_datasets SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -26,6 +26,7 @@ hurdle_add_tests(geometry
     geometry/bounding_box_test.cpp
     geometry/tessellation_test.cpp
     geometry/allocation_test.cpp
+    geometry/convex_distance_test.cpp
   LIBS fcl)
 
 hurdle_add_tests(datasets
@@ -34,6 +35,7 @@ hurdle_add_tests(datasets
     datasets/embree_scene_test.cpp
     datasets/io_test.cpp
     datasets/sensor_model_test.cpp
+    datasets/ground_truth_test.cpp
   LIBS opencv_core opencv_imgcodecs)
 
 hurdle_add_tests(perception
@@ -62,4 +64,5 @@ hurdle_add_tests(walking
 hurdle_add_tests(pipeline
   SOURCES
     pipeline/pipeline_test.cpp
+    pipeline/ground_truth_test.cpp
   LIBS opencv_core opencv_imgcodecs)

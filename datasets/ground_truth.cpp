@@ -1,0 +1,392 @@
+#include "datasets/ground_truth.hpp"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace hurdle::datasets {
+namespace {
+
+using Eigen::AlignedBox3d;
+using Eigen::Vector3d;
+using geometry::ConvexSolid;
+
+// The parity rays run along this direction, off every axis and every built-in shape's faces.
+const Vector3d kRayDirection = Vector3d(0.5381, 0.6017, 0.5903).normalized();
+
+double box_distance(const AlignedBox3d& a, const AlignedBox3d& b) {
+  const Vector3d gap = (a.min() - b.max()).cwiseMax(b.min() - a.max()).cwiseMax(0.0);
+  return gap.norm();
+}
+
+struct ObstacleMesh {
+  int id = 0;
+  SceneObstacle motion;  // the obstacle's pose and motion (its mesh moved into v and t)
+  std::vector<Vector3d> v;  // in O
+  std::vector<std::array<int, 3>> t;
+  std::vector<AlignedBox3d> tri_box;
+  AlignedBox3d box_O;
+  Vector3d sphere_c_O = Vector3d::Zero();
+  double sphere_r = 0.0;
+  bool closed = false;
+  RTCScene scene = nullptr;
+
+  Eigen::Isometry3d pose_at(double time) const { return motion.pose_at(time); }
+  const Vector3d& vertex(int tri, int k) const {
+    return v[static_cast<std::size_t>(t[static_cast<std::size_t>(tri)][static_cast<std::size_t>(k)])];
+  }
+};
+
+// Closed: every undirected edge belongs to exactly two triangles.
+bool is_closed(const std::vector<std::array<int, 3>>& tris) {
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& t : tris) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
+      ++edges[{std::min(a, b), std::max(a, b)}];
+    }
+  }
+  for (const auto& [e, n] : edges) {
+    if (n != 2) return false;
+  }
+  return !edges.empty();
+}
+
+// Exact (double precision) ray-triangle crossing for the brute-force parity: Moeller and
+// Trumbore, "Fast, minimum storage ray-triangle intersection", J. Graphics Tools, 1997.
+bool ray_crosses(const Vector3d& o, const Vector3d& d, const Vector3d& a, const Vector3d& b,
+                 const Vector3d& c) {
+  const Vector3d e1 = b - a, e2 = c - a;
+  const Vector3d p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (det == 0.0) return false;
+  const double inv = 1.0 / det;
+  const Vector3d s = o - a;
+  const double u = s.dot(p) * inv;
+  if (u < 0.0 || u > 1.0) return false;
+  const Vector3d q = s.cross(e1);
+  const double w = d.dot(q) * inv;
+  if (w < 0.0 || u + w > 1.0) return false;
+  return e2.dot(q) * inv > 0.0;
+}
+
+}  // namespace
+
+double floor_distance(const ConvexSolid& solid_W, Vector3d* p_W) {
+  const Vector3d p = solid_W.support(-Vector3d::UnitZ());
+  if (p_W) *p_W = p;
+  return p.z();
+}
+
+void TrueClearance::Options::validate() const {
+  if (!std::isfinite(max_distance) || !(max_distance > 0.0)) {
+    throw std::invalid_argument("TrueClearance: expected max_distance finite and > 0 [m], got " +
+                                std::to_string(max_distance));
+  }
+}
+
+struct TrueClearance::Impl {
+  Options options;
+  RTCDevice device = nullptr;
+  std::vector<ObstacleMesh> meshes;
+  int triangles = 0;
+
+  ~Impl() {
+    for (ObstacleMesh& m : meshes) {
+      if (m.scene) rtcReleaseScene(m.scene);
+    }
+    if (device) rtcReleaseDevice(device);
+  }
+
+  void check(const char* what) const {
+    const RTCError e = rtcGetDeviceError(device);
+    if (e != RTC_ERROR_NONE) {
+      throw std::runtime_error(std::string("TrueClearance: Embree ") + what + " failed with error " +
+                               std::to_string(static_cast<int>(e)));
+    }
+  }
+
+  // The nearest triangle of one obstacle to a solid in O, below the running best.
+  struct Query {
+    const ObstacleMesh* mesh;
+    const ConvexSolid* solid_O;
+    AlignedBox3d box_s;
+    double radius_pad;  // the solid's bounding radius, added to the best for the query sphere
+    double best;
+    bool found = false;
+    bool intersecting = false;
+    Vector3d p_solid = Vector3d::Zero(), p_obstacle = Vector3d::Zero();
+  };
+  static bool callback(RTCPointQueryFunctionArguments* args) {
+    auto* q = static_cast<Query*>(args->userPtr);
+    if (q->intersecting) return false;
+    const int prim = static_cast<int>(args->primID);
+    if (box_distance(q->box_s, q->mesh->tri_box[static_cast<std::size_t>(prim)]) >= q->best) {
+      return false;
+    }
+    const geometry::ConvexDistance d = geometry::convex_distance(
+        *q->solid_O, q->mesh->vertex(prim, 0), q->mesh->vertex(prim, 1), q->mesh->vertex(prim, 2));
+    if (d.distance >= q->best) return false;
+    q->best = d.distance;
+    q->found = true;
+    q->intersecting = d.intersecting;
+    q->p_solid = d.p_A;
+    q->p_obstacle = d.p_B;
+    args->query->radius = pad_radius(q->best + q->radius_pad);
+    return true;
+  }
+  // The float query radius for a double one: rounded up, and grown by the float rounding of the
+  // BVH's vertices (relative 1e-7 of coordinates about 1 m) so no nearer triangle is culled.
+  static float pad_radius(double r) {
+    return std::nextafter(static_cast<float>(r * (1.0 + 1e-6) + 1e-6),
+                          std::numeric_limits<float>::infinity());
+  }
+
+  // Ray parity of p (in O) against the obstacle's BVH.
+  bool inside(const ObstacleMesh& m, const Vector3d& p) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    int crossings = 0;
+    float tnear = 0.0f;
+    for (int guard = 0; guard < 100000; ++guard) {
+      RTCRayHit rh{};
+      rh.ray.org_x = static_cast<float>(p.x());
+      rh.ray.org_y = static_cast<float>(p.y());
+      rh.ray.org_z = static_cast<float>(p.z());
+      rh.ray.dir_x = static_cast<float>(kRayDirection.x());
+      rh.ray.dir_y = static_cast<float>(kRayDirection.y());
+      rh.ray.dir_z = static_cast<float>(kRayDirection.z());
+      rh.ray.tnear = tnear;
+      rh.ray.tfar = std::numeric_limits<float>::infinity();
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(m.scene, &ctx, &rh);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+      ++crossings;
+      tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity()) + 1e-6f;
+    }
+    return crossings % 2 == 1;
+  }
+
+  void query_one(const ConvexSolid& solid_W, std::span<const std::pair<double, int>> order,
+                 std::span<const Eigen::Isometry3d> X_OW, std::span<const Eigen::Isometry3d> X_WO,
+                 SolidClearance& out) const {
+    out = SolidClearance{};
+    out.floor_distance = floor_distance(solid_W, &out.p_floor_W);
+    const double R = solid_W.bounding_radius();
+    double best = options.max_distance;
+    bool found = false;
+    for (const auto& [lb, j] : order) {
+      if (lb >= best || best == 0.0) break;
+      const ObstacleMesh& m = meshes[static_cast<std::size_t>(j)];
+      const ConvexSolid solid_O = solid_W.transformed(X_OW[static_cast<std::size_t>(j)]);
+      Query q{&m, &solid_O, solid_O.aabb(), R, best};
+      if (box_distance(q.box_s, m.box_O) >= best) continue;
+      const Vector3d c = solid_O.X_FS.translation();
+      RTCPointQuery pq;
+      pq.x = static_cast<float>(c.x());
+      pq.y = static_cast<float>(c.y());
+      pq.z = static_cast<float>(c.z());
+      pq.time = 0.0f;
+      pq.radius = pad_radius(best + R);
+      RTCPointQueryContext ctx;
+      rtcInitPointQueryContext(&ctx);
+      rtcPointQuery(m.scene, &pq, &ctx, &Impl::callback, &q);
+      if (!q.intersecting && m.closed && m.box_O.contains(q.box_s) && inside(m, c)) {
+        // No triangle meets the solid and its centre is inside: the whole solid is.
+        q.found = true;
+        q.intersecting = true;
+        q.best = 0.0;
+        q.p_solid = q.p_obstacle = c;
+      }
+      if (!q.found) continue;
+      found = true;
+      best = q.best;
+      out.intersecting = q.intersecting;
+      out.obstacle_id = m.id;
+      out.p_solid_W = X_WO[static_cast<std::size_t>(j)] * q.p_solid;
+      out.p_obstacle_W = X_WO[static_cast<std::size_t>(j)] * q.p_obstacle;
+    }
+    out.distance = best;
+    out.beyond = !found;
+  }
+};
+
+TrueClearance::TrueClearance(const Scene& scene, Options options)
+    : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  Impl& im = *impl_;
+  im.options = options;
+  im.device = rtcNewDevice("threads=1");
+  if (!im.device) throw std::runtime_error("TrueClearance: Embree's rtcNewDevice failed");
+  for (const SceneObstacle& o : scene.obstacles) {
+    ObstacleMesh m;
+    m.id = o.id;
+    m.motion = o;
+    m.v = std::move(m.motion.shape.mesh_O.vertices);
+    m.t = std::move(m.motion.shape.mesh_O.triangles);
+    if (m.t.empty()) {
+      throw std::invalid_argument("TrueClearance: obstacle " + std::to_string(o.id) +
+                                  " has an empty mesh (expected at least one triangle)");
+    }
+    if (!o.X_WO.matrix().allFinite() || !o.v_W.allFinite() || !std::isfinite(o.move_from)) {
+      throw std::invalid_argument("TrueClearance: obstacle " + std::to_string(o.id) +
+                                  ": expected a finite pose, velocity and move_from");
+    }
+    for (const auto& tri : m.t) {
+      AlignedBox3d b;
+      for (int k : tri) {
+        if (k < 0 || static_cast<std::size_t>(k) >= m.v.size()) {
+          throw std::invalid_argument("TrueClearance: obstacle " + std::to_string(o.id) +
+                                      ": triangle index " + std::to_string(k) + " outside its " +
+                                      std::to_string(m.v.size()) + " vertices");
+        }
+        b.extend(m.v[static_cast<std::size_t>(k)]);
+      }
+      m.tri_box.push_back(b);
+      m.box_O.extend(b);
+    }
+    if (!m.box_O.min().allFinite() || !m.box_O.max().allFinite()) {
+      throw std::invalid_argument("TrueClearance: obstacle " + std::to_string(o.id) +
+                                  " has non-finite vertices");
+    }
+    m.sphere_c_O = m.box_O.center();
+    for (const Vector3d& p : m.v) m.sphere_r = std::max(m.sphere_r, (p - m.sphere_c_O).norm());
+    m.closed = is_closed(m.t);
+    m.scene = rtcNewScene(im.device);
+    rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
+    RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.v.size()));
+    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.t.size()));
+    im.check("allocating geometry buffers");
+    for (std::size_t i = 0; i < m.v.size(); ++i) {
+      for (int k = 0; k < 3; ++k) vb[3 * i + static_cast<std::size_t>(k)] = static_cast<float>(m.v[i][k]);
+    }
+    for (std::size_t i = 0; i < m.t.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        ib[3 * i + static_cast<std::size_t>(k)] = static_cast<unsigned>(m.t[i][static_cast<std::size_t>(k)]);
+      }
+    }
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(m.scene, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(m.scene);
+    im.check("building an obstacle's BVH");
+    im.triangles += static_cast<int>(m.t.size());
+    im.meshes.push_back(std::move(m));
+  }
+}
+
+TrueClearance::~TrueClearance() = default;
+TrueClearance::TrueClearance(TrueClearance&&) noexcept = default;
+TrueClearance& TrueClearance::operator=(TrueClearance&&) noexcept = default;
+
+int TrueClearance::obstacle_count() const { return static_cast<int>(impl_->meshes.size()); }
+int TrueClearance::triangle_count() const { return impl_->triangles; }
+const TrueClearance::Options& TrueClearance::options() const { return impl_->options; }
+
+void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
+                          std::vector<SolidClearance>& out) const {
+  if (!std::isfinite(t)) {
+    throw std::invalid_argument("TrueClearance::query: expected a finite time, got " +
+                                std::to_string(t));
+  }
+  const Impl& im = *impl_;
+  const std::size_t n = im.meshes.size();
+  out.resize(solids_W.size());
+  // Poses at t and bounding spheres in W, once per query.
+  std::vector<Eigen::Isometry3d> X_WO(n), X_OW(n);
+  std::vector<Vector3d> sphere_W(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    X_WO[j] = im.meshes[j].pose_at(t);
+    X_OW[j] = X_WO[j].inverse();
+    sphere_W[j] = X_WO[j] * im.meshes[j].sphere_c_O;
+  }
+  std::vector<std::pair<double, int>> order(n);
+  for (std::size_t i = 0; i < solids_W.size(); ++i) {
+    const ConvexSolid& s = solids_W[i];
+    if (!s.X_FS.matrix().allFinite() || !s.half.allFinite()) {
+      throw std::invalid_argument("TrueClearance::query: solid " + std::to_string(i) +
+                                  ": expected a finite pose and size, got non-finite values");
+    }
+    const double R = s.bounding_radius();
+    for (std::size_t j = 0; j < n; ++j) {
+      order[j] = {(s.X_FS.translation() - sphere_W[j]).norm() - R - im.meshes[j].sphere_r,
+                  static_cast<int>(j)};
+    }
+    std::sort(order.begin(), order.end());
+    im.query_one(s, order, X_OW, X_WO, out[i]);
+  }
+}
+
+std::vector<SolidClearance> TrueClearance::query(std::span<const ConvexSolid> solids_W,
+                                                 double t) const {
+  std::vector<SolidClearance> out;
+  query(solids_W, t, out);
+  return out;
+}
+
+std::vector<SolidClearance> TrueClearance::query_brute_force(
+    std::span<const ConvexSolid> solids_W, double t) const {
+  const Impl& im = *impl_;
+  std::vector<SolidClearance> out(solids_W.size());
+  for (std::size_t i = 0; i < solids_W.size(); ++i) {
+    SolidClearance& c = out[i];
+    c.floor_distance = floor_distance(solids_W[i], &c.p_floor_W);
+    double best = std::numeric_limits<double>::infinity();
+    for (const ObstacleMesh& m : im.meshes) {
+      const Eigen::Isometry3d X_WO = m.pose_at(t);
+      const ConvexSolid s = solids_W[i].transformed(X_WO.inverse());
+      double least = std::numeric_limits<double>::infinity();
+      geometry::ConvexDistance least_d;
+      for (int k = 0; k < static_cast<int>(m.t.size()); ++k) {
+        const geometry::ConvexDistance d =
+            geometry::convex_distance(s, m.vertex(k, 0), m.vertex(k, 1), m.vertex(k, 2));
+        if (d.distance < least) {
+          least = d.distance;
+          least_d = d;
+        }
+      }
+      if (!least_d.intersecting && m.closed) {
+        const Vector3d p = s.X_FS.translation();
+        int crossings = 0;
+        for (int k = 0; k < static_cast<int>(m.t.size()); ++k) {
+          crossings += ray_crosses(p, kRayDirection, m.vertex(k, 0), m.vertex(k, 1), m.vertex(k, 2));
+        }
+        if (crossings % 2 == 1) {
+          least = 0.0;
+          least_d.intersecting = true;
+          least_d.p_A = least_d.p_B = p;
+        }
+      }
+      if (least < best) {
+        best = least;
+        c.distance = least;
+        c.intersecting = least_d.intersecting;
+        c.obstacle_id = m.id;
+        c.p_solid_W = X_WO * least_d.p_A;
+        c.p_obstacle_W = X_WO * least_d.p_B;
+      }
+    }
+    if (!(best < im.options.max_distance)) {
+      c.distance = im.options.max_distance;
+      c.beyond = true;
+      c.intersecting = false;
+      c.obstacle_id = -1;
+      c.p_solid_W = c.p_obstacle_W = Vector3d::Zero();
+    }
+  }
+  return out;
+}
+
+}  // namespace hurdle::datasets

@@ -1,0 +1,90 @@
+#pragma once
+
+/// @file
+/// Exact ground-truth clearance of convex solids (e.g. a robot's true link geometry) to a
+/// scene's true obstacle meshes and to the floor. Embree's BVH stays inside the .cpp (pimpl).
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "datasets/scene.hpp"
+#include "geometry/convex_distance.hpp"
+
+namespace hurdle::datasets {
+
+/// One solid's clearance (see TrueClearance::query).
+struct SolidClearance {
+  /// Least distance [m] to any obstacle's closed surface or volume: 0 when the solid touches or
+  /// penetrates an obstacle (`intersecting`), options.max_distance when nothing is within it
+  /// (`beyond`: then it is only a lower bound).
+  double distance = 0.0;
+  bool intersecting = false;
+  bool beyond = false;
+  int obstacle_id = -1;  ///< the nearest obstacle's id; -1 when beyond
+  Eigen::Vector3d p_solid_W = Eigen::Vector3d::Zero();     ///< witness on the solid
+  Eigen::Vector3d p_obstacle_W = Eigen::Vector3d::Zero();  ///< witness on the obstacle
+  /// Signed height [m] of the solid's lowest point above the floor plane z = 0 (negative below
+  /// it) and that point. The floor is the whole plane (Scene::floor_half_extent is for pictures).
+  double floor_distance = 0.0;
+  Eigen::Vector3d p_floor_W = Eigen::Vector3d::Zero();
+};
+
+/// The scene's true obstacle meshes, each in its own frame O with one Embree BVH, queried with
+/// convex solids in W at a time t: a solid is moved into every obstacle's frame at t
+/// (SceneObstacle::pose_at), so moving obstacles need no rebuild.
+///
+/// Per solid, obstacles are visited nearest bounding sphere first and skipped when a lower bound
+/// (bounding spheres, then the solid's AABB in O against the mesh's) is not below the running
+/// best; within an obstacle rtcPointQuery visits the BVH nodes within best + the solid's bounding
+/// radius of its centre, the callback skips triangles whose AABB is farther than the running best
+/// from the solid's AABB and measures the rest exactly (geometry::convex_distance). A solid that
+/// meets no triangle may still lie wholly inside a closed obstacle: that is decided by ray parity
+/// of its centre (only where its AABB lies in the obstacle's). An obstacle wholly inside the
+/// solid is found by the triangle distances themselves (the solid is a volume). Open meshes
+/// (an edge not shared by exactly two triangles) get no parity test.
+/// Thread-compatible: const methods may run concurrently.
+class TrueClearance {
+ public:
+  struct Options {
+    /// Beyond this distance [m] only a lower bound is reported (SolidClearance::beyond).
+    double max_distance = 1.0;
+    /// Throws std::invalid_argument unless max_distance is finite and > 0.
+    void validate() const;
+  };
+
+  /// Throws std::invalid_argument on an obstacle with an empty or non-finite mesh, or bad
+  /// options; std::runtime_error if Embree fails.
+  explicit TrueClearance(const Scene& scene, Options options);
+  explicit TrueClearance(const Scene& scene) : TrueClearance(scene, Options{}) {}
+  ~TrueClearance();
+  TrueClearance(TrueClearance&&) noexcept;
+  TrueClearance& operator=(TrueClearance&&) noexcept;
+
+  /// The clearance of each solid (in W) at time t [s], into `out` (resized to solids.size()). Throws std::invalid_argument on a non-finite t.
+  void query(std::span<const geometry::ConvexSolid> solids_W, double t,
+             std::vector<SolidClearance>& out) const;
+  std::vector<SolidClearance> query(std::span<const geometry::ConvexSolid> solids_W,
+                                    double t) const;
+
+  /// The same answer by brute force, for cross-checks and as the benchmarks' peer: every triangle
+  /// of every obstacle measured, no BVH, no pruning, parity by an exact double-precision ray
+  /// count over all triangles. max_distance applies as in query().
+  std::vector<SolidClearance> query_brute_force(std::span<const geometry::ConvexSolid> solids_W,
+                                                double t) const;
+
+  int obstacle_count() const;
+  int triangle_count() const;
+  const Options& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Exact signed height of a solid's lowest point above z = 0 in its frame, and that point.
+double floor_distance(const geometry::ConvexSolid& solid_W, Eigen::Vector3d* p_W = nullptr);
+
+}  // namespace hurdle::datasets
