@@ -6,6 +6,7 @@ pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++)
 hurdle_add_module(pipeline
   obstacle_models.cpp
   figures.cpp
+  ground_truth.cpp
 )
 target_link_libraries(hurdle_pipeline
   PUBLIC hurdle::geometry hurdle::datasets hurdle::walking
