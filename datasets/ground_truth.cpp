@@ -11,6 +11,8 @@
 #include <string>
 #include <utility>
 
+#include "geometry/distance.hpp"
+
 namespace hurdle::datasets {
 namespace {
 
@@ -113,35 +115,52 @@ struct TrueClearance::Impl {
     }
   }
 
-  // The nearest triangle of one obstacle to a solid in O, below the running best.
-  struct Query {
+  // The candidate triangles of one obstacle for a solid in O: those whose lower bound is below
+  // the running upper bound `ub`. With q the triangle's point nearest the solid's centre c and
+  // n = (q - c) / |q - c|, the triangle lies beyond the plane through q normal to n (q is the
+  // nearest point of a convex set) and the solid reaches at most reach(n) along n, so
+  // |q - c| - reach(n) bounds the distance from below (as does the AABB gap); c and the solid's
+  // support point along n are points of the solid, so their distances to the triangle bound it
+  // from above. The query sphere about c shrinks to ub + R (R the bounding radius) as ub falls.
+  struct Candidate {
+    double lower;
+    int prim;
+    bool operator<(const Candidate& o) const { return lower < o.lower; }
+  };
+  struct Collect {
     const ObstacleMesh* mesh;
     const ConvexSolid* solid_O;
+    Vector3d c;
     AlignedBox3d box_s;
-    double radius_pad;  // the solid's bounding radius, added to the best for the query sphere
-    double best;
-    bool found = false;
-    bool intersecting = false;
-    Vector3d p_solid = Vector3d::Zero(), p_obstacle = Vector3d::Zero();
+    double R;
+    double ub;
+    std::vector<Candidate>* candidates;
   };
-  static bool callback(RTCPointQueryFunctionArguments* args) {
-    auto* q = static_cast<Query*>(args->userPtr);
-    if (q->intersecting) return false;
+  static bool collect(RTCPointQueryFunctionArguments* args) {
+    auto* q = static_cast<Collect*>(args->userPtr);
     const int prim = static_cast<int>(args->primID);
-    if (box_distance(q->box_s, q->mesh->tri_box[static_cast<std::size_t>(prim)]) >= q->best) {
-      return false;
+    const double gap = box_distance(q->box_s, q->mesh->tri_box[static_cast<std::size_t>(prim)]);
+    if (gap >= q->ub) return false;
+    const Vector3d& a = q->mesh->vertex(prim, 0);
+    const Vector3d& b = q->mesh->vertex(prim, 1);
+    const Vector3d& c = q->mesh->vertex(prim, 2);
+    const Vector3d qc = geometry::core::closest_point_on_triangle(q->c, a, b, c) - q->c;
+    const double dc = qc.norm();
+    double lower = gap, upper = dc;
+    if (dc > 0.0) {
+      const Vector3d n = qc / dc;
+      lower = std::max(gap, dc - q->solid_O->reach(n));
+      if (lower >= q->ub) return false;
+      const Vector3d p = q->solid_O->support(n);
+      upper = std::min(upper, (geometry::core::closest_point_on_triangle(p, a, b, c) - p).norm());
     }
-    const geometry::ConvexDistance d = geometry::convex_distance(
-        *q->solid_O, q->mesh->vertex(prim, 0), q->mesh->vertex(prim, 1), q->mesh->vertex(prim, 2));
-    if (d.distance >= q->best) return false;
-    q->best = d.distance;
-    q->found = true;
-    q->intersecting = d.intersecting;
-    q->p_solid = d.p_A;
-    q->p_obstacle = d.p_B;
-    args->query->radius = pad_radius(q->best + q->radius_pad);
+    q->candidates->push_back({lower, prim});
+    if (upper >= q->ub) return false;
+    q->ub = upper;
+    args->query->radius = pad_radius(q->ub + q->R);
     return true;
   }
+
   // The float query radius for a double one: rounded up, and grown by the float rounding of the
   // BVH's vertices (relative 1e-7 of coordinates about 1 m) so no nearer triangle is culled.
   static float pad_radius(double r) {
@@ -177,7 +196,7 @@ struct TrueClearance::Impl {
 
   void query_one(const ConvexSolid& solid_W, std::span<const std::pair<double, int>> order,
                  std::span<const Eigen::Isometry3d> X_OW, std::span<const Eigen::Isometry3d> X_WO,
-                 SolidClearance& out) const {
+                 std::vector<Candidate>& candidates, SolidClearance& out) const {
     out = SolidClearance{};
     out.floor_distance = floor_distance(solid_W, &out.p_floor_W);
     const double R = solid_W.bounding_radius();
@@ -187,9 +206,10 @@ struct TrueClearance::Impl {
       if (lb >= best || best == 0.0) break;
       const ObstacleMesh& m = meshes[static_cast<std::size_t>(j)];
       const ConvexSolid solid_O = solid_W.transformed(X_OW[static_cast<std::size_t>(j)]);
-      Query q{&m, &solid_O, solid_O.aabb(), R, best};
-      if (box_distance(q.box_s, m.box_O) >= best) continue;
       const Vector3d c = solid_O.X_FS.translation();
+      Collect q{&m, &solid_O, c, solid_O.aabb(), R, best, &candidates};
+      if (box_distance(q.box_s, m.box_O) >= best) continue;
+      candidates.clear();
       RTCPointQuery pq;
       pq.x = static_cast<float>(c.x());
       pq.y = static_cast<float>(c.y());
@@ -198,21 +218,36 @@ struct TrueClearance::Impl {
       pq.radius = pad_radius(best + R);
       RTCPointQueryContext ctx;
       rtcInitPointQueryContext(&ctx);
-      rtcPointQuery(m.scene, &pq, &ctx, &Impl::callback, &q);
-      if (!q.intersecting && m.closed && m.box_O.contains(q.box_s) && inside(m, c)) {
-        // No triangle meets the solid and its centre is inside: the whole solid is.
-        q.found = true;
-        q.intersecting = true;
-        q.best = 0.0;
-        q.p_solid = q.p_obstacle = c;
+      rtcPointQuery(m.scene, &pq, &ctx, &Impl::collect, &q);
+      // Best first: exact distances in the order of the lower bounds, until the next bound is
+      // not below the best distance found.
+      std::sort(candidates.begin(), candidates.end());
+      bool hit = false, touching = false;
+      Vector3d p_solid = Vector3d::Zero(), p_obstacle = Vector3d::Zero();
+      for (const Candidate& k : candidates) {
+        if (k.lower >= best) break;
+        const geometry::ConvexDistance d = geometry::convex_distance(
+            solid_O, m.vertex(k.prim, 0), m.vertex(k.prim, 1), m.vertex(k.prim, 2), best);
+        if (d.beyond_cutoff || d.distance >= best) continue;
+        best = d.distance;
+        hit = true;
+        touching = d.intersecting;
+        p_solid = d.p_A;
+        p_obstacle = d.p_B;
+        if (touching) break;
       }
-      if (!q.found) continue;
+      if (!touching && m.closed && m.box_O.contains(q.box_s) && inside(m, c)) {
+        // No triangle meets the solid and its centre is inside: the whole solid is.
+        hit = touching = true;
+        best = 0.0;
+        p_solid = p_obstacle = c;
+      }
+      if (!hit) continue;
       found = true;
-      best = q.best;
-      out.intersecting = q.intersecting;
+      out.intersecting = touching;
       out.obstacle_id = m.id;
-      out.p_solid_W = X_WO[static_cast<std::size_t>(j)] * q.p_solid;
-      out.p_obstacle_W = X_WO[static_cast<std::size_t>(j)] * q.p_obstacle;
+      out.p_solid_W = X_WO[static_cast<std::size_t>(j)] * p_solid;
+      out.p_obstacle_W = X_WO[static_cast<std::size_t>(j)] * p_obstacle;
     }
     out.distance = best;
     out.beyond = !found;
@@ -313,6 +348,8 @@ void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
     sphere_W[j] = X_WO[j] * im.meshes[j].sphere_c_O;
   }
   std::vector<std::pair<double, int>> order(n);
+  std::vector<Impl::Candidate> candidates;
+  candidates.reserve(256);
   for (std::size_t i = 0; i < solids_W.size(); ++i) {
     const ConvexSolid& s = solids_W[i];
     if (!s.X_FS.matrix().allFinite() || !s.half.allFinite()) {
@@ -325,7 +362,7 @@ void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
                   static_cast<int>(j)};
     }
     std::sort(order.begin(), order.end());
-    im.query_one(s, order, X_OW, X_WO, out[i]);
+    im.query_one(s, order, X_OW, X_WO, candidates, out[i]);
   }
 }
 

@@ -38,13 +38,15 @@ struct SolidClearance {
 ///
 /// Per solid, obstacles are visited nearest bounding sphere first and skipped when a lower bound
 /// (bounding spheres, then the solid's AABB in O against the mesh's) is not below the running
-/// best; within an obstacle rtcPointQuery visits the BVH nodes within best + the solid's bounding
-/// radius of its centre, the callback skips triangles whose AABB is farther than the running best
-/// from the solid's AABB and measures the rest exactly (geometry::convex_distance). A solid that
-/// meets no triangle may still lie wholly inside a closed obstacle: that is decided by ray parity
-/// of its centre (only where its AABB lies in the obstacle's). An obstacle wholly inside the
-/// solid is found by the triangle distances themselves (the solid is a volume). Open meshes
-/// (an edge not shared by exactly two triangles) get no parity test.
+/// best. Within an obstacle rtcPointQuery collects the triangles within ub + R of the solid's
+/// centre c (R its bounding radius, ub the least |c - triangle| so far, an upper bound of the
+/// distance, shrinking the query as it falls), each with the lower bound max(|c - triangle| - R,
+/// AABB gap); the candidates are then measured exactly (geometry::convex_distance) best first,
+/// until the next lower bound is not below the best distance. A solid that meets no triangle may
+/// still lie wholly inside a closed obstacle: that is decided by ray parity of its centre (only
+/// where its AABB lies in the obstacle's). An obstacle wholly inside the solid is found by the
+/// triangle distances themselves (the solid is a volume). Open meshes (an edge not shared by
+/// exactly two triangles) get no parity test.
 /// Thread-compatible: const methods may run concurrently.
 class TrueClearance {
  public:

@@ -190,7 +190,8 @@ constexpr double kTouching = 1e-12;
 constexpr int kMaxIterations = 64;
 
 template <class SupportA, class SupportB>
-ConvexDistance gjk(const SupportA& support_a, const SupportB& support_b, Vector3d v) {
+ConvexDistance gjk(const SupportA& support_a, const SupportB& support_b, Vector3d v,
+                   double cutoff) {
   if (v.squaredNorm() == 0.0) v = Vector3d::UnitX();
   Simplex s;
   s.v[0] = {Vector3d::Zero(), support_a(-v), support_b(v)};
@@ -216,6 +217,12 @@ ConvexDistance gjk(const SupportA& support_a, const SupportB& support_b, Vector3
     // Every point of D lies on the far side of the plane through w normal to v, so v.w / |v|
     // bounds the distance from below, and |v| from above.
     lower = std::max(lower, v.dot(w.w) / vn);
+    if (lower > cutoff) {
+      out.iterations = it + 1;
+      out.distance = lower;
+      out.beyond_cutoff = true;
+      return out;
+    }
     const double gap = vn - lower;
     if (gap <= kAbsTolerance || gap <= kRelTolerance * vn) break;
     bool repeated = false;
@@ -287,12 +294,18 @@ Vector3d ConvexSolid::support(const Vector3d& d_F) const {
     p = Vector3d(d.x() >= 0.0 ? half.x() : -half.x(), d.y() >= 0.0 ? half.y() : -half.y(),
                  d.z() >= 0.0 ? half.z() : -half.z());
   } else {
-    const double r = std::hypot(d.x(), d.y());
+    const double r = std::sqrt(d.x() * d.x() + d.y() * d.y());
     p.x() = r > 0.0 ? half.x() * d.x() / r : 0.0;
     p.y() = r > 0.0 ? half.x() * d.y() / r : 0.0;
     p.z() = d.z() >= 0.0 ? half.z() : -half.z();
   }
   return X_FS.translation() + R * p;
+}
+
+double ConvexSolid::reach(const Vector3d& u_F) const {
+  const Vector3d u = X_FS.linear().transpose() * u_F;
+  if (kind == Kind::kBox) return u.cwiseAbs().dot(half);
+  return half.z() * std::abs(u.z()) + half.x() * std::sqrt(u.x() * u.x() + u.y() * u.y());
 }
 
 double ConvexSolid::bounding_radius() const {
@@ -326,20 +339,21 @@ ConvexSolid ConvexSolid::transformed(const Eigen::Isometry3d& X_GF) const {
 }
 
 ConvexDistance convex_distance(const ConvexSolid& a, const Vector3d& t0, const Vector3d& t1,
-                               const Vector3d& t2) {
+                               const Vector3d& t2, double cutoff) {
   const auto sa = [&a](const Vector3d& d) { return a.support(d); };
   const auto sb = [&](const Vector3d& d) {
     const double d0 = d.dot(t0), d1 = d.dot(t1), d2 = d.dot(t2);
     if (d0 >= d1 && d0 >= d2) return t0;
     return d1 >= d2 ? t1 : t2;
   };
-  return gjk(sa, sb, a.X_FS.translation() - (t0 + t1 + t2) / 3.0);
+  return gjk(sa, sb, a.X_FS.translation() - (t0 + t1 + t2) / 3.0, cutoff);
 }
 
 ConvexDistance convex_distance(const ConvexSolid& a, const ConvexSolid& b) {
   const auto sa = [&a](const Vector3d& d) { return a.support(d); };
   const auto sb = [&b](const Vector3d& d) { return b.support(d); };
-  return gjk(sa, sb, a.X_FS.translation() - b.X_FS.translation());
+  return gjk(sa, sb, a.X_FS.translation() - b.X_FS.translation(),
+             std::numeric_limits<double>::infinity());
 }
 
 }  // namespace hurdle::geometry

@@ -8,6 +8,8 @@
 /// triangle) terminate with the exact distance; a cylinder's distance converges to within the
 /// reported error bound (1e-10 m unless the iteration limit is hit).
 
+#include <limits>
+
 #include <Eigen/Geometry>
 
 namespace hurdle::geometry {
@@ -31,6 +33,9 @@ struct ConvexSolid {
 
   /// The solid's point farthest along d_F (any length; a point of the solid for d = 0).
   Eigen::Vector3d support(const Eigen::Vector3d& d_F) const;
+  /// How far the solid reaches from its centre along the unit direction u_F [m]: the support
+  /// function minus the centre's, at most bounding_radius().
+  double reach(const Eigen::Vector3d& u_F) const;
   /// Radius of the smallest ball about the centre that holds the solid [m].
   double bounding_radius() const;
   /// The exact axis-aligned bounding box in F.
@@ -53,11 +58,17 @@ struct ConvexDistance {
   /// distance minus a proven lower bound of the true distance [m] (0 for exact polytope results).
   double error_bound = 0.0;
   int iterations = 0;
+  /// True when the iteration stopped early because the distance was proven to exceed the
+  /// caller's cutoff; `distance` is then that proven lower bound (> cutoff), not the distance.
+  bool beyond_cutoff = false;
 };
 
-/// Solid A against the triangle abc (any: degenerate triangles are segments or points).
+/// Solid A against the triangle abc (any: degenerate triangles are segments or points). With a
+/// finite `cutoff` [m] GJK stops as soon as its lower bound exceeds it (see beyond_cutoff): for
+/// searches that only need distances below a running best.
 ConvexDistance convex_distance(const ConvexSolid& a, const Eigen::Vector3d& t0,
-                               const Eigen::Vector3d& t1, const Eigen::Vector3d& t2);
+                               const Eigen::Vector3d& t1, const Eigen::Vector3d& t2,
+                               double cutoff = std::numeric_limits<double>::infinity());
 
 /// Solid A against solid B.
 ConvexDistance convex_distance(const ConvexSolid& a, const ConvexSolid& b);

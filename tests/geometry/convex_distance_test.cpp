@@ -134,6 +134,15 @@ TEST(ConvexDistance, BoxAgainstTrianglesMatchesBruteForce) {
     EXPECT_LE(d.error_bound, 1e-9);
     expect_witnesses(s, t, d);
     (d.intersecting ? intersecting : separated)++;
+    // With a cutoff, GJK stops only on a proof that the distance exceeds it.
+    const double cutoff = rng.uniform(0.0, 0.2);
+    const ConvexDistance c = convex_distance(s, t[0], t[1], t[2], cutoff);
+    if (c.beyond_cutoff) {
+      EXPECT_GT(ref, cutoff - 1e-12) << "trial " << k;
+      EXPECT_LE(c.distance, ref + 1e-9) << "trial " << k;
+    } else {
+      EXPECT_NEAR(c.distance, ref, 1e-9) << "trial " << k;
+    }
   }
   EXPECT_GT(intersecting, 400);
   EXPECT_GT(separated, 2000);
@@ -231,8 +240,10 @@ TEST(ConvexDistance, GeometryOfTheSolids) {
       EXPECT_NEAR(s.support(-Vector3d::Unit(i))[i], box.min()[i], 1e-12);
     }
     for (int j = 0; j < 20; ++j) {
-      const Vector3d p = s.support(rng.unit());
+      const Vector3d u = rng.unit();
+      const Vector3d p = s.support(u);
       EXPECT_LE((p - s.X_FS.translation()).norm(), s.bounding_radius() + 1e-12);
+      EXPECT_NEAR(s.reach(u), (p - s.X_FS.translation()).dot(u), 1e-12);
     }
   }
 }

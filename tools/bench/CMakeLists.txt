@@ -15,3 +15,6 @@ target_link_libraries(hurdle_bench_perception PRIVATE hurdle::perception benchma
 
 add_executable(hurdle_bench_walking bench_walking.cpp bench_walking_cycle.cpp)
 target_link_libraries(hurdle_bench_walking PRIVATE hurdle::walking benchmark::benchmark)
+
+add_executable(hurdle_bench_ground_truth bench_ground_truth.cpp)
+target_link_libraries(hurdle_bench_ground_truth PRIVATE hurdle::pipeline benchmark::benchmark)
