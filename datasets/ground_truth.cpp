@@ -38,6 +38,9 @@ struct ObstacleMesh {
   Vector3d sphere_c_O = Vector3d::Zero();
   double sphere_r = 0.0;
   bool closed = false;
+  bool convex = false;        // closed and every vertex on or behind every triangle's plane
+  std::vector<Vector3d> hull;  // the referenced vertices (convex meshes: the volume's hull)
+  geometry::ConvexPolytope polytope;  // convex meshes: vertices and edges for hill climbing
   RTCScene scene = nullptr;
 
   Eigen::Isometry3d pose_at(double time) const { return motion.pose_at(time); }
@@ -59,6 +62,26 @@ bool is_closed(const std::vector<std::array<int, 3>>& tris) {
     if (n != 2) return false;
   }
   return !edges.empty();
+}
+
+// A closed mesh bounds a convex volume iff every vertex lies on or behind every facet's plane
+// (outward winding, as Shape's meshes wind). Checked up to 5e7 vertex-plane tests; larger meshes
+// count as non-convex and take the BVH path.
+bool is_convex(const std::vector<Vector3d>& hull, const std::vector<std::array<int, 3>>& tris,
+               const std::vector<Vector3d>& v, const AlignedBox3d& box) {
+  if (static_cast<double>(hull.size()) * static_cast<double>(tris.size()) > 5e7) return false;
+  const double eps = 1e-9 * (1.0 + box.diagonal().norm());
+  for (const auto& t : tris) {
+    const Vector3d& a = v[static_cast<std::size_t>(t[0])];
+    const Vector3d n = (v[static_cast<std::size_t>(t[1])] - a).cross(v[static_cast<std::size_t>(t[2])] - a);
+    const double len = n.norm();
+    if (!(len > 1e-300)) continue;  // a degenerate facet has no plane to be behind
+    const Vector3d u = n / len;
+    for (const Vector3d& p : hull) {
+      if (u.dot(p - a) > eps) return false;
+    }
+  }
+  return true;
 }
 
 // Exact (double precision) ray-triangle crossing for the brute-force parity: Moeller and
@@ -209,6 +232,19 @@ struct TrueClearance::Impl {
       const Vector3d c = solid_O.X_FS.translation();
       Collect q{&m, &solid_O, c, solid_O.aabb(), R, best, &candidates};
       if (box_distance(q.box_s, m.box_O) >= best) continue;
+      if (m.convex && options.convex_hulls) {
+        // A convex obstacle is its vertices' hull: one GJK against the volume (containment
+        // either way included) instead of one per triangle.
+        const geometry::ConvexDistance d = geometry::convex_distance(solid_O, m.polytope, best);
+        if (d.beyond_cutoff || d.distance >= best) continue;
+        best = d.distance;
+        found = true;
+        out.intersecting = d.intersecting;
+        out.obstacle_id = m.id;
+        out.p_solid_W = X_WO[static_cast<std::size_t>(j)] * d.p_A;
+        out.p_obstacle_W = X_WO[static_cast<std::size_t>(j)] * d.p_B;
+        continue;
+      }
       candidates.clear();
       RTCPointQuery pq;
       pq.x = static_cast<float>(c.x());
@@ -295,6 +331,17 @@ TrueClearance::TrueClearance(const Scene& scene, Options options)
     m.sphere_c_O = m.box_O.center();
     for (const Vector3d& p : m.v) m.sphere_r = std::max(m.sphere_r, (p - m.sphere_c_O).norm());
     m.closed = is_closed(m.t);
+    {
+      std::vector<char> used(m.v.size(), 0);
+      for (const auto& tri : m.t) {
+        for (int k : tri) used[static_cast<std::size_t>(k)] = 1;
+      }
+      for (std::size_t i = 0; i < m.v.size(); ++i) {
+        if (used[i]) m.hull.push_back(m.v[i]);
+      }
+    }
+    m.convex = m.closed && is_convex(m.hull, m.t, m.v, m.box_O);
+    if (m.convex) m.polytope = geometry::ConvexPolytope::from_mesh(m.v, m.t);
     m.scene = rtcNewScene(im.device);
     rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
@@ -326,6 +373,11 @@ TrueClearance::~TrueClearance() = default;
 TrueClearance::TrueClearance(TrueClearance&&) noexcept = default;
 TrueClearance& TrueClearance::operator=(TrueClearance&&) noexcept = default;
 
+int TrueClearance::convex_obstacle_count() const {
+  int n = 0;
+  for (const ObstacleMesh& m : impl_->meshes) n += m.convex && impl_->options.convex_hulls;
+  return n;
+}
 int TrueClearance::obstacle_count() const { return static_cast<int>(impl_->meshes.size()); }
 int TrueClearance::triangle_count() const { return impl_->triangles; }
 const TrueClearance::Options& TrueClearance::options() const { return impl_->options; }

@@ -36,7 +36,9 @@ struct SolidClearance {
 /// convex solids in W at a time t: a solid is moved into every obstacle's frame at t
 /// (SceneObstacle::pose_at), so moving obstacles need no rebuild.
 ///
-/// Per solid, obstacles are visited nearest bounding sphere first and skipped when a lower bound
+/// Closed convex meshes (see Options::convex_hulls) are measured by one GJK against the hull of
+/// their vertices. For the others:
+/// per solid, obstacles are visited nearest bounding sphere first and skipped when a lower bound
 /// (bounding spheres, then the solid's AABB in O against the mesh's) is not below the running
 /// best. Within an obstacle rtcPointQuery collects the triangles within ub + R of the solid's
 /// centre c (R its bounding radius, ub the least |c - triangle| so far, an upper bound of the
@@ -53,6 +55,10 @@ class TrueClearance {
   struct Options {
     /// Beyond this distance [m] only a lower bound is reported (SolidClearance::beyond).
     double max_distance = 1.0;
+    /// A closed convex obstacle mesh (every built-in shape) is measured as one convex volume,
+    /// the hull of its vertices: one GJK per solid instead of one per candidate triangle (the
+    /// same distance: the mesh bounds that volume). false: every obstacle by BVH candidates.
+    bool convex_hulls = true;
     /// Throws std::invalid_argument unless max_distance is finite and > 0.
     void validate() const;
   };
@@ -78,6 +84,8 @@ class TrueClearance {
                                                 double t) const;
 
   int obstacle_count() const;
+  /// Obstacles measured as convex volumes (closed convex meshes, when options.convex_hulls).
+  int convex_obstacle_count() const;
   int triangle_count() const;
   const Options& options() const;
 

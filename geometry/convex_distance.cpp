@@ -349,6 +349,114 @@ ConvexDistance convex_distance(const ConvexSolid& a, const Vector3d& t0, const V
   return gjk(sa, sb, a.X_FS.translation() - (t0 + t1 + t2) / 3.0, cutoff);
 }
 
+ConvexDistance convex_distance(const ConvexSolid& a, std::span<const Vector3d> points,
+                               double cutoff) {
+  if (points.empty()) {
+    throw std::invalid_argument("convex_distance: expected at least one hull point, got none");
+  }
+  const auto sa = [&a](const Vector3d& d) { return a.support(d); };
+  const auto sb = [&points](const Vector3d& d) {
+    std::size_t best = 0;
+    double best_dot = points[0].dot(d);
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      const double x = points[i].dot(d);
+      if (x > best_dot) {
+        best_dot = x;
+        best = i;
+      }
+    }
+    return points[best];
+  };
+  return gjk(sa, sb, a.X_FS.translation() - points[0], cutoff);
+}
+
+ConvexPolytope ConvexPolytope::from_mesh(std::span<const Vector3d> vertices,
+                                         std::span<const std::array<int, 3>> triangles) {
+  if (triangles.empty()) {
+    throw std::invalid_argument("ConvexPolytope::from_mesh: expected at least one triangle, got none");
+  }
+  std::vector<int> index(vertices.size(), -1);
+  ConvexPolytope p;
+  for (const auto& t : triangles) {
+    for (int k : t) {
+      if (k < 0 || static_cast<std::size_t>(k) >= vertices.size()) {
+        throw std::invalid_argument("ConvexPolytope::from_mesh: triangle index " +
+                                    std::to_string(k) + " outside the " +
+                                    std::to_string(vertices.size()) + " vertices");
+      }
+      if (index[static_cast<std::size_t>(k)] < 0) {
+        index[static_cast<std::size_t>(k)] = static_cast<int>(p.vertices.size());
+        p.vertices.push_back(vertices[static_cast<std::size_t>(k)]);
+      }
+    }
+  }
+  std::vector<std::vector<int>> adj(p.vertices.size());
+  for (const auto& t : triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = index[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+      const int b = index[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 1) % 3)])];
+      if (a == b) continue;
+      adj[static_cast<std::size_t>(a)].push_back(b);
+      adj[static_cast<std::size_t>(b)].push_back(a);
+    }
+  }
+  p.offsets.push_back(0);
+  for (auto& n : adj) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+    p.neighbors.insert(p.neighbors.end(), n.begin(), n.end());
+    p.offsets.push_back(static_cast<int>(p.neighbors.size()));
+  }
+  return p;
+}
+
+int ConvexPolytope::support_index(const Vector3d& d, int start) const {
+  int v = start;
+  double best = vertices[static_cast<std::size_t>(v)].dot(d);
+  for (std::size_t guard = 0; guard <= vertices.size(); ++guard) {
+    int next = -1;
+    bool tie = false;
+    for (int k = offsets[static_cast<std::size_t>(v)]; k < offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int u = neighbors[static_cast<std::size_t>(k)];
+      const double x = vertices[static_cast<std::size_t>(u)].dot(d);
+      if (x > best) {
+        best = x;
+        next = u;
+      } else if (x == best) {
+        tie = true;
+      }
+    }
+    if (next < 0) {
+      if (!tie) return v;
+      break;  // a level neighbour: the climb may stand inside a face; scan instead
+    }
+    v = next;
+  }
+  int arg = 0;
+  best = vertices[0].dot(d);
+  for (std::size_t i = 1; i < vertices.size(); ++i) {
+    const double x = vertices[i].dot(d);
+    if (x > best) {
+      best = x;
+      arg = static_cast<int>(i);
+    }
+  }
+  return arg;
+}
+
+ConvexDistance convex_distance(const ConvexSolid& a, const ConvexPolytope& b, double cutoff) {
+  if (b.vertices.empty()) {
+    throw std::invalid_argument("convex_distance: expected a polytope with vertices, got none");
+  }
+  const auto sa = [&a](const Vector3d& d) { return a.support(d); };
+  int last = 0;  // warm start: GJK's directions change little between iterations
+  const auto sb = [&b, &last](const Vector3d& d) {
+    last = b.support_index(d, last);
+    return b.vertices[static_cast<std::size_t>(last)];
+  };
+  return gjk(sa, sb, a.X_FS.translation() - b.vertices[0], cutoff);
+}
+
 ConvexDistance convex_distance(const ConvexSolid& a, const ConvexSolid& b) {
   const auto sa = [&a](const Vector3d& d) { return a.support(d); };
   const auto sb = [&b](const Vector3d& d) { return b.support(d); };

@@ -8,7 +8,10 @@
 /// triangle) terminate with the exact distance; a cylinder's distance converges to within the
 /// reported error bound (1e-10 m unless the iteration limit is hit).
 
+#include <array>
 #include <limits>
+#include <span>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -68,6 +71,35 @@ struct ConvexDistance {
 /// searches that only need distances below a running best.
 ConvexDistance convex_distance(const ConvexSolid& a, const Eigen::Vector3d& t0,
                                const Eigen::Vector3d& t1, const Eigen::Vector3d& t2,
+                               double cutoff = std::numeric_limits<double>::infinity());
+
+/// Solid A against the convex hull of `points` (at least one; e.g. the vertices of a closed
+/// convex mesh, whose volume the hull is), with `cutoff` as above. Each support evaluation scans
+/// every point.
+ConvexDistance convex_distance(const ConvexSolid& a, std::span<const Eigen::Vector3d> points,
+                               double cutoff = std::numeric_limits<double>::infinity());
+
+/// A convex polytope as the vertices of a closed convex triangle mesh with the mesh's edges, for
+/// support points by hill climbing (Cameron, "Enhancing GJK: computing minimum and penetration
+/// distances between convex polyhedra", ICRA 1997): on a convex surface a vertex no neighbour
+/// improves on is farthest along the direction. Where a neighbour ties (coplanar facets seen
+/// edge-on, points inside a face or an edge) the support falls back to scanning every vertex.
+struct ConvexPolytope {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<int> offsets;    ///< neighbours of vertex i: neighbors[offsets[i] .. offsets[i+1])
+  std::vector<int> neighbors;
+
+  /// The referenced vertices and the edges of `triangles` over `vertices` (the caller vouches
+  /// that they bound a convex volume). Throws std::invalid_argument on an index out of range or
+  /// no triangle.
+  static ConvexPolytope from_mesh(std::span<const Eigen::Vector3d> vertices,
+                                  std::span<const std::array<int, 3>> triangles);
+  /// Index of a vertex farthest along d, hill climbing from vertex `start`.
+  int support_index(const Eigen::Vector3d& d, int start) const;
+};
+
+/// Solid A against a convex polytope, with `cutoff` as above.
+ConvexDistance convex_distance(const ConvexSolid& a, const ConvexPolytope& b,
                                double cutoff = std::numeric_limits<double>::infinity());
 
 /// Solid A against solid B.

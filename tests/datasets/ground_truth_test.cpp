@@ -24,7 +24,7 @@ SceneObstacle obstacle(int id, ShapeKind kind, const Vector3d& size, const Vecto
   o.id = id;
   o.shape.kind = kind;
   o.shape.size = size;
-  o.shape.mesh_O = shape_mesh(kind, size);
+  if (kind != ShapeKind::kMesh) o.shape.mesh_O = shape_mesh(kind, size);
   o.X_WO.linear() = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
   o.X_WO.translation() = at;
   return o;
@@ -42,6 +42,13 @@ Scene test_scene() {
   moving.v_W = Vector3d(0.1, 0.4, 0.0);
   moving.move_from = 0.5;
   s.obstacles.push_back(moving);
+  // Not convex: two boxes 10 cm apart as one closed mesh.
+  SceneObstacle pair = obstacle(6, ShapeKind::kMesh, Vector3d::Zero(), {0.75, -0.5, 0.0}, 0.2);
+  pair.shape.mesh_O = shape_mesh(ShapeKind::kBox, {0.06, 0.06, 0.12});
+  geometry::TriangleMesh second = pair.shape.mesh_O;
+  for (Vector3d& v : second.vertices) v.y() += 0.16;
+  pair.shape.mesh_O.append(second);
+  s.obstacles.push_back(pair);
   return s;
 }
 
@@ -77,10 +84,16 @@ void expect_same(const std::vector<SolidClearance>& fast, const std::vector<Soli
   }
 }
 
-TEST(TrueClearance, MatchesBruteForceOnRandomSolidsIncludingAMovingObstacle) {
+// Both paths: convex obstacles as hulls (the default) and every obstacle by BVH candidates.
+class TrueClearancePaths : public ::testing::TestWithParam<bool> {};
+
+TEST_P(TrueClearancePaths, MatchBruteForceOnRandomSolidsIncludingAMovingObstacle) {
   const Scene scene = test_scene();
-  const TrueClearance gt(scene);
-  EXPECT_EQ(gt.obstacle_count(), 5);
+  TrueClearance::Options options;
+  options.convex_hulls = GetParam();
+  const TrueClearance gt(scene, options);
+  EXPECT_EQ(gt.obstacle_count(), 6);
+  EXPECT_EQ(gt.convex_obstacle_count(), GetParam() ? 5 : 0);
   std::mt19937 rng(1216);
   int intersecting = 0, separated = 0, beyond = 0;
   for (int trial = 0; trial < 60; ++trial) {
@@ -99,9 +112,8 @@ TEST(TrueClearance, MatchesBruteForceOnRandomSolidsIncludingAMovingObstacle) {
   EXPECT_GT(intersecting, 100);
   EXPECT_GT(separated, 1000);
   // With a cut-off shorter than the scene, some solids get only the lower bound.
-  TrueClearance::Options near;
-  near.max_distance = 0.05;
-  const TrueClearance cut(scene, near);
+  options.max_distance = 0.05;
+  const TrueClearance cut(scene, options);
   for (int trial = 0; trial < 20; ++trial) {
     const std::vector<ConvexSolid> solids = random_solids(rng, 12);
     const auto fast = cut.query(solids, 1.0);
@@ -116,9 +128,11 @@ TEST(TrueClearance, MatchesBruteForceOnRandomSolidsIncludingAMovingObstacle) {
   EXPECT_GT(beyond, 20);
 }
 
+INSTANTIATE_TEST_SUITE_P(HullsAndBvh, TrueClearancePaths, ::testing::Bool());
+
 TEST(TrueClearance, TheMovingObstacleIsWhereItsMotionPutsIt) {
   Scene scene;
-  scene.obstacles.push_back(test_scene().obstacles.back());
+  scene.obstacles.push_back(test_scene().obstacles[4]);
   const TrueClearance gt(scene);
   const SceneObstacle& m = scene.obstacles.back();
   // A small box 5 cm in front of the moving box's +x face, wherever the box is at t.
@@ -132,9 +146,11 @@ TEST(TrueClearance, TheMovingObstacleIsWhereItsMotionPutsIt) {
   }
 }
 
-TEST(TrueClearance, SolidInsideAnObstacleAndObstacleInsideASolid) {
+TEST_P(TrueClearancePaths, SolidInsideAnObstacleAndObstacleInsideASolid) {
   const Scene scene = test_scene();
-  const TrueClearance gt(scene);
+  TrueClearance::Options options;
+  options.convex_hulls = GetParam();
+  const TrueClearance gt(scene, options);
   const SceneObstacle& box = scene.obstacles[0];
   // A 2 cm cube in the middle of the 16 cm high box: no triangle near it, but inside.
   const ConvexSolid inner =
@@ -143,8 +159,13 @@ TEST(TrueClearance, SolidInsideAnObstacleAndObstacleInsideASolid) {
   const SceneObstacle& sphere = scene.obstacles[3];
   const ConvexSolid outer =
       ConvexSolid::box(sphere.X_WO * Eigen::Translation3d(0, 0, 0.07), Vector3d(0.18, 0.18, 0.18));
-  const std::vector<ConvexSolid> solids{inner, outer};
+  // A 2 cm cube inside one box of the non-convex pair (parity decides it on either path).
+  const ConvexSolid in_pair = ConvexSolid::box(
+      scene.obstacles[5].X_WO * Eigen::Translation3d(0, 0.16, 0.06), Vector3d(0.02, 0.02, 0.02));
+  const std::vector<ConvexSolid> solids{inner, outer, in_pair};
   const auto fast = gt.query(solids, 0.0);
+  EXPECT_TRUE(fast[2].intersecting);
+  EXPECT_EQ(fast[2].obstacle_id, 6);
   EXPECT_TRUE(fast[0].intersecting);
   EXPECT_EQ(fast[0].obstacle_id, 1);
   EXPECT_TRUE(fast[1].intersecting);

@@ -96,9 +96,11 @@ const Setup& setup() {
 }
 
 template <bool kBruteForce>
-void check_cycle(benchmark::State& state) {
+void check_cycle(benchmark::State& state, bool convex_hulls) {
   const Setup& s = setup();
-  const datasets::TrueClearance gt(s.scene);
+  datasets::TrueClearance::Options options;
+  options.convex_hulls = convex_hulls;
+  const datasets::TrueClearance gt(s.scene, options);
   walking::KinematicsData kin(s.model);
   std::vector<geometry::ConvexSolid> solids;
   std::vector<int> segment_of;
@@ -127,21 +129,33 @@ void check_cycle(benchmark::State& state) {
   state.counters["contacts"] = benchmark::Counter(contacts, benchmark::Counter::kAvgIterations);
 }
 
-void gt_clearance(benchmark::State& state) { check_cycle<false>(state); }
-void gt_clearance_brute_force(benchmark::State& state) { check_cycle<true>(state); }
+// The default: the (convex) obstacles as hulls, one GJK per near solid-obstacle pair.
+void gt_clearance(benchmark::State& state) { check_cycle<false>(state, true); }
+// Every obstacle by Embree BVH candidates, one GJK per candidate triangle.
+void gt_clearance_bvh(benchmark::State& state) { check_cycle<false>(state, false); }
+void gt_clearance_brute_force(benchmark::State& state) { check_cycle<true>(state, true); }
 BENCHMARK(gt_clearance)->Unit(benchmark::kMicrosecond);
+BENCHMARK(gt_clearance_bvh)->Unit(benchmark::kMicrosecond);
 BENCHMARK(gt_clearance_brute_force)->Unit(benchmark::kMicrosecond);
 
 void print_summary(const bench::SummaryReporter& reporter) {
   const double fast = reporter.ns("gt_clearance"), brute = reporter.ns("gt_clearance_brute_force");
+  const double bvh = reporter.ns("gt_clearance_bvh");
   std::printf("\nGround-truth clearance, one cycle (17 true solids, 10 obstacles near the swing foot):\n");
   if (fast > 0) {
-    std::printf("  BVH + branch and bound (Embree, GJK)            %8.2f us   target < 20 us: %s\n",
+    std::printf("  convex hulls + branch and bound (GJK)           %8.2f us   target < 20 us: %s\n",
                 fast / 1e3, fast < 2e4 ? "met" : "MISSED");
+  }
+  if (bvh > 0) {
+    std::printf("  BVH candidates (Embree) + branch and bound      %8.2f us   target < 20 us: %s",
+                bvh / 1e3, bvh < 2e4 ? "met" : "MISSED");
+    if (fast > 0) std::printf("   (%.1fx the hull query)", bvh / fast);
+    std::printf("\n");
   }
   if (brute > 0) {
     std::printf("  brute force (every triangle, GJK)               %8.2f us", brute / 1e3);
-    if (fast > 0) std::printf("   (%.1fx the BVH query)", brute / fast);
+    if (fast > 0) std::printf("   (%.1fx the hull query)", brute / fast);
+    if (bvh > 0) std::printf("   (%.1fx the BVH query)", brute / bvh);
     std::printf("\n");
   }
 }
