@@ -35,8 +35,6 @@ struct ObstacleMesh {
   std::vector<std::array<int, 3>> t;
   std::vector<AlignedBox3d> tri_box;
   AlignedBox3d box_O;
-  Vector3d sphere_c_O = Vector3d::Zero();
-  double sphere_r = 0.0;
   bool closed = false;
   bool convex = false;        // closed and every vertex on or behind every triangle's plane
   std::vector<Vector3d> hull;  // the referenced vertices (convex meshes: the volume's hull)
@@ -328,8 +326,6 @@ TrueClearance::TrueClearance(const Scene& scene, Options options)
       throw std::invalid_argument("TrueClearance: obstacle " + std::to_string(o.id) +
                                   " has non-finite vertices");
     }
-    m.sphere_c_O = m.box_O.center();
-    for (const Vector3d& p : m.v) m.sphere_r = std::max(m.sphere_r, (p - m.sphere_c_O).norm());
     m.closed = is_closed(m.t);
     {
       std::vector<char> used(m.v.size(), 0);
@@ -391,28 +387,28 @@ void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
   const Impl& im = *impl_;
   const std::size_t n = im.meshes.size();
   out.resize(solids_W.size());
-  // Poses at t and bounding spheres in W, once per query.
+  // Poses at t and AABBs in W, once per query.
   std::vector<Eigen::Isometry3d> X_WO(n), X_OW(n);
-  std::vector<Vector3d> sphere_W(n);
+  std::vector<AlignedBox3d> box_W(n);
   for (std::size_t j = 0; j < n; ++j) {
     X_WO[j] = im.meshes[j].pose_at(t);
     X_OW[j] = X_WO[j].inverse();
-    sphere_W[j] = X_WO[j] * im.meshes[j].sphere_c_O;
+    // The obstacle's AABB in W: its box in O rotated, which holds the mesh.
+    const AlignedBox3d& b = im.meshes[j].box_O;
+    const Vector3d e = X_WO[j].linear().cwiseAbs() * (0.5 * b.sizes());
+    const Vector3d c = X_WO[j] * b.center();
+    box_W[j] = AlignedBox3d(c - e, c + e);
   }
   std::vector<std::pair<double, int>> order(n);
   std::vector<Impl::Candidate> candidates;
-  candidates.reserve(256);
   for (std::size_t i = 0; i < solids_W.size(); ++i) {
     const ConvexSolid& s = solids_W[i];
     if (!s.X_FS.matrix().allFinite() || !s.half.allFinite()) {
       throw std::invalid_argument("TrueClearance::query: solid " + std::to_string(i) +
                                   ": expected a finite pose and size, got non-finite values");
     }
-    const double R = s.bounding_radius();
-    for (std::size_t j = 0; j < n; ++j) {
-      order[j] = {(s.X_FS.translation() - sphere_W[j]).norm() - R - im.meshes[j].sphere_r,
-                  static_cast<int>(j)};
-    }
+    const AlignedBox3d box_s = s.aabb();
+    for (std::size_t j = 0; j < n; ++j) order[j] = {box_distance(box_s, box_W[j]), static_cast<int>(j)};
     std::sort(order.begin(), order.end());
     im.query_one(s, order, X_OW, X_WO, candidates, out[i]);
   }

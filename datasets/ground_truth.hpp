@@ -38,9 +38,9 @@ struct SolidClearance {
 ///
 /// Closed convex meshes (see Options::convex_hulls) are measured by one GJK against the hull of
 /// their vertices. For the others:
-/// per solid, obstacles are visited nearest bounding sphere first and skipped when a lower bound
-/// (bounding spheres, then the solid's AABB in O against the mesh's) is not below the running
-/// best. Within an obstacle rtcPointQuery collects the triangles within ub + R of the solid's
+/// per solid, obstacles are visited in the order of a lower bound (the gap between the solid's
+/// AABB and the obstacle's in W) and skipped when it, or the gap between the solid's AABB in O and
+/// the mesh's, is not below the running best. Within an obstacle rtcPointQuery collects the triangles within ub + R of the solid's
 /// centre c (R its bounding radius, ub the least |c - triangle| so far, an upper bound of the
 /// distance, shrinking the query as it falls), each with the lower bound max(|c - triangle| - R,
 /// AABB gap); the candidates are then measured exactly (geometry::convex_distance) best first,

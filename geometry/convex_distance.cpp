@@ -407,11 +407,29 @@ ConvexPolytope ConvexPolytope::from_mesh(std::span<const Vector3d> vertices,
     p.neighbors.insert(p.neighbors.end(), n.begin(), n.end());
     p.offsets.push_back(static_cast<int>(p.neighbors.size()));
   }
+  for (int k = 0; k < 14; ++k) {
+    const Vector3d d = k < 6 ? Vector3d((k / 2 == 0) * (k % 2 ? -1.0 : 1.0),
+                                        (k / 2 == 1) * (k % 2 ? -1.0 : 1.0),
+                                        (k / 2 == 2) * (k % 2 ? -1.0 : 1.0))
+                             : Vector3d((k - 6) & 1 ? -1.0 : 1.0, (k - 6) & 2 ? -1.0 : 1.0,
+                                        (k - 6) & 4 ? -1.0 : 1.0);
+    int arg = 0;
+    for (std::size_t i = 1; i < p.vertices.size(); ++i) {
+      if (p.vertices[i].dot(d) > p.vertices[static_cast<std::size_t>(arg)].dot(d)) arg = static_cast<int>(i);
+    }
+    p.seeds[static_cast<std::size_t>(k)] = arg;
+  }
   return p;
 }
 
 int ConvexPolytope::support_index(const Vector3d& d, int start) const {
   int v = start;
+  if (v < 0) {
+    v = seeds[0];
+    for (int s : seeds) {
+      if (vertices[static_cast<std::size_t>(s)].dot(d) > vertices[static_cast<std::size_t>(v)].dot(d)) v = s;
+    }
+  }
   double best = vertices[static_cast<std::size_t>(v)].dot(d);
   for (std::size_t guard = 0; guard <= vertices.size(); ++guard) {
     int next = -1;
@@ -449,7 +467,7 @@ ConvexDistance convex_distance(const ConvexSolid& a, const ConvexPolytope& b, do
     throw std::invalid_argument("convex_distance: expected a polytope with vertices, got none");
   }
   const auto sa = [&a](const Vector3d& d) { return a.support(d); };
-  int last = 0;  // warm start: GJK's directions change little between iterations
+  int last = -1;  // warm start: GJK's directions change little between iterations
   const auto sb = [&b, &last](const Vector3d& d) {
     last = b.support_index(d, last);
     return b.vertices[static_cast<std::size_t>(last)];

@@ -88,14 +88,17 @@ struct ConvexPolytope {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<int> offsets;    ///< neighbours of vertex i: neighbors[offsets[i] .. offsets[i+1])
   std::vector<int> neighbors;
+  /// The vertices farthest along the 6 axis and 8 diagonal directions: where a climb starts.
+  std::array<int, 14> seeds{};
 
   /// The referenced vertices and the edges of `triangles` over `vertices` (the caller vouches
   /// that they bound a convex volume). Throws std::invalid_argument on an index out of range or
   /// no triangle.
   static ConvexPolytope from_mesh(std::span<const Eigen::Vector3d> vertices,
                                   std::span<const std::array<int, 3>> triangles);
-  /// Index of a vertex farthest along d, hill climbing from vertex `start`.
-  int support_index(const Eigen::Vector3d& d, int start) const;
+  /// Index of a vertex farthest along d, hill climbing from vertex `start` (< 0: from the best
+  /// of the seeds).
+  int support_index(const Eigen::Vector3d& d, int start = -1) const;
 };
 
 /// Solid A against a convex polytope, with `cutoff` as above.
