@@ -407,6 +407,33 @@ ConvexPolytope ConvexPolytope::from_mesh(std::span<const Vector3d> vertices,
     p.neighbors.insert(p.neighbors.end(), n.begin(), n.end());
     p.offsets.push_back(static_cast<int>(p.neighbors.size()));
   }
+  p.flat.assign(p.vertices.size(), 1);
+  for (std::size_t i = 0; i < p.vertices.size(); ++i) {
+    const Vector3d& v = p.vertices[i];
+    Vector3d n = Vector3d::Zero();
+    double scale = 0.0;
+    for (int k = p.offsets[i]; k < p.offsets[i + 1]; ++k) {
+      scale = std::max(scale, (p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(k)])] - v).norm());
+    }
+    for (int k = p.offsets[i]; k < p.offsets[i + 1] && n.squaredNorm() == 0.0; ++k) {
+      for (int l = k + 1; l < p.offsets[i + 1]; ++l) {
+        const Vector3d c = (p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(k)])] - v)
+                               .cross(p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(l)])] - v);
+        if (c.norm() > 1e-6 * scale * scale) {
+          n = c.normalized();
+          break;
+        }
+      }
+    }
+    if (n.squaredNorm() == 0.0) continue;  // collinear edges only: treat as flat
+    for (int k = p.offsets[i]; k < p.offsets[i + 1]; ++k) {
+      const Vector3d e = p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(k)])] - v;
+      if (std::abs(n.dot(e)) > 1e-9 * scale) {
+        p.flat[i] = 0;
+        break;
+      }
+    }
+  }
   for (int k = 0; k < 14; ++k) {
     const Vector3d d = k < 6 ? Vector3d((k / 2 == 0) * (k % 2 ? -1.0 : 1.0),
                                         (k / 2 == 1) * (k % 2 ? -1.0 : 1.0),
@@ -445,8 +472,8 @@ int ConvexPolytope::support_index(const Vector3d& d, int start) const {
       }
     }
     if (next < 0) {
-      if (!tie) return v;
-      break;  // a level neighbour: the climb may stand inside a face; scan instead
+      if (!tie || !flat[static_cast<std::size_t>(v)]) return v;
+      break;  // a level neighbour inside a flat face: the climb may stand on the wrong face
     }
     v = next;
   }

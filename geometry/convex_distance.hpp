@@ -82,12 +82,14 @@ ConvexDistance convex_distance(const ConvexSolid& a, std::span<const Eigen::Vect
 /// A convex polytope as the vertices of a closed convex triangle mesh with the mesh's edges, for
 /// support points by hill climbing (Cameron, "Enhancing GJK: computing minimum and penetration
 /// distances between convex polyhedra", ICRA 1997): on a convex surface a vertex no neighbour
-/// improves on is farthest along the direction. Where a neighbour ties (coplanar facets seen
-/// edge-on, points inside a face or an edge) the support falls back to scanning every vertex.
+/// improves on is farthest along the direction, because the edges at a vertex (or at a point on an
+/// edge) span the polytope's tangent cone there. Only at a vertex inside a flat face (all its
+/// edges in one plane) does a level neighbour leave it open: there the support scans every vertex.
 struct ConvexPolytope {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<int> offsets;    ///< neighbours of vertex i: neighbors[offsets[i] .. offsets[i+1])
   std::vector<int> neighbors;
+  std::vector<char> flat;      ///< per vertex: its edges lie in one plane (inside a face)
   /// The vertices farthest along the 6 axis and 8 diagonal directions: where a climb starts.
   std::array<int, 14> seeds{};
 
