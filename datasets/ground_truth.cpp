@@ -388,8 +388,16 @@ void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
   const std::size_t n = im.meshes.size();
   out.resize(solids_W.size());
   // Poses at t and AABBs in W, once per query.
-  std::vector<Eigen::Isometry3d> X_WO(n), X_OW(n);
-  std::vector<AlignedBox3d> box_W(n);
+  // Per-thread scratch, so that a query allocates nothing once the buffers have grown (const
+  // queries may run concurrently on different threads).
+  thread_local std::vector<Eigen::Isometry3d> X_WO, X_OW;
+  thread_local std::vector<AlignedBox3d> box_W;
+  thread_local std::vector<std::pair<double, int>> order;
+  thread_local std::vector<Impl::Candidate> candidates;
+  X_WO.resize(n);
+  X_OW.resize(n);
+  box_W.resize(n);
+  order.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     X_WO[j] = im.meshes[j].pose_at(t);
     X_OW[j] = X_WO[j].inverse();
@@ -399,8 +407,6 @@ void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
     const Vector3d c = X_WO[j] * b.center();
     box_W[j] = AlignedBox3d(c - e, c + e);
   }
-  std::vector<std::pair<double, int>> order(n);
-  std::vector<Impl::Candidate> candidates;
   for (std::size_t i = 0; i < solids_W.size(); ++i) {
     const ConvexSolid& s = solids_W[i];
     if (!s.X_FS.matrix().allFinite() || !s.half.allFinite()) {

@@ -407,6 +407,8 @@ ConvexPolytope ConvexPolytope::from_mesh(std::span<const Vector3d> vertices,
     p.neighbors.insert(p.neighbors.end(), n.begin(), n.end());
     p.offsets.push_back(static_cast<int>(p.neighbors.size()));
   }
+  for (const Vector3d& v : p.vertices) p.center += v;
+  p.center /= static_cast<double>(p.vertices.size());
   p.flat.assign(p.vertices.size(), 1);
   for (std::size_t i = 0; i < p.vertices.size(); ++i) {
     const Vector3d& v = p.vertices[i];
@@ -499,7 +501,7 @@ ConvexDistance convex_distance(const ConvexSolid& a, const ConvexPolytope& b, do
     last = b.support_index(d, last);
     return b.vertices[static_cast<std::size_t>(last)];
   };
-  return gjk(sa, sb, a.X_FS.translation() - b.vertices[0], cutoff);
+  return gjk(sa, sb, a.X_FS.translation() - b.center, cutoff);
 }
 
 ConvexDistance convex_distance(const ConvexSolid& a, const ConvexSolid& b) {

@@ -90,6 +90,7 @@ struct ConvexPolytope {
   std::vector<int> offsets;    ///< neighbours of vertex i: neighbors[offsets[i] .. offsets[i+1])
   std::vector<int> neighbors;
   std::vector<char> flat;      ///< per vertex: its edges lie in one plane (inside a face)
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< mean of the vertices (GJK's first guess)
   /// The vertices farthest along the 6 axis and 8 diagonal directions: where a climb starts.
   std::array<int, 14> seeds{};
 
