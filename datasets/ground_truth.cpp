@@ -217,11 +217,11 @@ struct TrueClearance::Impl {
 
   void query_one(const ConvexSolid& solid_W, std::span<const std::pair<double, int>> order,
                  std::span<const Eigen::Isometry3d> X_OW, std::span<const Eigen::Isometry3d> X_WO,
-                 std::vector<Candidate>& candidates, SolidClearance& out) const {
+                 std::vector<Candidate>& candidates, double cut, SolidClearance& out) const {
     out = SolidClearance{};
     out.floor_distance = floor_distance(solid_W, &out.p_floor_W);
     const double R = solid_W.bounding_radius();
-    double best = options.max_distance;
+    double best = cut;
     bool found = false;
     for (const auto& [lb, j] : order) {
       if (lb >= best || best == 0.0) break;
@@ -378,8 +378,8 @@ int TrueClearance::obstacle_count() const { return static_cast<int>(impl_->meshe
 int TrueClearance::triangle_count() const { return impl_->triangles; }
 const TrueClearance::Options& TrueClearance::options() const { return impl_->options; }
 
-void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
-                          std::vector<SolidClearance>& out) const {
+int TrueClearance::run(std::span<const ConvexSolid> solids_W, double t,
+                       std::vector<SolidClearance>& out, bool least) const {
   if (!std::isfinite(t)) {
     throw std::invalid_argument("TrueClearance::query: expected a finite time, got " +
                                 std::to_string(t));
@@ -387,17 +387,16 @@ void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
   const Impl& im = *impl_;
   const std::size_t n = im.meshes.size();
   out.resize(solids_W.size());
-  // Poses at t and AABBs in W, once per query.
   // Per-thread scratch, so that a query allocates nothing once the buffers have grown (const
   // queries may run concurrently on different threads).
   thread_local std::vector<Eigen::Isometry3d> X_WO, X_OW;
   thread_local std::vector<AlignedBox3d> box_W;
-  thread_local std::vector<std::pair<double, int>> order;
+  thread_local std::vector<std::pair<double, int>> order, solid_order;
+  thread_local std::vector<std::vector<std::pair<double, int>>> orders;
   thread_local std::vector<Impl::Candidate> candidates;
   X_WO.resize(n);
   X_OW.resize(n);
   box_W.resize(n);
-  order.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     X_WO[j] = im.meshes[j].pose_at(t);
     X_OW[j] = X_WO[j].inverse();
@@ -407,6 +406,9 @@ void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
     const Vector3d c = X_WO[j] * b.center();
     box_W[j] = AlignedBox3d(c - e, c + e);
   }
+  // Per solid, the obstacles in the order of their AABB gaps.
+  if (orders.size() < solids_W.size()) orders.resize(solids_W.size());
+  solid_order.resize(solids_W.size());
   for (std::size_t i = 0; i < solids_W.size(); ++i) {
     const ConvexSolid& s = solids_W[i];
     if (!s.X_FS.matrix().allFinite() || !s.half.allFinite()) {
@@ -414,10 +416,50 @@ void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
                                   ": expected a finite pose and size, got non-finite values");
     }
     const AlignedBox3d box_s = s.aabb();
+    order.resize(n);
     for (std::size_t j = 0; j < n; ++j) order[j] = {box_distance(box_s, box_W[j]), static_cast<int>(j)};
     std::sort(order.begin(), order.end());
-    im.query_one(s, order, X_OW, X_WO, candidates, out[i]);
+    orders[i].assign(order.begin(), order.end());
+    solid_order[i] = {n ? order[0].first : std::numeric_limits<double>::infinity(),
+                      static_cast<int>(i)};
   }
+  if (!least) {
+    for (std::size_t i = 0; i < solids_W.size(); ++i) {
+      im.query_one(solids_W[i], orders[i], X_OW, X_WO, candidates, im.options.max_distance, out[i]);
+    }
+    return -1;
+  }
+  // The least over the solids: nearest AABB first, the running least as every later cut-off.
+  std::sort(solid_order.begin(), solid_order.end());
+  double cut = im.options.max_distance;
+  int arg = -1;
+  for (const auto& [lb, i] : solid_order) {
+    SolidClearance& o = out[static_cast<std::size_t>(i)];
+    if (lb >= cut || cut == 0.0) {
+      o = SolidClearance{};
+      o.floor_distance = floor_distance(solids_W[static_cast<std::size_t>(i)], &o.p_floor_W);
+      o.distance = cut;
+      o.beyond = true;
+      continue;
+    }
+    im.query_one(solids_W[static_cast<std::size_t>(i)], orders[static_cast<std::size_t>(i)], X_OW,
+                 X_WO, candidates, cut, o);
+    if (!o.beyond) {
+      cut = o.distance;
+      arg = i;
+    }
+  }
+  return arg;
+}
+
+void TrueClearance::query(std::span<const ConvexSolid> solids_W, double t,
+                          std::vector<SolidClearance>& out) const {
+  run(solids_W, t, out, false);
+}
+
+int TrueClearance::query_least(std::span<const ConvexSolid> solids_W, double t,
+                               std::vector<SolidClearance>& out) const {
+  return run(solids_W, t, out, true);
 }
 
 std::vector<SolidClearance> TrueClearance::query(std::span<const ConvexSolid> solids_W,

@@ -71,11 +71,21 @@ class TrueClearance {
   TrueClearance(TrueClearance&&) noexcept;
   TrueClearance& operator=(TrueClearance&&) noexcept;
 
-  /// The clearance of each solid (in W) at time t [s], into `out` (resized to solids.size()). Throws std::invalid_argument on a non-finite t.
+  /// The clearance of each solid (in W) at time t [s], into `out` (resized to solids.size();
+  /// nothing is allocated once out and the per-thread scratch buffers have grown). Throws std::invalid_argument on a non-finite t.
   void query(std::span<const geometry::ConvexSolid> solids_W, double t,
              std::vector<SolidClearance>& out) const;
   std::vector<SolidClearance> query(std::span<const geometry::ConvexSolid> solids_W,
                                     double t) const;
+
+  /// As query(), but only the least distance over the solids is sure to be exact: solids are
+  /// searched nearest AABB first, each with the running least as its cut-off, so any other solid
+  /// may come back `beyond` with `distance` a lower bound (the cut-off then in effect). Floor
+  /// distances are exact for all. Returns the index of the solid with the least distance, or -1
+  /// when every solid is beyond max_distance. What a per-cycle minimum needs, at a fraction of
+  /// the cost.
+  int query_least(std::span<const geometry::ConvexSolid> solids_W, double t,
+                  std::vector<SolidClearance>& out) const;
 
   /// The same answer by brute force, for cross-checks and as the benchmarks' peer: every triangle
   /// of every obstacle measured, no BVH, no pruning, parity by an exact double-precision ray
@@ -90,6 +100,8 @@ class TrueClearance {
   const Options& options() const;
 
  private:
+  int run(std::span<const geometry::ConvexSolid> solids_W, double t,
+          std::vector<SolidClearance>& out, bool least) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -96,18 +96,23 @@ GroundTruthReport check_ground_truth(const datasets::Scene& scene,
     solids.clear();
     segment_of.clear();
     robot_solids(robot, collision, log.states[k], kin, solids, &segment_of);
-    gt.query(solids, w.t, clearance);
+    // Only the cycle's least distance is needed (a contact makes it 0): query_least.
+    const int least = gt.query_least(solids, w.t, clearance);
 
     GroundTruthWhere cycle_obstacle, cycle_floor;
     bool contact = false;
+    if (least >= 0) {
+      const datasets::SolidClearance& c = clearance[static_cast<std::size_t>(least)];
+      cycle_obstacle = {c.distance, w.t,
+                        collision.segments[static_cast<std::size_t>(segment_of[static_cast<std::size_t>(least)])].body_name,
+                        c.obstacle_id, std::to_string(c.obstacle_id), c.p_solid_W};
+      contact = c.intersecting;
+    } else {
+      cycle_obstacle.distance = options.max_distance;  // nothing nearer: a lower bound
+    }
     for (std::size_t i = 0; i < solids.size(); ++i) {
       const datasets::SolidClearance& c = clearance[i];
       const auto seg = static_cast<std::size_t>(segment_of[i]);
-      if (c.distance < cycle_obstacle.distance) {
-        cycle_obstacle = {c.distance, w.t, collision.segments[seg].body_name, c.obstacle_id,
-                          c.beyond ? "" : std::to_string(c.obstacle_id), c.p_solid_W};
-      }
-      contact = contact || c.intersecting;
       const int foot = segment_foot[seg];
       if (foot >= 0 && stance[static_cast<std::size_t>(foot)]) continue;
       if (c.floor_distance < cycle_floor.distance) {

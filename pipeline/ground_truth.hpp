@@ -65,8 +65,8 @@ struct GroundTruthReport {
   int contact_cycles = 0;
   int collisions = 0;  ///< contact events: runs of contact cycles
   std::vector<ContactEvent> events;
-  /// Per cycle (WalkLog::samples order): time, least robot-obstacle distance and least floor
-  /// clearance of the non-stance solids [m].
+  /// Per cycle (WalkLog::samples order): time, least robot-obstacle distance (max_distance where
+  /// nothing is nearer: then a lower bound) and least floor clearance of the non-stance solids [m].
   std::vector<double> t;
   std::vector<double> clearance_m;
   std::vector<double> floor_clearance_m;

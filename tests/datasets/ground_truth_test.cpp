@@ -100,8 +100,23 @@ TEST_P(TrueClearancePaths, MatchBruteForceOnRandomSolidsIncludingAMovingObstacle
     const std::vector<ConvexSolid> solids = random_solids(rng, 12);
     for (double t : {0.0, 0.9, 1.7}) {
       const auto fast = gt.query(solids, t);
-      expect_same(fast, gt.query_brute_force(solids, t),
-                  "trial " + std::to_string(trial) + ", t = " + std::to_string(t));
+      const auto ref = gt.query_brute_force(solids, t);
+      expect_same(fast, ref, "trial " + std::to_string(trial) + ", t = " + std::to_string(t));
+      // The least over the solids: exact for the one returned, lower bounds for the others.
+      std::vector<SolidClearance> least;
+      const int arg = gt.query_least(solids, t, least);
+      double ref_least = 1e9;
+      for (const SolidClearance& c : ref) ref_least = std::min(ref_least, c.distance);
+      ASSERT_GE(arg, 0);
+      EXPECT_NEAR(least[static_cast<std::size_t>(arg)].distance, ref_least, 1e-9);
+      EXPECT_EQ(least[static_cast<std::size_t>(arg)].intersecting, ref_least == 0.0);
+      for (std::size_t i = 0; i < solids.size(); ++i) {
+        EXPECT_LE(least[i].distance, ref[i].distance + 1e-9);
+        if (!least[i].beyond) {
+          EXPECT_NEAR(least[i].distance, ref[i].distance, 1e-9);
+        }
+        EXPECT_EQ(least[i].floor_distance, ref[i].floor_distance);
+      }
       for (const SolidClearance& c : fast) {
         intersecting += c.intersecting;
         beyond += c.beyond;

@@ -95,7 +95,9 @@ const Setup& setup() {
   return s;
 }
 
-template <bool kBruteForce>
+enum class Mode { kLeast, kPerSolid, kBruteForce };
+
+template <Mode kMode>
 void check_cycle(benchmark::State& state, bool convex_hulls) {
   const Setup& s = setup();
   datasets::TrueClearance::Options options;
@@ -111,10 +113,12 @@ void check_cycle(benchmark::State& state, bool convex_hulls) {
     solids.clear();
     segment_of.clear();
     pipeline::robot_solids(s.model, s.collision, s.states[k], kin, solids, &segment_of);
-    if constexpr (kBruteForce) {
+    if constexpr (kMode == Mode::kBruteForce) {
       out = gt.query_brute_force(solids, s.times[k]);
-    } else {
+    } else if constexpr (kMode == Mode::kPerSolid) {
       gt.query(solids, s.times[k], out);
+    } else {
+      gt.query_least(solids, s.times[k], out);
     }
     for (const datasets::SolidClearance& c : out) {
       least = std::min(least, c.distance);
@@ -129,33 +133,45 @@ void check_cycle(benchmark::State& state, bool convex_hulls) {
   state.counters["contacts"] = benchmark::Counter(contacts, benchmark::Counter::kAvgIterations);
 }
 
-// The default: the (convex) obstacles as hulls, one GJK per near solid-obstacle pair.
-void gt_clearance(benchmark::State& state) { check_cycle<false>(state, true); }
-// Every obstacle by Embree BVH candidates, one GJK per candidate triangle.
-void gt_clearance_bvh(benchmark::State& state) { check_cycle<false>(state, false); }
-void gt_clearance_brute_force(benchmark::State& state) { check_cycle<true>(state, true); }
+// What check_ground_truth runs per cycle: the least distance over the solids (query_least), the
+// (convex) obstacles as polytopes, one GJK per near solid-obstacle pair.
+void gt_clearance(benchmark::State& state) { check_cycle<Mode::kLeast>(state, true); }
+// Every solid's own distance exact (query).
+void gt_clearance_per_solid(benchmark::State& state) { check_cycle<Mode::kPerSolid>(state, true); }
+// Every obstacle by Embree BVH candidates, one GJK per candidate triangle (query_least).
+void gt_clearance_bvh(benchmark::State& state) { check_cycle<Mode::kLeast>(state, false); }
+void gt_clearance_brute_force(benchmark::State& state) {
+  check_cycle<Mode::kBruteForce>(state, true);
+}
 BENCHMARK(gt_clearance)->Unit(benchmark::kMicrosecond);
+BENCHMARK(gt_clearance_per_solid)->Unit(benchmark::kMicrosecond);
 BENCHMARK(gt_clearance_bvh)->Unit(benchmark::kMicrosecond);
 BENCHMARK(gt_clearance_brute_force)->Unit(benchmark::kMicrosecond);
 
 void print_summary(const bench::SummaryReporter& reporter) {
   const double fast = reporter.ns("gt_clearance"), brute = reporter.ns("gt_clearance_brute_force");
   const double bvh = reporter.ns("gt_clearance_bvh");
+  const double per_solid = reporter.ns("gt_clearance_per_solid");
   std::printf("\nGround-truth clearance, one cycle (17 true solids, 10 obstacles near the swing foot):\n");
   if (fast > 0) {
-    std::printf("  convex hulls + branch and bound (GJK)           %8.2f us   target < 20 us: %s\n",
+    std::printf("  least over the solids, polytopes + GJK          %8.2f us   target < 20 us: %s\n",
                 fast / 1e3, fast < 2e4 ? "met" : "MISSED");
   }
+  if (per_solid > 0) {
+    std::printf("  every solid's distance, polytopes + GJK         %8.2f us", per_solid / 1e3);
+    if (fast > 0) std::printf("   (%.1fx the least)", per_solid / fast);
+    std::printf("\n");
+  }
   if (bvh > 0) {
-    std::printf("  BVH candidates (Embree) + branch and bound      %8.2f us   target < 20 us: %s",
+    std::printf("  least, BVH candidates (Embree) + GJK            %8.2f us   target < 20 us: %s",
                 bvh / 1e3, bvh < 2e4 ? "met" : "MISSED");
-    if (fast > 0) std::printf("   (%.1fx the hull query)", bvh / fast);
+    if (fast > 0) std::printf("   (%.1fx the polytopes)", bvh / fast);
     std::printf("\n");
   }
   if (brute > 0) {
-    std::printf("  brute force (every triangle, GJK)               %8.2f us", brute / 1e3);
-    if (fast > 0) std::printf("   (%.1fx the hull query)", brute / fast);
-    if (bvh > 0) std::printf("   (%.1fx the BVH query)", brute / bvh);
+    std::printf("  brute force (every solid, every triangle, GJK)  %8.2f us", brute / 1e3);
+    if (fast > 0) std::printf("   (%.0fx the least)", brute / fast);
+    if (per_solid > 0) std::printf("   (%.0fx every solid's)", brute / per_solid);
     std::printf("\n");
   }
 }
