@@ -30,20 +30,21 @@ double box_distance(const AlignedBox3d& a, const AlignedBox3d& b) {
 
 struct ObstacleMesh {
   int id = 0;
-  SceneObstacle motion;  // the obstacle's pose and motion (its mesh moved into v and t)
+  SceneObstacle motion;     // the obstacle's pose and motion (its mesh moved into v and t)
   std::vector<Vector3d> v;  // in O
   std::vector<std::array<int, 3>> t;
   std::vector<AlignedBox3d> tri_box;
   AlignedBox3d box_O;
   bool closed = false;
-  bool convex = false;        // closed and every vertex on or behind every triangle's plane
-  std::vector<Vector3d> hull;  // the referenced vertices (convex meshes: the volume's hull)
+  bool convex = false;                // closed and every vertex on or behind every triangle's plane
+  std::vector<Vector3d> hull;         // the referenced vertices (convex meshes: the volume's hull)
   geometry::ConvexPolytope polytope;  // convex meshes: vertices and edges for hill climbing
   RTCScene scene = nullptr;
 
   Eigen::Isometry3d pose_at(double time) const { return motion.pose_at(time); }
   const Vector3d& vertex(int tri, int k) const {
-    return v[static_cast<std::size_t>(t[static_cast<std::size_t>(tri)][static_cast<std::size_t>(k)])];
+    return v[static_cast<std::size_t>(
+        t[static_cast<std::size_t>(tri)][static_cast<std::size_t>(k)])];
   }
 };
 
@@ -71,7 +72,8 @@ bool is_convex(const std::vector<Vector3d>& hull, const std::vector<std::array<i
   const double eps = 1e-9 * (1.0 + box.diagonal().norm());
   for (const auto& t : tris) {
     const Vector3d& a = v[static_cast<std::size_t>(t[0])];
-    const Vector3d n = (v[static_cast<std::size_t>(t[1])] - a).cross(v[static_cast<std::size_t>(t[2])] - a);
+    const Vector3d n =
+        (v[static_cast<std::size_t>(t[1])] - a).cross(v[static_cast<std::size_t>(t[2])] - a);
     const double len = n.norm();
     if (!(len > 1e-300)) continue;  // a degenerate facet has no plane to be behind
     const Vector3d u = n / len;
@@ -131,8 +133,8 @@ struct TrueClearance::Impl {
   void check(const char* what) const {
     const RTCError e = rtcGetDeviceError(device);
     if (e != RTC_ERROR_NONE) {
-      throw std::runtime_error(std::string("TrueClearance: Embree ") + what + " failed with error " +
-                               std::to_string(static_cast<int>(e)));
+      throw std::runtime_error(std::string("TrueClearance: Embree ") + what +
+                               " failed with error " + std::to_string(static_cast<int>(e)));
     }
   }
 
@@ -348,11 +350,13 @@ TrueClearance::TrueClearance(const Scene& scene, Options options)
         g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.t.size()));
     im.check("allocating geometry buffers");
     for (std::size_t i = 0; i < m.v.size(); ++i) {
-      for (int k = 0; k < 3; ++k) vb[3 * i + static_cast<std::size_t>(k)] = static_cast<float>(m.v[i][k]);
+      for (int k = 0; k < 3; ++k)
+        vb[3 * i + static_cast<std::size_t>(k)] = static_cast<float>(m.v[i][k]);
     }
     for (std::size_t i = 0; i < m.t.size(); ++i) {
       for (int k = 0; k < 3; ++k) {
-        ib[3 * i + static_cast<std::size_t>(k)] = static_cast<unsigned>(m.t[i][static_cast<std::size_t>(k)]);
+        ib[3 * i + static_cast<std::size_t>(k)] =
+            static_cast<unsigned>(m.t[i][static_cast<std::size_t>(k)]);
       }
     }
     rtcCommitGeometry(g);
@@ -417,7 +421,8 @@ int TrueClearance::run(std::span<const ConvexSolid> solids_W, double t,
     }
     const AlignedBox3d box_s = s.aabb();
     order.resize(n);
-    for (std::size_t j = 0; j < n; ++j) order[j] = {box_distance(box_s, box_W[j]), static_cast<int>(j)};
+    for (std::size_t j = 0; j < n; ++j)
+      order[j] = {box_distance(box_s, box_W[j]), static_cast<int>(j)};
     std::sort(order.begin(), order.end());
     orders[i].assign(order.begin(), order.end());
     solid_order[i] = {n ? order[0].first : std::numeric_limits<double>::infinity(),
@@ -469,8 +474,8 @@ std::vector<SolidClearance> TrueClearance::query(std::span<const ConvexSolid> so
   return out;
 }
 
-std::vector<SolidClearance> TrueClearance::query_brute_force(
-    std::span<const ConvexSolid> solids_W, double t) const {
+std::vector<SolidClearance> TrueClearance::query_brute_force(std::span<const ConvexSolid> solids_W,
+                                                             double t) const {
   const Impl& im = *impl_;
   std::vector<SolidClearance> out(solids_W.size());
   for (std::size_t i = 0; i < solids_W.size(); ++i) {
@@ -494,7 +499,8 @@ std::vector<SolidClearance> TrueClearance::query_brute_force(
         const Vector3d p = s.X_FS.translation();
         int crossings = 0;
         for (int k = 0; k < static_cast<int>(m.t.size()); ++k) {
-          crossings += ray_crosses(p, kRayDirection, m.vertex(k, 0), m.vertex(k, 1), m.vertex(k, 2));
+          crossings +=
+              ray_crosses(p, kRayDirection, m.vertex(k, 0), m.vertex(k, 1), m.vertex(k, 2));
         }
         if (crossings % 2 == 1) {
           least = 0.0;

@@ -36,19 +36,20 @@ struct SolidClearance {
 /// convex solids in W at a time t: a solid is moved into every obstacle's frame at t
 /// (SceneObstacle::pose_at), so moving obstacles need no rebuild.
 ///
-/// Closed convex meshes (see Options::convex_hulls) are measured by one GJK against the hull of
-/// their vertices. For the others:
-/// per solid, obstacles are visited in the order of a lower bound (the gap between the solid's
+/// Per solid, obstacles are visited in the order of a lower bound (the gap between the solid's
 /// AABB and the obstacle's in W) and skipped when it, or the gap between the solid's AABB in O and
-/// the mesh's, is not below the running best. Within an obstacle rtcPointQuery collects the triangles within ub + R of the solid's
-/// centre c (R its bounding radius, ub the least |c - triangle| so far, an upper bound of the
-/// distance, shrinking the query as it falls), each with the lower bound max(|c - triangle| - R,
-/// AABB gap); the candidates are then measured exactly (geometry::convex_distance) best first,
-/// until the next lower bound is not below the best distance. A solid that meets no triangle may
-/// still lie wholly inside a closed obstacle: that is decided by ray parity of its centre (only
-/// where its AABB lies in the obstacle's). An obstacle wholly inside the solid is found by the
-/// triangle distances themselves (the solid is a volume). Open meshes (an edge not shared by
-/// exactly two triangles) get no parity test.
+/// the mesh's, is not below the running best. A closed convex mesh (Options::convex_hulls) is
+/// then measured by one GJK against the convex polytope of its vertices and edges. Any other mesh
+/// by its Embree BVH: rtcPointQuery collects the triangles within ub + R of the solid's centre c
+/// (R its bounding radius; ub an upper bound of the distance from c's and the solid's support
+/// point's distances to the triangles so far, shrinking the query as it falls), each with the
+/// lower bound max(|c - q| - reach(n), AABB gap) (q the triangle's point nearest c, n the unit
+/// direction to it); the candidates are then measured exactly (geometry::convex_distance) best
+/// first, until the next lower bound is not below the best distance. A solid that meets no
+/// triangle may still lie wholly inside a closed non-convex obstacle: that is decided by ray
+/// parity of its centre (only where its AABB lies in the obstacle's). An obstacle wholly inside
+/// the solid is found by the distances themselves (the solid is a volume; so is a convex
+/// polytope). Open meshes (an edge not shared by exactly two triangles) get no parity test.
 /// Thread-compatible: const methods may run concurrently.
 class TrueClearance {
  public:
@@ -72,7 +73,8 @@ class TrueClearance {
   TrueClearance& operator=(TrueClearance&&) noexcept;
 
   /// The clearance of each solid (in W) at time t [s], into `out` (resized to solids.size();
-  /// nothing is allocated once out and the per-thread scratch buffers have grown). Throws std::invalid_argument on a non-finite t.
+  /// nothing is allocated once out and the per-thread scratch buffers have grown). Throws
+  /// std::invalid_argument on a non-finite t.
   void query(std::span<const geometry::ConvexSolid> solids_W, double t,
              std::vector<SolidClearance>& out) const;
   std::vector<SolidClearance> query(std::span<const geometry::ConvexSolid> solids_W,

@@ -4,10 +4,10 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <utility>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace hurdle::geometry {
 namespace {
@@ -22,7 +22,8 @@ std::string text(const Vector3d& v) {
 
 void check_pose(const Eigen::Isometry3d& X, const char* what) {
   if (!X.matrix().allFinite()) {
-    throw std::invalid_argument(std::string(what) + ": expected a finite pose, got non-finite entries");
+    throw std::invalid_argument(std::string(what) +
+                                ": expected a finite pose, got non-finite entries");
   }
 }
 
@@ -79,7 +80,8 @@ void closest_triangle(Simplex& s) {
       e.n = 2;
       closest_segment(e);
       Vector3d p = Vector3d::Zero();
-      for (int k = 0; k < e.n; ++k) p += e.lambda[static_cast<std::size_t>(k)] * e.v[static_cast<std::size_t>(k)].w;
+      for (int k = 0; k < e.n; ++k)
+        p += e.lambda[static_cast<std::size_t>(k)] * e.v[static_cast<std::size_t>(k)].w;
       const double d = p.squaredNorm();
       if (d < best_d) {
         best_d = d;
@@ -134,7 +136,8 @@ bool closest_tetrahedron(Simplex& s) {
   bool outside_any = false;
   std::array<bool, 4> outside{};
   double scale = 0.0;
-  for (int i = 1; i < 4; ++i) scale = std::max(scale, (s.v[static_cast<std::size_t>(i)].w - s.v[0].w).squaredNorm());
+  for (int i = 1; i < 4; ++i)
+    scale = std::max(scale, (s.v[static_cast<std::size_t>(i)].w - s.v[0].w).squaredNorm());
   const double flat = std::sqrt(kDegenerate) * scale * std::sqrt(scale);
   bool degenerate = false;
   for (int l = 0; l < 4; ++l) {
@@ -160,11 +163,13 @@ bool closest_tetrahedron(Simplex& s) {
   for (int l = 0; l < 4; ++l) {
     if (!degenerate && !outside[static_cast<std::size_t>(l)]) continue;
     Simplex f;
-    for (int k = 0; k < 3; ++k) f.v[static_cast<std::size_t>(k)] = s.v[static_cast<std::size_t>(kFace[l][k])];
+    for (int k = 0; k < 3; ++k)
+      f.v[static_cast<std::size_t>(k)] = s.v[static_cast<std::size_t>(kFace[l][k])];
     f.n = 3;
     closest_triangle(f);
     Vector3d p = Vector3d::Zero();
-    for (int k = 0; k < f.n; ++k) p += f.lambda[static_cast<std::size_t>(k)] * f.v[static_cast<std::size_t>(k)].w;
+    for (int k = 0; k < f.n; ++k)
+      p += f.lambda[static_cast<std::size_t>(k)] * f.v[static_cast<std::size_t>(k)].w;
     const double d = p.squaredNorm();
     if (d < best_d) {
       best_d = d;
@@ -177,7 +182,8 @@ bool closest_tetrahedron(Simplex& s) {
 
 Vector3d point_of(const Simplex& s) {
   Vector3d p = Vector3d::Zero();
-  for (int k = 0; k < s.n; ++k) p += s.lambda[static_cast<std::size_t>(k)] * s.v[static_cast<std::size_t>(k)].w;
+  for (int k = 0; k < s.n; ++k)
+    p += s.lambda[static_cast<std::size_t>(k)] * s.v[static_cast<std::size_t>(k)].w;
   return p;
 }
 
@@ -373,7 +379,8 @@ ConvexDistance convex_distance(const ConvexSolid& a, std::span<const Vector3d> p
 ConvexPolytope ConvexPolytope::from_mesh(std::span<const Vector3d> vertices,
                                          std::span<const std::array<int, 3>> triangles) {
   if (triangles.empty()) {
-    throw std::invalid_argument("ConvexPolytope::from_mesh: expected at least one triangle, got none");
+    throw std::invalid_argument(
+        "ConvexPolytope::from_mesh: expected at least one triangle, got none");
   }
   std::vector<int> index(vertices.size(), -1);
   ConvexPolytope p;
@@ -415,12 +422,18 @@ ConvexPolytope ConvexPolytope::from_mesh(std::span<const Vector3d> vertices,
     Vector3d n = Vector3d::Zero();
     double scale = 0.0;
     for (int k = p.offsets[i]; k < p.offsets[i + 1]; ++k) {
-      scale = std::max(scale, (p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(k)])] - v).norm());
+      scale = std::max(
+          scale,
+          (p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(k)])] - v)
+              .norm());
     }
     for (int k = p.offsets[i]; k < p.offsets[i + 1] && n.squaredNorm() == 0.0; ++k) {
       for (int l = k + 1; l < p.offsets[i + 1]; ++l) {
-        const Vector3d c = (p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(k)])] - v)
-                               .cross(p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(l)])] - v);
+        const Vector3d c =
+            (p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(k)])] - v)
+                .cross(
+                    p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(l)])] -
+                    v);
         if (c.norm() > 1e-6 * scale * scale) {
           n = c.normalized();
           break;
@@ -429,7 +442,8 @@ ConvexPolytope ConvexPolytope::from_mesh(std::span<const Vector3d> vertices,
     }
     if (n.squaredNorm() == 0.0) continue;  // collinear edges only: treat as flat
     for (int k = p.offsets[i]; k < p.offsets[i + 1]; ++k) {
-      const Vector3d e = p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(k)])] - v;
+      const Vector3d e =
+          p.vertices[static_cast<std::size_t>(p.neighbors[static_cast<std::size_t>(k)])] - v;
       if (std::abs(n.dot(e)) > 1e-9 * scale) {
         p.flat[i] = 0;
         break;
@@ -437,14 +451,15 @@ ConvexPolytope ConvexPolytope::from_mesh(std::span<const Vector3d> vertices,
     }
   }
   for (int k = 0; k < 14; ++k) {
-    const Vector3d d = k < 6 ? Vector3d((k / 2 == 0) * (k % 2 ? -1.0 : 1.0),
-                                        (k / 2 == 1) * (k % 2 ? -1.0 : 1.0),
-                                        (k / 2 == 2) * (k % 2 ? -1.0 : 1.0))
-                             : Vector3d((k - 6) & 1 ? -1.0 : 1.0, (k - 6) & 2 ? -1.0 : 1.0,
-                                        (k - 6) & 4 ? -1.0 : 1.0);
+    const Vector3d d =
+        k < 6 ? Vector3d((k / 2 == 0) * (k % 2 ? -1.0 : 1.0), (k / 2 == 1) * (k % 2 ? -1.0 : 1.0),
+                         (k / 2 == 2) * (k % 2 ? -1.0 : 1.0))
+              : Vector3d((k - 6) & 1 ? -1.0 : 1.0, (k - 6) & 2 ? -1.0 : 1.0,
+                         (k - 6) & 4 ? -1.0 : 1.0);
     int arg = 0;
     for (std::size_t i = 1; i < p.vertices.size(); ++i) {
-      if (p.vertices[i].dot(d) > p.vertices[static_cast<std::size_t>(arg)].dot(d)) arg = static_cast<int>(i);
+      if (p.vertices[i].dot(d) > p.vertices[static_cast<std::size_t>(arg)].dot(d))
+        arg = static_cast<int>(i);
     }
     p.seeds[static_cast<std::size_t>(k)] = arg;
   }
@@ -456,14 +471,17 @@ int ConvexPolytope::support_index(const Vector3d& d, int start) const {
   if (v < 0) {
     v = seeds[0];
     for (int s : seeds) {
-      if (vertices[static_cast<std::size_t>(s)].dot(d) > vertices[static_cast<std::size_t>(v)].dot(d)) v = s;
+      if (vertices[static_cast<std::size_t>(s)].dot(d) >
+          vertices[static_cast<std::size_t>(v)].dot(d))
+        v = s;
     }
   }
   double best = vertices[static_cast<std::size_t>(v)].dot(d);
   for (std::size_t guard = 0; guard <= vertices.size(); ++guard) {
     int next = -1;
     bool tie = false;
-    for (int k = offsets[static_cast<std::size_t>(v)]; k < offsets[static_cast<std::size_t>(v) + 1]; ++k) {
+    for (int k = offsets[static_cast<std::size_t>(v)]; k < offsets[static_cast<std::size_t>(v) + 1];
+         ++k) {
       const int u = neighbors[static_cast<std::size_t>(k)];
       const double x = vertices[static_cast<std::size_t>(u)].dot(d);
       if (x > best) {

@@ -87,9 +87,9 @@ ConvexDistance convex_distance(const ConvexSolid& a, std::span<const Eigen::Vect
 /// edges in one plane) does a level neighbour leave it open: there the support scans every vertex.
 struct ConvexPolytope {
   std::vector<Eigen::Vector3d> vertices;
-  std::vector<int> offsets;    ///< neighbours of vertex i: neighbors[offsets[i] .. offsets[i+1])
+  std::vector<int> offsets;  ///< neighbours of vertex i: neighbors[offsets[i] .. offsets[i+1])
   std::vector<int> neighbors;
-  std::vector<char> flat;      ///< per vertex: its edges lie in one plane (inside a face)
+  std::vector<char> flat;  ///< per vertex: its edges lie in one plane (inside a face)
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< mean of the vertices (GJK's first guess)
   /// The vertices farthest along the 6 axis and 8 diagonal directions: where a climb starts.
   std::array<int, 14> seeds{};

@@ -13,8 +13,9 @@ void GroundTruthOptions::validate() const {
         std::to_string(floor_tolerance));
   }
   if (!std::isfinite(max_distance) || !(max_distance > 0.0)) {
-    throw std::invalid_argument("GroundTruthOptions: expected max_distance finite and > 0 [m], got " +
-                                std::to_string(max_distance));
+    throw std::invalid_argument(
+        "GroundTruthOptions: expected max_distance finite and > 0 [m], got " +
+        std::to_string(max_distance));
   }
 }
 
@@ -35,8 +36,7 @@ void robot_solids(const walking::RobotModel& robot, const walking::CollisionMode
   }
 }
 
-GroundTruthReport check_ground_truth(const datasets::Scene& scene,
-                                     const walking::RobotModel& robot,
+GroundTruthReport check_ground_truth(const datasets::Scene& scene, const walking::RobotModel& robot,
                                      const walking::CollisionModel& collision,
                                      const walking::WalkLog& log,
                                      const GroundTruthOptions& options) {
@@ -50,7 +50,8 @@ GroundTruthReport check_ground_truth(const datasets::Scene& scene,
   std::array<int, 2> foot_body{};
   for (int f = 0; f < 2; ++f) {
     try {
-      foot_body[static_cast<std::size_t>(f)] = robot.body_index(options.foot_bodies[static_cast<std::size_t>(f)]);
+      foot_body[static_cast<std::size_t>(f)] =
+          robot.body_index(options.foot_bodies[static_cast<std::size_t>(f)]);
     } catch (const std::out_of_range&) {
       throw std::invalid_argument("check_ground_truth: expected a foot body '" +
                                   options.foot_bodies[static_cast<std::size_t>(f)] +
@@ -86,12 +87,13 @@ GroundTruthReport check_ground_truth(const datasets::Scene& scene,
     std::array<bool, 2> stance{true, true};
     if (!w.double_support) {
       if (w.step < 0 || static_cast<std::size_t>(w.step) >= log.footsteps.size()) {
-        throw std::invalid_argument("check_ground_truth: single-support sample at t = " +
-                                    std::to_string(w.t) + " s names footstep " +
-                                    std::to_string(w.step) + ", expected one of the log's " +
-                                    std::to_string(log.footsteps.size()));
+        throw std::invalid_argument(
+            "check_ground_truth: single-support sample at t = " + std::to_string(w.t) +
+            " s names footstep " + std::to_string(w.step) + ", expected one of the log's " +
+            std::to_string(log.footsteps.size()));
       }
-      stance[static_cast<std::size_t>(walking::index(log.footsteps[static_cast<std::size_t>(w.step)].swing))] = false;
+      stance[static_cast<std::size_t>(
+          walking::index(log.footsteps[static_cast<std::size_t>(w.step)].swing))] = false;
     }
     solids.clear();
     segment_of.clear();
@@ -103,9 +105,14 @@ GroundTruthReport check_ground_truth(const datasets::Scene& scene,
     bool contact = false;
     if (least >= 0) {
       const datasets::SolidClearance& c = clearance[static_cast<std::size_t>(least)];
-      cycle_obstacle = {c.distance, w.t,
-                        collision.segments[static_cast<std::size_t>(segment_of[static_cast<std::size_t>(least)])].body_name,
-                        c.obstacle_id, std::to_string(c.obstacle_id), c.p_solid_W};
+      cycle_obstacle = {
+          c.distance,
+          w.t,
+          collision.segments[static_cast<std::size_t>(segment_of[static_cast<std::size_t>(least)])]
+              .body_name,
+          c.obstacle_id,
+          std::to_string(c.obstacle_id),
+          c.p_solid_W};
       contact = c.intersecting;
     } else {
       cycle_obstacle.distance = options.max_distance;  // nothing nearer: a lower bound
@@ -116,8 +123,8 @@ GroundTruthReport check_ground_truth(const datasets::Scene& scene,
       const int foot = segment_foot[seg];
       if (foot >= 0 && stance[static_cast<std::size_t>(foot)]) continue;
       if (c.floor_distance < cycle_floor.distance) {
-        cycle_floor = {c.floor_distance, w.t, collision.segments[seg].body_name, -1, "floor",
-                       c.p_floor_W};
+        cycle_floor = {c.floor_distance, w.t,        collision.segments[seg].body_name, -1,
+                       "floor",          c.p_floor_W};
       }
       contact = contact || c.floor_distance < -options.floor_tolerance;
     }
@@ -136,11 +143,10 @@ GroundTruthReport check_ground_truth(const datasets::Scene& scene,
       ++rep.contact_cycles;
       // The cycle's deepest contact: an obstacle contact (distance 0) before a floor one within
       // the tolerance; the floor when it is the lower.
-      const GroundTruthWhere& deepest =
-          cycle_floor.distance < -options.floor_tolerance &&
-                  cycle_floor.distance < cycle_obstacle.distance
-              ? cycle_floor
-              : cycle_obstacle;
+      const GroundTruthWhere& deepest = cycle_floor.distance < -options.floor_tolerance &&
+                                                cycle_floor.distance < cycle_obstacle.distance
+                                            ? cycle_floor
+                                            : cycle_obstacle;
       if (!in_contact) {
         ++rep.collisions;
         rep.events.push_back({w.t, w.t, 0, deepest});

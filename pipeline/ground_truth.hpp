@@ -23,10 +23,10 @@ namespace hurdle::pipeline {
 
 struct GroundTruthOptions {
   /// A solid that is not part of a stance foot touches the floor when its lowest point is more
-  /// than this [m] below z = 0. The achieved motion carries the controller's task error (the
-  /// walks' max_task_error_m is a few tenths of a millimetre to a few millimetres), so a swing
-  /// sole at lift-off and touch-down is at z = 0 only up to it: 1 mm keeps that out of the
-  /// contacts while a toe or heel scraping the floor still counts.
+  /// than this [m] below z = 0. The achieved motion carries the controller's task error, so a
+  /// swing sole at lift-off and touch-down reaches z = 0 only up to it (on exp1 with SSTA and RCA
+  /// the least height of a swing solid was -0.28 mm, the left toes at t = 9.66 s): 1 mm keeps that
+  /// out of the contacts while a toe or heel scraping the floor still counts.
   double floor_tolerance = 1e-3;
   /// Beyond this distance [m] the clearance is only bounded (datasets::TrueClearance).
   double max_distance = 1.0;
@@ -84,8 +84,7 @@ void robot_solids(const walking::RobotModel& robot, const walking::CollisionMode
 /// single support the foot that is not log.footsteps[sample.step].swing. Throws
 /// std::invalid_argument when the log is inconsistent (states and samples of different counts, a
 /// single-support sample without its footstep), the model lacks a foot body, or on bad options.
-GroundTruthReport check_ground_truth(const datasets::Scene& scene,
-                                     const walking::RobotModel& robot,
+GroundTruthReport check_ground_truth(const datasets::Scene& scene, const walking::RobotModel& robot,
                                      const walking::CollisionModel& collision,
                                      const walking::WalkLog& log,
                                      const GroundTruthOptions& options = {});

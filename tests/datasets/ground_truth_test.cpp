@@ -60,8 +60,8 @@ std::vector<ConvexSolid> random_solids(std::mt19937& rng, int n) {
     X.linear() = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
     X.translation() = Vector3d(-0.2 + 1.0 * pos(rng), -0.8 + 1.4 * pos(rng), 0.4 * pos(rng));
     if (i % 2 == 0) {
-      out.push_back(ConvexSolid::box(X, Vector3d(0.02 + 0.2 * pos(rng), 0.02 + 0.15 * pos(rng),
-                                                 0.01 + 0.05 * pos(rng))));
+      out.push_back(ConvexSolid::box(
+          X, Vector3d(0.02 + 0.2 * pos(rng), 0.02 + 0.15 * pos(rng), 0.01 + 0.05 * pos(rng))));
     } else {
       out.push_back(ConvexSolid::cylinder(X, 0.02 + 0.05 * pos(rng), 0.05 + 0.3 * pos(rng)));
     }

@@ -26,7 +26,8 @@ std::vector<Tri> surface_triangles(const ConvexSolid& s, int n) {
   if (s.kind == ConvexSolid::Kind::kBox) {
     const Vector3d h = s.half;
     auto corner = [&](int i) {
-      return X * Vector3d((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z());
+      return X *
+             Vector3d((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z());
     };
     static constexpr int kQuads[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
                                          {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
@@ -60,8 +61,9 @@ double brute_force(const ConvexSolid& s, const Tri& t, int facets) {
   }
   double best = 1e300;
   for (const Tri& f : surface_triangles(s, facets)) {
-    best = std::min(best, std::sqrt(core::triangle_triangle(f[0], f[1], f[2], t[0], t[1], t[2])
-                                        .distance_squared));
+    best = std::min(
+        best,
+        std::sqrt(core::triangle_triangle(f[0], f[1], f[2], t[0], t[1], t[2]).distance_squared));
   }
   return best;
 }
@@ -69,8 +71,8 @@ double brute_force(const ConvexSolid& s, const Tri& t, int facets) {
 ConvexSolid random_solid(test::Random& rng, bool cylinder) {
   const Eigen::Isometry3d X = rng.pose(0.2);
   if (cylinder) return ConvexSolid::cylinder(X, rng.uniform(0.02, 0.12), rng.uniform(0.01, 0.4));
-  return ConvexSolid::box(X, Vector3d(rng.uniform(0.005, 0.3), rng.uniform(0.02, 0.3),
-                                      rng.uniform(0.02, 0.3)));
+  return ConvexSolid::box(
+      X, Vector3d(rng.uniform(0.005, 0.3), rng.uniform(0.02, 0.3), rng.uniform(0.02, 0.3)));
 }
 
 // A triangle near the solid, with forced special cases: collinear, a point, lying inside the
@@ -87,22 +89,26 @@ Tri random_triangle(test::Random& rng, const ConvexSolid& s, int k) {
       t[1] = t[2] = t[0];
       break;
     case 3: {  // small, well inside the solid
-      const Vector3d p = c + s.X_FS.linear() * (0.3 * s.half.cwiseProduct(Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1))));
+      const Vector3d p =
+          c + s.X_FS.linear() *
+                  (0.3 * s.half.cwiseProduct(
+                             Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1))));
       for (Vector3d& v : t) v = p + rng.in_ball(0.1 * s.half.minCoeff());
       break;
     }
     case 4: {  // parallel to the face (or cap) above S's z, at a small gap (or crossing it)
       const double gap = rng.uniform(-0.02, 0.05);
       for (Vector3d& v : t) {
-        v = s.X_FS * Vector3d(rng.uniform(-1.5, 1.5) * s.half.x(), rng.uniform(-1.5, 1.5) * s.half.y(),
-                              s.half.z() + gap);
+        v = s.X_FS * Vector3d(rng.uniform(-1.5, 1.5) * s.half.x(),
+                              rng.uniform(-1.5, 1.5) * s.half.y(), s.half.z() + gap);
       }
       break;
     }
     case 5: {  // parallel to S's z beside the solid (a cylinder's side, a box's face)
       const double off = s.half.x() + rng.uniform(-0.01, 0.05);
       const double y = rng.uniform(-0.5, 0.5) * s.half.y();
-      t = {s.X_FS * Vector3d(off, y, -2 * s.half.z()), s.X_FS * Vector3d(off, y + 0.05, 2 * s.half.z()),
+      t = {s.X_FS * Vector3d(off, y, -2 * s.half.z()),
+           s.X_FS * Vector3d(off, y + 0.05, 2 * s.half.z()),
            s.X_FS * Vector3d(off + rng.uniform(0.0, 0.05), y - 0.05, 0.3 * s.half.z())};
       break;
     }
@@ -220,8 +226,9 @@ TEST(ConvexDistance, SolidAgainstSolidMatchesBruteForce) {
     }
     for (const Tri& fa : surface_triangles(a, 0)) {
       for (const Tri& fb : surface_triangles(b, 0)) {
-        ref = std::min(ref, std::sqrt(core::triangle_triangle(fa[0], fa[1], fa[2], fb[0], fb[1], fb[2])
-                                          .distance_squared));
+        ref = std::min(ref,
+                       std::sqrt(core::triangle_triangle(fa[0], fa[1], fa[2], fb[0], fb[1], fb[2])
+                                     .distance_squared));
       }
     }
     if (contained) ref = 0.0;
@@ -254,7 +261,8 @@ TEST(ConvexDistance, SolidAgainstSolidMatchesBruteForce) {
       std::array<int, 3> t{};
       for (int j = 0; j < 3; ++j) {
         for (int i = 0; i < static_cast<int>(verts.size()); ++i) {
-          if ((verts[static_cast<std::size_t>(i)] - f[static_cast<std::size_t>(j)]).norm() < 1e-12) {
+          if ((verts[static_cast<std::size_t>(i)] - f[static_cast<std::size_t>(j)]).norm() <
+              1e-12) {
             t[static_cast<std::size_t>(j)] = i;
           }
         }
@@ -290,7 +298,8 @@ TEST(ConvexDistance, PolytopeSupportsMatchTheFullScan) {
     tris.push_back({0, 2 * i + 2, 2 * i});
   }
   const ConvexPolytope p = ConvexPolytope::from_mesh(verts, tris);
-  std::vector<Vector3d> dirs{Vector3d::UnitZ(), -Vector3d::UnitZ(), Vector3d::UnitX(), -Vector3d::UnitY()};
+  std::vector<Vector3d> dirs{Vector3d::UnitZ(), -Vector3d::UnitZ(), Vector3d::UnitX(),
+                             -Vector3d::UnitY()};
   for (int k = 0; k < 500; ++k) dirs.push_back(rng.unit());
   for (const Vector3d& d : dirs) {
     double best = -1e300;
@@ -331,7 +340,8 @@ TEST(ConvexDistance, GeometryOfTheSolids) {
 TEST(ConvexDistance, BadSolidsAreRejectedWithTheValue) {
   EXPECT_THROW(ConvexSolid::box(Eigen::Isometry3d::Identity(), Vector3d(0.1, -0.1, 0.1)),
                std::invalid_argument);
-  EXPECT_THROW(ConvexSolid::cylinder(Eigen::Isometry3d::Identity(), NAN, 0.1), std::invalid_argument);
+  EXPECT_THROW(ConvexSolid::cylinder(Eigen::Isometry3d::Identity(), NAN, 0.1),
+               std::invalid_argument);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation().x() = INFINITY;
   EXPECT_THROW(ConvexSolid::box(X, Vector3d::Ones()), std::invalid_argument);

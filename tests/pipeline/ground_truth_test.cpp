@@ -50,10 +50,11 @@ const walking::WalkLog& avoiding_walk() {
 TEST(GroundTruth, AWalkPushedIntoTheBoxCollidesWithTheRightLegOverTheBox) {
   const walking::WalkLog& log = pushed_walk();
   const GroundTruthReport r = check_ground_truth(exp1(), lola(), lola_collision(), log);
-  std::printf("pushed into exp1's box: %d contact cycles in %d events; closest %s - obstacle %s at "
-              "t = %.3f s, p_W = (%.3f, %.3f, %.3f)\n",
-              r.contact_cycles, r.collisions, r.closest.link.c_str(), r.closest.obstacle.c_str(),
-              r.closest.t, r.closest.p_W.x(), r.closest.p_W.y(), r.closest.p_W.z());
+  std::printf(
+      "pushed into exp1's box: %d contact cycles in %d events; closest %s - obstacle %s at "
+      "t = %.3f s, p_W = (%.3f, %.3f, %.3f)\n",
+      r.contact_cycles, r.collisions, r.closest.link.c_str(), r.closest.obstacle.c_str(),
+      r.closest.t, r.closest.p_W.x(), r.closest.p_W.y(), r.closest.p_W.z());
   ASSERT_GE(r.collisions, 1);
   EXPECT_GT(r.contact_cycles, 0);
   EXPECT_EQ(r.min_clearance_m, 0.0);
@@ -72,7 +73,8 @@ TEST(GroundTruth, AWalkPushedIntoTheBoxCollidesWithTheRightLegOverTheBox) {
   EXPECT_EQ(first.deepest.link.rfind("right_", 0), 0u) << first.deepest.link;
   std::size_t k = 0;
   while (log.samples[k].t < first.t_begin) ++k;
-  const Eigen::Vector3d sole = log.samples[k].achieved.X_WF[walking::index(walking::Side::kRight)].translation();
+  const Eigen::Vector3d sole =
+      log.samples[k].achieved.X_WF[walking::index(walking::Side::kRight)].translation();
   EXPECT_NEAR(sole.x(), 1.2, 0.04 + 0.11 + 0.02) << "right sole at t = " << first.t_begin;
   // Contact cycles add up over the events.
   int cycles = 0;
@@ -88,12 +90,13 @@ TEST(GroundTruth, Exp1WithSstaAndRcaHasNoContactAndAPositiveClearance) {
   const walking::WalkLog& log = avoiding_walk();
   ASSERT_TRUE(log.report.completed) << log.report.stop_reason;
   const GroundTruthReport r = check_ground_truth(exp1(), lola(), lola_collision(), log);
-  std::printf("exp1 with SSTA + RCA: true clearance %.4f m (%s - obstacle %s at t = %.3f s), "
-              "collision model's SSV clearance %.4f m; least swing-solid floor clearance %.5f m "
-              "(%s at t = %.3f s); %d contact cycles\n",
-              r.min_clearance_m, r.closest.link.c_str(), r.closest.obstacle.c_str(), r.closest.t,
-              log.report.min_clearance_m, r.min_floor_clearance_m, r.closest_floor.link.c_str(),
-              r.closest_floor.t, r.contact_cycles);
+  std::printf(
+      "exp1 with SSTA + RCA: true clearance %.4f m (%s - obstacle %s at t = %.3f s), "
+      "collision model's SSV clearance %.4f m; least swing-solid floor clearance %.5f m "
+      "(%s at t = %.3f s); %d contact cycles\n",
+      r.min_clearance_m, r.closest.link.c_str(), r.closest.obstacle.c_str(), r.closest.t,
+      log.report.min_clearance_m, r.min_floor_clearance_m, r.closest_floor.link.c_str(),
+      r.closest_floor.t, r.contact_cycles);
   EXPECT_EQ(r.contact_cycles, 0);
   EXPECT_EQ(r.collisions, 0);
   EXPECT_TRUE(r.events.empty());

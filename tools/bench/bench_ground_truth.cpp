@@ -34,8 +34,8 @@ struct Setup {
     walking::WalkOptions options;
     walking::set_three_mass_model(model, options.pattern);
     walking::StepPlanner planner(options.limits);
-    const std::vector<walking::Footstep> steps =
-        planner.plan(std::vector<walking::WalkCommand>{walking::WalkCommand::walk_steps(1.0, 0.25)});
+    const std::vector<walking::Footstep> steps = planner.plan(
+        std::vector<walking::WalkCommand>{walking::WalkCommand::walk_steps(1.0, 0.25)});
     walking::WalkingPatternGenerator generator(options.pattern);
     generator.reset({0.0, 0.5 * options.limits.nominal_step_width, 0.0},
                     {0.0, -0.5 * options.limits.nominal_step_width, 0.0},
@@ -65,16 +65,15 @@ struct Setup {
     walking::KinematicsData kin(model);
     walking::forward_kinematics(model, states[states.size() / 2], kin);
     const walking::Side side = steps[static_cast<std::size_t>(swing)].swing;
-    const Vector3d foot =
-        kin.X_WB[static_cast<std::size_t>(
-                     model.body_index(side == walking::Side::kRight ? "right_foot" : "left_foot"))]
-            .translation();
+    const Vector3d foot = kin.X_WB[static_cast<std::size_t>(model.body_index(
+                                       side == walking::Side::kRight ? "right_foot" : "left_foot"))]
+                              .translation();
     const double away = side == walking::Side::kRight ? -1.0 : 1.0;
     const datasets::ShapeKind kinds[3] = {datasets::ShapeKind::kBox, datasets::ShapeKind::kPrism,
                                           datasets::ShapeKind::kCylinder};
     const Vector3d sizes[3] = {{0.048, 0.21, 0.097}, {0.063, 0.09, 0.21}, {0.03, 0.03, 0.2}};
-    const double at[10][2] = {{-0.30, 0.22}, {-0.10, 0.20}, {0.10, 0.21}, {0.30, 0.22},
-                              {0.50, 0.00},  {-0.52, 0.0}, {0.50, -0.25}, {-0.50, -0.28},
+    const double at[10][2] = {{-0.30, 0.22}, {-0.10, 0.20}, {0.10, 0.21},  {0.30, 0.22},
+                              {0.50, 0.00},  {-0.52, 0.0},  {0.50, -0.25}, {-0.50, -0.28},
                               {0.00, -0.45}, {0.25, 0.40}};
     for (int i = 0; i < 10; ++i) {
       datasets::SceneObstacle o;
@@ -152,7 +151,8 @@ void print_summary(const bench::SummaryReporter& reporter) {
   const double fast = reporter.ns("gt_clearance"), brute = reporter.ns("gt_clearance_brute_force");
   const double bvh = reporter.ns("gt_clearance_bvh");
   const double per_solid = reporter.ns("gt_clearance_per_solid");
-  std::printf("\nGround-truth clearance, one cycle (17 true solids, 10 obstacles near the swing foot):\n");
+  std::printf(
+      "\nGround-truth clearance, one cycle (17 true solids, 10 obstacles near the swing foot):\n");
   if (fast > 0) {
     std::printf("  least over the solids, polytopes + GJK          %8.2f us   target < 20 us: %s\n",
                 fast / 1e3, fast < 2e4 ? "met" : "MISSED");
