@@ -9,6 +9,7 @@ hurdle_add_module(pipeline
   obstacle_models.cpp
   figures.cpp
   evaluation.cpp
+  ground_truth.cpp
 )
 target_link_libraries(hurdle_pipeline
   PUBLIC hurdle::geometry hurdle::datasets hurdle::walking
