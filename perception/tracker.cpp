@@ -36,27 +36,58 @@ void merge_cells(std::vector<Vector3d>& into, const std::vector<Vector3d>& more,
   into = std::move(out);
 }
 
-// Least-squares slope of the centres over time (horizontal only); zero with fewer than three.
-Vector3d fit_velocity(const std::vector<std::pair<double, Vector3d>>& h) {
-  if (h.size() < 3) return Vector3d::Zero();
-  double mt = 0.0;
-  Vector3d mc = Vector3d::Zero();
-  for (const auto& [t, c] : h) {
-    mt += t;
-    mc += c;
+// Least-squares slope of values over time; zero with fewer than three or no spread in time.
+template <class Value>
+double slope(const std::vector<TrackedObstacle::Sighting>& h, Value value) {
+  if (h.size() < 3) return 0.0;
+  double mt = 0.0, mv = 0.0;
+  for (const auto& s : h) {
+    mt += s.t;
+    mv += value(s);
   }
   mt /= static_cast<double>(h.size());
-  mc /= static_cast<double>(h.size());
-  double stt = 0.0;
-  Vector3d stc = Vector3d::Zero();
-  for (const auto& [t, c] : h) {
-    stt += (t - mt) * (t - mt);
-    stc += (t - mt) * (c - mc);
+  mv /= static_cast<double>(h.size());
+  double stt = 0.0, stv = 0.0;
+  for (const auto& s : h) {
+    stt += (s.t - mt) * (s.t - mt);
+    stv += (s.t - mt) * (value(s) - mv);
   }
-  if (!(stt > 0.0)) return Vector3d::Zero();
-  Vector3d v = stc / stt;
-  v.z() = 0.0;
+  return stt > 0.0 ? stv / stt : 0.0;
+}
+
+// Horizontal velocity from the detected boxes' extremes. A partial view (cut by the image
+// border, the floor cut or the faces turning out of sight as the camera walks by) moves its
+// centre and one extreme while the obstacle stands still; a moving obstacle moves both. Per W
+// axis: where the near and the far extreme move the same way, the slower of the two; where they
+// move apart, the view grew or shrank and nothing says the obstacle moved.
+Vector3d fit_velocity(const std::vector<TrackedObstacle::Sighting>& h) {
+  Vector3d v = Vector3d::Zero();
+  for (int a = 0; a < 2; ++a) {
+    const double lo = slope(h, [a](const TrackedObstacle::Sighting& s) { return s.lo[a]; });
+    const double hi = slope(h, [a](const TrackedObstacle::Sighting& s) { return s.hi[a]; });
+    if (lo * hi > 0.0) v[a] = std::abs(lo) < std::abs(hi) ? lo : hi;
+  }
   return v;
+}
+
+TrackedObstacle::Sighting sighting(double t, const geometry::GravityAlignedBox& box) {
+  TrackedObstacle::Sighting s;
+  s.t = t;
+  s.center = box.center;
+  // The W-axis extremes of the box's footprint corners.
+  const double c = std::cos(box.yaw), sn = std::sin(box.yaw);
+  const double ex = 0.5 * (std::abs(c * box.size.x()) + std::abs(sn * box.size.y()));
+  const double ey = 0.5 * (std::abs(sn * box.size.x()) + std::abs(c * box.size.y()));
+  s.lo = Eigen::Vector2d(box.center.x() - ex, box.center.y() - ey);
+  s.hi = Eigen::Vector2d(box.center.x() + ex, box.center.y() + ey);
+  return s;
+}
+
+std::int64_t cell_key(const Eigen::Vector3i& c) {
+  const std::int64_t x = static_cast<std::int64_t>(c.x()) & 0x1FFFFF;
+  const std::int64_t y = static_cast<std::int64_t>(c.y()) & 0x1FFFFF;
+  const std::int64_t z = static_cast<std::int64_t>(c.z()) & 0x1FFFFF;
+  return (x << 42) | (y << 21) | z;
 }
 
 // The merged views through the detector's recipe, on the frame's floor, with the margin of the
@@ -89,6 +120,86 @@ void TrackerOptions::validate() const {
   check("moving_speed", moving_speed, 0.0, 100.0);
   fit.validate();
   check("max_points", max_points, 10, 1e7);
+  check("fusion_cell", fusion_cell, 1e-3, 1.0);
+  check("fusion_min_views", fusion_min_views, 1, 1000);
+}
+
+// Projective truncated signed distance (Curless and Levoy 1996; Newcombe et al. 2011,
+// KinectFusion): a cell along the ray of a point measured at range r from the camera holds
+// r - (its distance along that ray), positive in front of the surface, within the truncation mu
+// on both sides; the views' values are averaged with weights 1 / sigma(r)^2, the depth noise's
+// variance at that range (Khoshelham and Elberink 2012: sigma = 1.425e-3 z^2 for the Kinect).
+// mu covers four sigma and the disparity quantisation (1.3 cm at 2 m for the Kinect) with three
+// cells at least.
+void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>& points_W,
+                                const Vector3d& camera_W) {
+  FusionGrid& grid = grids_[t.id];
+  const double h = options_.fusion_cell;
+  const int view = t.views;
+  for (const auto& p : points_W) {
+    const Vector3d ray = p - camera_W;
+    const double r = ray.norm();
+    if (!(r > 1e-6) || !p.allFinite()) continue;
+    const Vector3d d = ray / r;
+    // Without a noise model, the floor of 2 mm keeps the weights finite and alike.
+    const double sigma = std::max(0.002, options_.fit.noise_sigma_per_z2 * r * r);
+    const float w = static_cast<float>(1.0 / (sigma * sigma));
+    const double mu = std::max(3.0 * h, 4.0 * sigma);
+    std::int64_t previous = -1;
+    for (double s = -mu; s <= mu; s += 0.5 * h) {
+      const Eigen::Vector3i c = ((p + s * d) / h).array().floor().cast<int>();
+      const std::int64_t key = cell_key(c);
+      if (key == previous) continue;
+      previous = key;
+      const Vector3d centre = (c.cast<double>().array() + 0.5).matrix() * h;
+      const double sdf = std::clamp(r - (centre - camera_W).dot(d), -mu, mu);
+      FusionCell& cell = grid[key];
+      cell.sdf_weighted += w * static_cast<float>(sdf);
+      cell.weight += w;
+      if (cell.last_view != view) {
+        cell.last_view = view;
+        ++cell.views;
+      }
+      cell.index = c;
+    }
+  }
+  ++t.views;
+  if (t.views < options_.fusion_min_views) {
+    merge_cells(t.cloud, points_W, options_.max_points);
+    return;
+  }
+  // The surface: the zero crossings between neighbouring cells that enough views updated. Two
+  // neighbours differ by at most one cell side in a projective distance; more is the clamp of
+  // two surfaces' bands meeting, not a surface.
+  std::vector<Vector3d> out;
+  auto value = [&](const FusionCell& c, double& f) {
+    if (c.views < options_.fusion_min_views || !(c.weight > 0.0f)) return false;
+    f = c.sdf_weighted / c.weight;
+    return true;
+  };
+  for (const auto& [key, a] : grid) {
+    double fa = 0.0;
+    if (!value(a, fa)) continue;
+    const Vector3d ca = (a.index.cast<double>().array() + 0.5).matrix() * h;
+    for (int axis = 0; axis < 3; ++axis) {
+      Eigen::Vector3i nb = a.index;
+      ++nb[axis];
+      const auto it = grid.find(cell_key(nb));
+      double fb = 0.0;
+      if (it == grid.end() || !value(it->second, fb)) continue;
+      if ((fa >= 0.0) == (fb >= 0.0) || std::abs(fa - fb) > 3.0 * h) continue;
+      Vector3d x = ca;
+      x[axis] += h * fa / (fa - fb);
+      out.push_back(x);
+      if (static_cast<int>(out.size()) >= options_.max_points) break;
+    }
+    if (static_cast<int>(out.size()) >= options_.max_points) break;
+  }
+  if (static_cast<int>(out.size()) < 10) {  // too little agreed yet: the views' cells
+    merge_cells(t.cloud, points_W, options_.max_points);
+    return;
+  }
+  t.cloud = std::move(out);
 }
 
 ObstacleTracker::ObstacleTracker(const TrackerOptions& options) : options_(options) {
@@ -145,11 +256,13 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     const DetectedObstacle& det = frame.obstacles[k];
     if (track_of[k] < 0) continue;
     TrackedObstacle& t = tracks_[static_cast<std::size_t>(track_of[k])];
-    t.history.emplace_back(frame.timestamp, det.box.center);
+    t.history.push_back(sighting(frame.timestamp, det.box));
     if (t.history.size() > 15) t.history.erase(t.history.begin());
     t.velocity = fit_velocity(t.history);
     const bool moving = t.velocity.norm() > options_.moving_speed;
     if (moving || det.cloud.empty()) {
+      grids_.erase(t.id);  // what moved is not fused: a static track starts afresh
+      t.views = 0;
       t.ssvs = det.ssvs;  // a moving obstacle: the newest view
       t.kind = det.kind;
       t.volume = det.volume;
@@ -160,7 +273,11 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       t.unseen = det.unseen;
       t.range = det.range;
     } else {
-      merge_cells(t.cloud, det.cloud, options_.max_points);
+      if (options_.fuse) {
+        fuse_view(t, det.cloud, frame.X_WC.translation());
+      } else {
+        merge_cells(t.cloud, det.cloud, options_.max_points);
+      }
       t.strip = det.strip;
       t.unseen = det.unseen;
       t.range = std::max(t.range, det.range);
@@ -192,9 +309,10 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     t.unseen = det.unseen;
     t.range = det.range;
     if (!t.cloud.empty()) merge_cells(t.cloud, {}, options_.max_points);
+    if (options_.fuse && !det.cloud.empty()) fuse_view(t, det.cloud, frame.X_WC.translation());
     t.hits = 1;
     t.last_seen = frame.timestamp;
-    t.history.emplace_back(frame.timestamp, det.box.center);
+    t.history.push_back(sighting(frame.timestamp, det.box));
     if (options_.confirm_after <= 1) {
       t.confirmed = true;
       up.added.push_back(t);
@@ -223,6 +341,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       if (!near_feet) ++tr.misses;
       if (tr.misses >= options_.remove_after) {
         if (tr.confirmed) up.removed.push_back(tr.id);
+        grids_.erase(tr.id);
         continue;
       }
       if (moving && tr.confirmed) up.changed.push_back(tr);

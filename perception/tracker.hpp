@@ -4,6 +4,8 @@
 /// Obstacles tracked across frames in the world frame, sent on as environment updates that the
 /// geometry module's CollisionEnvironment takes directly.
 
+#include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -27,10 +29,21 @@ struct TrackedObstacle {
   int misses = 0;          ///< consecutive frames it was not seen while visible
   bool confirmed = false;  ///< sent on (hits >= confirm_after)
   double last_seen = 0.0;  ///< [s]
-  /// [m/s] of the detections' box centres: least squares over the last 15 detections.
+  /// [m/s] horizontal, from the last 15 detections: per W axis, the least-squares slopes of the
+  /// detected boxes' near and far extremes; where both move the same way, the slower of the two,
+  /// otherwise zero (ObstacleTracker). The centre of a partial view moves as the camera moves;
+  /// the extreme it does not cut off stays.
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
-  std::vector<std::pair<double, Eigen::Vector3d>> history;  ///< (time, detected centre)
-  std::vector<Eigen::Vector3d> cloud;  ///< merged views (1 cm cells), for refits
+  struct Sighting {
+    double t = 0.0;             ///< [s]
+    Eigen::Vector3d center;     ///< of the detected box, in W
+    Eigen::Vector2d lo, hi;     ///< [m] the detected box's least and greatest W x and y
+  };
+  std::vector<Sighting> history;  ///< the last 15 detections
+  /// The fused views (TrackerOptions::fuse): the zero crossings of the track's truncated signed
+  /// distance grid; else the views merged as 1 cm cells. For refits.
+  std::vector<Eigen::Vector3d> cloud;
+  int views = 0;  ///< views fused since the track last moved
   std::vector<Eigen::Vector3d> strip;  ///< the newest view's strip at the foot, for refits
   /// The newest view's unseen points (DetectedObstacle::unseen): in the SSVs, not in the box.
   std::vector<Eigen::Vector3d> unseen;
@@ -60,6 +73,18 @@ struct TrackerOptions {
   /// (DetectorOptions::fit_options()) so that both fit alike; the defaults are the same.
   FitOptions fit;
   int max_points = 20000;  ///< per track, after merging into 1 cm cells
+  /// Fuse the views of static tracks in a truncated signed distance grid (Curless and Levoy
+  /// 1996, "A volumetric method for building complex models from range images"; KinectFusion's
+  /// projective form): every view's points update the cells along their rays within the
+  /// truncation, each weighted by 1 / sigma^2 of the depth noise at its range (fit's
+  /// noise_sigma_per_z2), and the fused surface is the zero crossing of the weighted means, so
+  /// noise and quantisation average out. false: the union of 1 cm cells (every view's noise
+  /// kept).
+  bool fuse = true;
+  double fusion_cell = 0.01;  ///< [m] the grid's cell side
+  /// Cells fused from fewer views than this (or all views so far, if fewer) are not surface;
+  /// until the track has that many views its cloud is the union of its views' cells.
+  int fusion_min_views = 3;
   void validate() const;
 };
 
@@ -76,8 +101,22 @@ class ObstacleTracker {
   std::vector<TrackedObstacle> environment() const;
 
  private:
+  /// A track's truncated signed distance grid: per cell the weighted sum of signed distances
+  /// [m], the sum of weights [1/m^2], the views that updated it and the last one that did.
+  struct FusionCell {
+    float sdf_weighted = 0.0f;
+    float weight = 0.0f;
+    int views = 0;
+    int last_view = -1;
+    Eigen::Vector3i index = Eigen::Vector3i::Zero();  ///< the cell's integer coordinates
+  };
+  using FusionGrid = std::unordered_map<std::int64_t, FusionCell>;
+  void fuse_view(TrackedObstacle& t, const std::vector<Eigen::Vector3d>& points_W,
+                 const Eigen::Vector3d& camera_W);
+
   TrackerOptions options_;
   std::vector<TrackedObstacle> tracks_;
+  std::unordered_map<geometry::ObstacleId, FusionGrid> grids_;
   geometry::ObstacleId next_id_ = 1;
   double last_time_ = 0.0;
   bool started_ = false;

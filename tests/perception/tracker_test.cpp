@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cstdio>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -77,6 +79,136 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
   }
 }
 
+// Least-squares slope over time of a value, for the figures printed beside the tracker's.
+double slope_of(const std::vector<std::pair<double, double>>& tv) {
+  double mt = 0.0, mv = 0.0;
+  for (const auto& [t, v] : tv) {
+    mt += t;
+    mv += v;
+  }
+  mt /= static_cast<double>(tv.size());
+  mv /= static_cast<double>(tv.size());
+  double stt = 0.0, stv = 0.0;
+  for (const auto& [t, v] : tv) {
+    stt += (t - mt) * (t - mt);
+    stv += (t - mt) * (v - mv);
+  }
+  return stv / stt;
+}
+
+// The course walked by the head camera with the Kinect model: the fused exp1 box against the
+// scene's true box (datasets' course), its SSVs against the Embree ground truth of what the
+// views saw, and both static obstacles' velocity. The union of 1 cm cells (TrackerOptions::fuse
+// off, as before fusion) runs on the same detections for comparison.
+TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
+  const datasets::Scene scene = datasets::builtin_scene("course");
+  const datasets::EmbreeScene es(scene);
+  const datasets::SceneObstacle& truth = scene.obstacles[0];  // exp1's box
+  ASSERT_EQ(truth.shape.kind, datasets::ShapeKind::kBox);
+  const datasets::CameraPath path{Vector3d(-0.6, 0.0, 1.75)};
+  DetectorOptions dopt;
+  dopt.keep_clouds = true;
+  ObstacleDetector detector(dopt);
+  TrackerOptions topt;
+  topt.fit = dopt.fit_options();
+  TrackerOptions union_options = topt;
+  union_options.fuse = false;
+  ObstacleTracker tracker(topt), union_tracker(union_options);
+  const std::vector<Vector3d> samples = es.surface_samples(truth.id, 20000, 7);
+  std::vector<char> seen(samples.size(), 0);
+  std::vector<std::pair<double, double>> centre_x, centre_y;  // the box's detected centres
+  for (int i = 0; i < 90; ++i) {
+    const double t = i / 30.0;
+    const datasets::Frame f = render(es, path.pose_at(t), t, 10 + i);
+    const FrameObstacles r = detector.detect(f);
+    tracker.update(r);
+    union_tracker.update(r);
+    for (const auto& ob : r.obstacles) {
+      if ((ob.box.center - truth.X_WO.translation()).head<2>().norm() > 0.2) continue;
+      centre_x.emplace_back(t, ob.box.center.x());
+      centre_y.emplace_back(t, ob.box.center.y());
+      if (i % 3 != 0) continue;
+      // The true surface this view saw (Embree: inside the image, not occluded).
+      const auto visible = es.visible(samples, f.intrinsics, *f.X_WC);
+      std::size_t k = 0;
+      for (std::size_t j = 0; j < samples.size() && k < visible.size(); ++j) {
+        if (samples[j] == visible[k]) {
+          seen[j] = 1;
+          ++k;
+        }
+      }
+    }
+  }
+  auto find_box = [&](const ObstacleTracker& tr) -> const TrackedObstacle* {
+    for (const auto& t : tr.tracks()) {
+      if ((t.box.center - truth.X_WO.translation()).head<2>().norm() < 0.1) return &t;
+    }
+    return nullptr;
+  };
+  const TrackedObstacle* fused = find_box(tracker);
+  const TrackedObstacle* merged = find_box(union_tracker);
+  ASSERT_NE(fused, nullptr);
+  ASSERT_NE(merged, nullptr);
+  // The true box is yaw 0: depth along x, width along y. Compare the footprints' short and long
+  // sides, whatever yaw the fit chose.
+  const double true_depth = std::min(truth.shape.size.x(), truth.shape.size.y());
+  const double true_width = std::max(truth.shape.size.x(), truth.shape.size.y());
+  const double true_height = truth.shape.size.z();
+  auto report = [&](const char* name, const TrackedObstacle& t) {
+    const double depth = std::min(t.box.size.x(), t.box.size.y());
+    const double width = std::max(t.box.size.x(), t.box.size.y());
+    std::printf(
+        "  %-22s depth %.4f (true %.3f) width %.4f (true %.3f) height %.4f (true %.3f) | "
+        "%d points, %d views | velocity (%.4f, %.4f) m/s\n",
+        name, depth, true_depth, width, true_width, t.box.top(), true_height, t.points, t.views,
+        t.velocity.x(), t.velocity.y());
+    return Vector3d(depth - true_depth, width - true_width, t.box.top() - true_height);
+  };
+  {  // TEMP diagnostics
+    auto ext = [](const char* n, const std::vector<Vector3d>& v) {
+      if (v.empty()) return;
+      Vector3d lo = v[0], hi = v[0];
+      for (const auto& p : v) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+      std::printf("  TEMP %s %zu: x %.4f..%.4f y %.4f..%.4f z %.4f..%.4f\n", n, v.size(), lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z());
+    };
+    ext("cloud", fused->cloud); ext("strip", fused->strip);
+    std::vector<Vector3d> a = fused->cloud; std::sort(a.begin(), a.end(), [](auto& p, auto& q){return p.x()<q.x();});
+    for (int q : {0, 1, 2, 5, 10, 20}) std::printf("  TEMP low x[%d] %.4f z %.4f | high x %.4f z %.4f\n", q, a[q].x(), a[q].z(), a[a.size()-1-q].x(), a[a.size()-1-q].z());
+    std::printf("  TEMP box center %.4f %.4f yaw %.4f size %.4f %.4f\n", fused->box.center.x(), fused->box.center.y(), fused->box.yaw, fused->box.size.x(), fused->box.size.y());
+  }
+  const Vector3d e_fused = report("exp1 box, fused", *fused);
+  const Vector3d e_union = report("exp1 box, 1 cm union", *merged);
+  std::printf("  exp1 box, slope of the detected centres: (%.4f, %.4f) m/s over %zu detections\n",
+              slope_of(centre_x), slope_of(centre_y), centre_x.size());
+  EXPECT_LE(e_fused.cwiseAbs().maxCoeff(), 0.015);
+  EXPECT_LT(e_fused.cwiseAbs().maxCoeff(), e_union.cwiseAbs().maxCoeff());
+  // Both obstacles stand still.
+  ASSERT_EQ(tracker.environment().size(), 2u);
+  for (const auto& t : tracker.environment()) {
+    std::printf("  track %d at (%.2f, %.2f): speed %.4f m/s\n", static_cast<int>(t.id),
+                t.box.center.x(), t.box.center.y(), t.velocity.norm());
+    EXPECT_LT(t.velocity.norm(), 0.02) << t.id;
+  }
+  // Conservative still: of the true surface the views saw (every third frame's), at least
+  // 99.9 % inside the fused SSVs.
+  int in = 0, n = 0;
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    if (!seen[j]) continue;
+    ++n;
+    for (const auto& s : fused->ssvs) {
+      if (geometry::distance(geometry::Ssv::point(samples[j], 0.0), s).distance <= 1e-9) {
+        ++in;
+        break;
+      }
+    }
+  }
+  ASSERT_GT(n, 500);
+  const double enclosed = static_cast<double>(in) / n;
+  std::printf("  exp1 box: %d of %d seen true surface samples inside the fused SSVs (%.5f), %s\n",
+              in, n, enclosed, fused->kind);
+  EXPECT_GE(enclosed, 0.999);
+}
+
 TEST(ObstacleTracker, FollowsAMovingObstacle) {
   const std::string json =
       R"({"obstacles": [{"id": 1, "shape": "cylinder", "radius": 0.1, "height": 0.4,
@@ -99,8 +231,10 @@ TEST(ObstacleTracker, FollowsAMovingObstacle) {
   EXPECT_EQ(ids.size(), 1u);
   const auto env = tracker.environment();
   ASSERT_EQ(env.size(), 1u);
-  EXPECT_NEAR(env[0].velocity.y(), -0.4, 0.1);
-  EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.1);
+  std::printf("  moving cylinder: velocity (%.4f, %.4f) m/s, true (0, -0.4)\n", env[0].velocity.x(),
+              env[0].velocity.y());
+  EXPECT_NEAR(env[0].velocity.y(), -0.4, 0.05);
+  EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.05);
   EXPECT_NEAR(env[0].box.center.y(), 0.6 - 0.4 * 44 / 15.0, 0.08);
 }
 
