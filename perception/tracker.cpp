@@ -122,6 +122,7 @@ void TrackerOptions::validate() const {
   check("max_points", max_points, 10, 1e7);
   check("fusion_cell", fusion_cell, 1e-3, 1.0);
   check("fusion_min_views", fusion_min_views, 1, 1000);
+  check("fusion_min_view_fraction", fusion_min_view_fraction, 0.0, 1.0);
 }
 
 // Projective truncated signed distance (Curless and Levoy 1996; Newcombe et al. 2011,
@@ -172,8 +173,10 @@ void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>&
   // neighbours differ by at most one cell side in a projective distance; more is the clamp of
   // two surfaces' bands meeting, not a surface.
   std::vector<Vector3d> out;
+  const int need = std::max(options_.fusion_min_views,
+                            static_cast<int>(std::ceil(options_.fusion_min_view_fraction * t.views)));
   auto value = [&](const FusionCell& c, double& f) {
-    if (c.views < options_.fusion_min_views || !(c.weight > 0.0f)) return false;
+    if (c.views < need || !(c.weight > 0.0f)) return false;
     f = c.sdf_weighted / c.weight;
     return true;
   };

@@ -85,6 +85,9 @@ struct TrackerOptions {
   /// Cells fused from fewer views than this (or all views so far, if fewer) are not surface;
   /// until the track has that many views its cloud is the union of its views' cells.
   int fusion_min_views = 3;
+  /// Nor are cells fused from fewer than this fraction of the views fused so far: a surface the
+  /// camera walks by stays in view for many frames, a noise tail's cells are updated now and then.
+  double fusion_min_view_fraction = 0.1;
   void validate() const;
 };
 

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -96,15 +97,26 @@ double slope_of(const std::vector<std::pair<double, double>>& tv) {
   return stv / stt;
 }
 
-// The course walked by the head camera with the Kinect model: the fused exp1 box against the
-// scene's true box (datasets' course), its SSVs against the Embree ground truth of what the
-// views saw, and both static obstacles' velocity. The union of 1 cm cells (TrackerOptions::fuse
-// off, as before fusion) runs on the same detections for comparison.
-TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
+// What one walk along the course gives for exp1's box, fused and as the union of 1 cm cells.
+struct CourseRun {
+  Vector3d fused_error, union_error;  // box depth, width, height - the true ones [m]
+  double enclosed = 0.0;              // of the true surface the views saw, inside the SSVs
+  int seen_samples = 0;
+  double static_speed = 0.0;  // [m/s] the largest of both static tracks over the walk
+  double centre_speed = 0.0;  // [m/s] the same from the detected centres, as before
+  std::size_t confirmed = 0;
+};
+
+// The course walked by the head camera with the Kinect model (render seeds seed_base + frame):
+// the fused exp1 box against the scene's true box (datasets' course), its SSVs against the
+// Embree ground truth of what the views saw, both static obstacles' velocity at every frame once
+// a track has a full window of 15 detections. The union of 1 cm cells (TrackerOptions::fuse off,
+// as before fusion) runs on the same detections for comparison.
+CourseRun walk_course(unsigned seed_base) {
   const datasets::Scene scene = datasets::builtin_scene("course");
   const datasets::EmbreeScene es(scene);
   const datasets::SceneObstacle& truth = scene.obstacles[0];  // exp1's box
-  ASSERT_EQ(truth.shape.kind, datasets::ShapeKind::kBox);
+  EXPECT_EQ(truth.shape.kind, datasets::ShapeKind::kBox);
   const datasets::CameraPath path{Vector3d(-0.6, 0.0, 1.75)};
   DetectorOptions dopt;
   dopt.keep_clouds = true;
@@ -116,29 +128,43 @@ TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
   ObstacleTracker tracker(topt), union_tracker(union_options);
   const std::vector<Vector3d> samples = es.surface_samples(truth.id, 20000, 7);
   std::vector<char> seen(samples.size(), 0);
-  std::vector<std::pair<double, double>> centre_x, centre_y;  // the box's detected centres
+  CourseRun run;
+  // Per track id, its detected centres, for the velocity as it was (least squares over 15).
+  std::map<geometry::ObstacleId, std::vector<std::pair<double, Vector3d>>> centres;
   for (int i = 0; i < 90; ++i) {
     const double t = i / 30.0;
-    const datasets::Frame f = render(es, path.pose_at(t), t, 10 + i);
+    const datasets::Frame f = render(es, path.pose_at(t), t, seed_base + i);
     const FrameObstacles r = detector.detect(f);
     tracker.update(r);
     union_tracker.update(r);
-    for (const auto& ob : r.obstacles) {
-      if ((ob.box.center - truth.X_WO.translation()).head<2>().norm() > 0.2) continue;
-      centre_x.emplace_back(t, ob.box.center.x());
-      centre_y.emplace_back(t, ob.box.center.y());
-      if (i % 3 != 0) continue;
-      // The true surface this view saw (Embree: inside the image, not occluded).
-      const auto visible = es.visible(samples, f.intrinsics, *f.X_WC);
-      std::size_t k = 0;
-      for (std::size_t j = 0; j < samples.size() && k < visible.size(); ++j) {
-        if (samples[j] == visible[k]) {
-          seen[j] = 1;
-          ++k;
-        }
+    for (const auto& tr : tracker.tracks()) {
+      if (tr.history.size() < 15 || tr.last_seen != t) continue;
+      run.static_speed = std::max(run.static_speed, tr.velocity.norm());
+      auto& c = centres[tr.id];
+      c.clear();
+      for (const auto& s : tr.history) c.emplace_back(s.t, s.center);
+      std::vector<std::pair<double, double>> cx, cy;
+      for (const auto& [ts, p] : c) {
+        cx.emplace_back(ts, p.x());
+        cy.emplace_back(ts, p.y());
+      }
+      run.centre_speed = std::max(run.centre_speed, std::hypot(slope_of(cx), slope_of(cy)));
+    }
+    bool box_seen = false;
+    for (const auto& ob : r.obstacles)
+      box_seen = box_seen || (ob.box.center - truth.X_WO.translation()).head<2>().norm() < 0.2;
+    if (!box_seen || i % 3 != 0) continue;
+    // The true surface this view saw (Embree: inside the image, not occluded); visible()
+    // keeps the samples' order.
+    const auto visible = es.visible(samples, f.intrinsics, *f.X_WC);
+    for (std::size_t j = 0, k = 0; j < samples.size() && k < visible.size(); ++j) {
+      if (samples[j] == visible[k]) {
+        seen[j] = 1;
+        ++k;
       }
     }
   }
+  run.confirmed = tracker.environment().size();
   auto find_box = [&](const ObstacleTracker& tr) -> const TrackedObstacle* {
     for (const auto& t : tr.tracks()) {
       if ((t.box.center - truth.X_WO.translation()).head<2>().norm() < 0.1) return &t;
@@ -147,8 +173,10 @@ TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
   };
   const TrackedObstacle* fused = find_box(tracker);
   const TrackedObstacle* merged = find_box(union_tracker);
-  ASSERT_NE(fused, nullptr);
-  ASSERT_NE(merged, nullptr);
+  if (!fused || !merged) {
+    ADD_FAILURE() << "exp1's box is not tracked";
+    return run;
+  }
   // The true box is yaw 0: depth along x, width along y. Compare the footprints' short and long
   // sides, whatever yaw the fit chose.
   const double true_depth = std::min(truth.shape.size.x(), truth.shape.size.y());
@@ -158,43 +186,17 @@ TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
     const double depth = std::min(t.box.size.x(), t.box.size.y());
     const double width = std::max(t.box.size.x(), t.box.size.y());
     std::printf(
-        "  %-22s depth %.4f (true %.3f) width %.4f (true %.3f) height %.4f (true %.3f) | "
-        "%d points, %d views | velocity (%.4f, %.4f) m/s\n",
-        name, depth, true_depth, width, true_width, t.box.top(), true_height, t.points, t.views,
-        t.velocity.x(), t.velocity.y());
+        "  seeds %u+: %-20s depth %.4f (true %.3f) width %.4f (true %.3f) height %.4f (true "
+        "%.3f), %d points\n",
+        seed_base, name, depth, true_depth, width, true_width, t.box.top(), true_height, t.points);
     return Vector3d(depth - true_depth, width - true_width, t.box.top() - true_height);
   };
-  {  // TEMP diagnostics
-    auto ext = [](const char* n, const std::vector<Vector3d>& v) {
-      if (v.empty()) return;
-      Vector3d lo = v[0], hi = v[0];
-      for (const auto& p : v) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
-      std::printf("  TEMP %s %zu: x %.4f..%.4f y %.4f..%.4f z %.4f..%.4f\n", n, v.size(), lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z());
-    };
-    ext("cloud", fused->cloud); ext("strip", fused->strip);
-    std::vector<Vector3d> a = fused->cloud; std::sort(a.begin(), a.end(), [](auto& p, auto& q){return p.x()<q.x();});
-    for (int q : {0, 1, 2, 5, 10, 20}) std::printf("  TEMP low x[%d] %.4f z %.4f | high x %.4f z %.4f\n", q, a[q].x(), a[q].z(), a[a.size()-1-q].x(), a[a.size()-1-q].z());
-    std::printf("  TEMP box center %.4f %.4f yaw %.4f size %.4f %.4f\n", fused->box.center.x(), fused->box.center.y(), fused->box.yaw, fused->box.size.x(), fused->box.size.y());
-  }
-  const Vector3d e_fused = report("exp1 box, fused", *fused);
-  const Vector3d e_union = report("exp1 box, 1 cm union", *merged);
-  std::printf("  exp1 box, slope of the detected centres: (%.4f, %.4f) m/s over %zu detections\n",
-              slope_of(centre_x), slope_of(centre_y), centre_x.size());
-  EXPECT_LE(e_fused.cwiseAbs().maxCoeff(), 0.015);
-  EXPECT_LT(e_fused.cwiseAbs().maxCoeff(), e_union.cwiseAbs().maxCoeff());
-  // Both obstacles stand still.
-  ASSERT_EQ(tracker.environment().size(), 2u);
-  for (const auto& t : tracker.environment()) {
-    std::printf("  track %d at (%.2f, %.2f): speed %.4f m/s\n", static_cast<int>(t.id),
-                t.box.center.x(), t.box.center.y(), t.velocity.norm());
-    EXPECT_LT(t.velocity.norm(), 0.02) << t.id;
-  }
-  // Conservative still: of the true surface the views saw (every third frame's), at least
-  // 99.9 % inside the fused SSVs.
-  int in = 0, n = 0;
+  run.fused_error = report("exp1 box, fused", *fused);
+  run.union_error = report("exp1 box, 1 cm union", *merged);
+  int in = 0;
   for (std::size_t j = 0; j < samples.size(); ++j) {
     if (!seen[j]) continue;
-    ++n;
+    ++run.seen_samples;
     for (const auto& s : fused->ssvs) {
       if (geometry::distance(geometry::Ssv::point(samples[j], 0.0), s).distance <= 1e-9) {
         ++in;
@@ -202,11 +204,28 @@ TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
       }
     }
   }
-  ASSERT_GT(n, 500);
-  const double enclosed = static_cast<double>(in) / n;
-  std::printf("  exp1 box: %d of %d seen true surface samples inside the fused SSVs (%.5f), %s\n",
-              in, n, enclosed, fused->kind);
-  EXPECT_GE(enclosed, 0.999);
+  run.enclosed = run.seen_samples ? static_cast<double>(in) / run.seen_samples : 0.0;
+  std::printf(
+      "  seeds %u+: %d of %d seen true surface samples inside the fused SSVs (%.5f, %s); static "
+      "tracks' largest speed %.4f m/s (from the detected centres %.4f m/s)\n",
+      seed_base, in, run.seen_samples, run.enclosed, fused->kind, run.static_speed,
+      run.centre_speed);
+  return run;
+}
+
+// The tracker's targets on the course (TrackerOptions' fusion defaults were chosen on the walk
+// with render seeds 10+; this one, 1000+, was not used for choosing): the fused box within
+// 1.5 cm of the true depth, width and height, nearer than the union of cells; both static
+// obstacles under 0.02 m/s at every frame; at least 99.9 % of the true surface the views saw
+// inside the SSVs.
+TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
+  const CourseRun run = walk_course(1000);
+  EXPECT_EQ(run.confirmed, 2u);
+  EXPECT_LE(run.fused_error.cwiseAbs().maxCoeff(), 0.015);
+  EXPECT_LT(run.fused_error.cwiseAbs().maxCoeff(), run.union_error.cwiseAbs().maxCoeff());
+  EXPECT_LT(run.static_speed, 0.02);
+  EXPECT_GT(run.seen_samples, 500);
+  EXPECT_GE(run.enclosed, 0.999);
 }
 
 TEST(ObstacleTracker, FollowsAMovingObstacle) {
