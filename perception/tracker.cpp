@@ -36,45 +36,79 @@ void merge_cells(std::vector<Vector3d>& into, const std::vector<Vector3d>& more,
   into = std::move(out);
 }
 
-// Least-squares slope of values over time; zero with fewer than three or no spread in time.
+// Least-squares slope of values over time, and its standard error; zero with fewer than three
+// or no spread in time.
+struct Slope {
+  double value = 0.0, error = 0.0;
+};
 template <class Value>
-double slope(const std::vector<TrackedObstacle::Sighting>& h, Value value) {
-  if (h.size() < 3) return 0.0;
+Slope slope(const std::vector<TrackedObstacle::Sighting>& h, Value value) {
+  if (h.size() < 3) return {};
+  const double n = static_cast<double>(h.size());
   double mt = 0.0, mv = 0.0;
   for (const auto& s : h) {
     mt += s.t;
     mv += value(s);
   }
-  mt /= static_cast<double>(h.size());
-  mv /= static_cast<double>(h.size());
+  mt /= n;
+  mv /= n;
   double stt = 0.0, stv = 0.0;
   for (const auto& s : h) {
     stt += (s.t - mt) * (s.t - mt);
     stv += (s.t - mt) * (value(s) - mv);
   }
-  return stt > 0.0 ? stv / stt : 0.0;
+  if (!(stt > 0.0)) return {};
+  Slope out;
+  out.value = stv / stt;
+  double rss = 0.0;
+  for (const auto& s : h) {
+    const double e = value(s) - mv - out.value * (s.t - mt);
+    rss += e * e;
+  }
+  out.error = std::sqrt(rss / (n - 2.0) / stt);
+  return out;
 }
 
-// Horizontal velocity from the detected boxes' extremes. A partial view (cut by the image
-// border, the floor cut or the faces turning out of sight as the camera walks by) moves its
-// centre and one extreme while the obstacle stands still; a moving obstacle moves both. Per W
-// axis: where the near and the far extreme move the same way, the slower of the two; where they
-// move apart, the view grew or shrank and nothing says the obstacle moved.
+// Horizontal velocity from the views' extremes. A partial view (cut by the image border, the
+// floor cut, faces turning out of sight as the camera walks by) moves its centre and one extreme
+// while the obstacle stands still; a moving obstacle moves both alike. Per W axis: the mean slope
+// of the near and the far extreme, taken only where the full extent is consistent (it changes by
+// at most half that speed: otherwise the view grew or shrank, and nothing says the obstacle
+// moved) and the slope is beyond three standard errors (the least-squares fit's, from its
+// residuals: within them it is noise, not motion).
 Vector3d fit_velocity(const std::vector<TrackedObstacle::Sighting>& h) {
   Vector3d v = Vector3d::Zero();
   for (int a = 0; a < 2; ++a) {
-    const double lo = slope(h, [a](const TrackedObstacle::Sighting& s) { return s.lo[a]; });
-    const double hi = slope(h, [a](const TrackedObstacle::Sighting& s) { return s.hi[a]; });
-    if (lo * hi > 0.0) v[a] = std::abs(lo) < std::abs(hi) ? lo : hi;
+    const Slope lo = slope(h, [a](const TrackedObstacle::Sighting& s) { return s.lo[a]; });
+    const Slope hi = slope(h, [a](const TrackedObstacle::Sighting& s) { return s.hi[a]; });
+    const double mean = 0.5 * (lo.value + hi.value);
+    const bool consistent = std::abs(hi.value - lo.value) <= 0.5 * std::abs(mean);
+    if (consistent && std::abs(mean) > 3.0 * std::max(lo.error, hi.error)) v[a] = mean;
   }
   return v;
 }
 
-TrackedObstacle::Sighting sighting(double t, const geometry::GravityAlignedBox& box) {
+// A detection's W-axis extremes: the 2nd and 98th percentiles of its points' x and y (a point
+// or two of noise at the silhouette does not move them), else its box's footprint corners.
+TrackedObstacle::Sighting sighting(double t, const DetectedObstacle& det) {
+  const geometry::GravityAlignedBox& box = det.box;
   TrackedObstacle::Sighting s;
   s.t = t;
   s.center = box.center;
-  // The W-axis extremes of the box's footprint corners.
+  if (det.cloud.size() >= 20) {
+    std::vector<double> v(det.cloud.size());
+    for (int a = 0; a < 2; ++a) {
+      for (std::size_t i = 0; i < v.size(); ++i) v[i] = det.cloud[i][a];
+      const auto at = [&](double q) {
+        auto it = v.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+        std::nth_element(v.begin(), it, v.end());
+        return *it;
+      };
+      s.lo[a] = at(0.02);
+      s.hi[a] = at(0.98);
+    }
+    return s;
+  }
   const double c = std::cos(box.yaw), sn = std::sin(box.yaw);
   const double ex = 0.5 * (std::abs(c * box.size.x()) + std::abs(sn * box.size.y()));
   const double ey = 0.5 * (std::abs(sn * box.size.x()) + std::abs(c * box.size.y()));
@@ -259,7 +293,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     const DetectedObstacle& det = frame.obstacles[k];
     if (track_of[k] < 0) continue;
     TrackedObstacle& t = tracks_[static_cast<std::size_t>(track_of[k])];
-    t.history.push_back(sighting(frame.timestamp, det.box));
+    t.history.push_back(sighting(frame.timestamp, det));
     if (t.history.size() > 15) t.history.erase(t.history.begin());
     t.velocity = fit_velocity(t.history);
     const bool moving = t.velocity.norm() > options_.moving_speed;
@@ -315,7 +349,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     if (options_.fuse && !det.cloud.empty()) fuse_view(t, det.cloud, frame.X_WC.translation());
     t.hits = 1;
     t.last_seen = frame.timestamp;
-    t.history.push_back(sighting(frame.timestamp, det.box));
+    t.history.push_back(sighting(frame.timestamp, det));
     if (options_.confirm_after <= 1) {
       t.confirmed = true;
       up.added.push_back(t);

@@ -29,15 +29,16 @@ struct TrackedObstacle {
   int misses = 0;          ///< consecutive frames it was not seen while visible
   bool confirmed = false;  ///< sent on (hits >= confirm_after)
   double last_seen = 0.0;  ///< [s]
-  /// [m/s] horizontal, from the last 15 detections: per W axis, the least-squares slopes of the
-  /// detected boxes' near and far extremes; where both move the same way, the slower of the two,
-  /// otherwise zero (ObstacleTracker). The centre of a partial view moves as the camera moves;
-  /// the extreme it does not cut off stays.
+  /// [m/s] horizontal, from the last 15 detections: per W axis, the mean least-squares slope of
+  /// the views' near and far extremes (2nd and 98th percentiles of the points), where the two
+  /// agree (the extent changes by at most half that speed) and it exceeds three standard errors;
+  /// otherwise zero. The centre of a partial view moves as the camera moves; its full extent
+  /// then changes.
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   struct Sighting {
     double t = 0.0;             ///< [s]
     Eigen::Vector3d center;     ///< of the detected box, in W
-    Eigen::Vector2d lo, hi;     ///< [m] the detected box's least and greatest W x and y
+    Eigen::Vector2d lo, hi;     ///< [m] the view's near and far W x and y (percentiles)
   };
   std::vector<Sighting> history;  ///< the last 15 detections
   /// The fused views (TrackerOptions::fuse): the zero crossings of the track's truncated signed

@@ -213,13 +213,13 @@ CourseRun walk_course(unsigned seed_base) {
   return run;
 }
 
-// The tracker's targets on the course (TrackerOptions' fusion defaults were chosen on the walk
-// with render seeds 10+; this one, 1000+, was not used for choosing): the fused box within
-// 1.5 cm of the true depth, width and height, nearer than the union of cells; both static
-// obstacles under 0.02 m/s at every frame; at least 99.9 % of the true surface the views saw
-// inside the SSVs.
+// The tracker's targets on the course: the fused box within 1.5 cm of the true depth, width and
+// height, nearer than the union of cells; both static obstacles under 0.02 m/s at every frame;
+// at least 99.9 % of the true surface the views saw inside the SSVs. Chosen on other walks:
+// TrackerOptions::fusion_min_view_fraction on render seeds 10+, the velocity's rule on 1000+;
+// this walk, 2000+, was not used for choosing.
 TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
-  const CourseRun run = walk_course(1000);
+  const CourseRun run = walk_course(2000);
   EXPECT_EQ(run.confirmed, 2u);
   EXPECT_LE(run.fused_error.cwiseAbs().maxCoeff(), 0.015);
   EXPECT_LT(run.fused_error.cwiseAbs().maxCoeff(), run.union_error.cwiseAbs().maxCoeff());
