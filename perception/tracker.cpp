@@ -317,7 +317,11 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       }
       t.strip = det.strip;
       t.unseen = det.unseen;
-      t.range = std::max(t.range, det.range);
+      // The union of cells keeps every view's noise: the margin of the farthest. The fused
+      // surface is the weighted mean of the views, no noisier than the newest (nearest) view
+      // alone: its margin.
+      const bool fused = options_.fuse && t.views >= options_.fusion_min_views;
+      t.range = fused ? det.range : std::max(t.range, det.range);
       refit(t, frame.floor, options_.fit);
     }
     ++t.hits;

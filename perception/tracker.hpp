@@ -23,7 +23,8 @@ struct TrackedObstacle {
   double volume = 0.0;              ///< [m^3] of the SSVs (DetectedObstacle::volume)
   geometry::GravityAlignedBox box;
   int points = 0;  ///< points of the merged views
-  /// [m] the largest range of the merged views (DetectedObstacle::range): the refits' margin
+  /// [m] the refits' margin range (DetectedObstacle::range): the newest view's once the views
+  /// are fused, the largest of the merged views' while they are a union of cells
   double range = 0.0;
   int hits = 0;            ///< frames it was seen in
   int misses = 0;          ///< consecutive frames it was not seen while visible
