@@ -105,6 +105,7 @@ struct CourseRun {
   double static_speed = 0.0;  // [m/s] the largest of both static tracks over the walk
   double centre_speed = 0.0;  // [m/s] the same from the detected centres, as before
   std::size_t confirmed = 0;
+  double prism_enclosed = 0.0;  // exp2's prism: of the true surface its views saw, inside
 };
 
 // The course walked by the head camera with the Kinect model (render seeds seed_base + frame):
@@ -128,6 +129,9 @@ CourseRun walk_course(unsigned seed_base) {
   ObstacleTracker tracker(topt), union_tracker(union_options);
   const std::vector<Vector3d> samples = es.surface_samples(truth.id, 20000, 7);
   std::vector<char> seen(samples.size(), 0);
+  const datasets::SceneObstacle& prism = scene.obstacles[1];  // exp2's
+  const std::vector<Vector3d> prism_samples = es.surface_samples(prism.id, 20000, 8);
+  std::vector<char> prism_seen(prism_samples.size(), 0);
   CourseRun run;
   // Per track id, its detected centres, for the velocity as it was (least squares over 15).
   std::map<geometry::ObstacleId, std::vector<std::pair<double, Vector3d>>> centres;
@@ -150,19 +154,25 @@ CourseRun walk_course(unsigned seed_base) {
       }
       run.centre_speed = std::max(run.centre_speed, std::hypot(slope_of(cx), slope_of(cy)));
     }
-    bool box_seen = false;
-    for (const auto& ob : r.obstacles)
-      box_seen = box_seen || (ob.box.center - truth.X_WO.translation()).head<2>().norm() < 0.2;
-    if (!box_seen || i % 3 != 0) continue;
-    // The true surface this view saw (Embree: inside the image, not occluded); visible()
-    // keeps the samples' order.
-    const auto visible = es.visible(samples, f.intrinsics, *f.X_WC);
-    for (std::size_t j = 0, k = 0; j < samples.size() && k < visible.size(); ++j) {
-      if (samples[j] == visible[k]) {
-        seen[j] = 1;
-        ++k;
+    if (i % 3 != 0) continue;
+    // The true surface each view that detected the obstacle saw (Embree: inside the image, not
+    // occluded); visible() keeps the samples' order.
+    auto mark = [&](const datasets::SceneObstacle& o, const std::vector<Vector3d>& all,
+                    std::vector<char>& marks) {
+      bool detected = false;
+      for (const auto& ob : r.obstacles)
+        detected = detected || (ob.box.center - o.X_WO.translation()).head<2>().norm() < 0.2;
+      if (!detected) return;
+      const auto visible = es.visible(all, f.intrinsics, *f.X_WC);
+      for (std::size_t j = 0, k = 0; j < all.size() && k < visible.size(); ++j) {
+        if (all[j] == visible[k]) {
+          marks[j] = 1;
+          ++k;
+        }
       }
-    }
+    };
+    mark(truth, samples, seen);
+    mark(prism, prism_samples, prism_seen);
   }
   run.confirmed = tracker.environment().size();
   auto find_box = [&](const ObstacleTracker& tr) -> const TrackedObstacle* {
@@ -193,18 +203,39 @@ CourseRun walk_course(unsigned seed_base) {
   };
   run.fused_error = report("exp1 box, fused", *fused);
   run.union_error = report("exp1 box, 1 cm union", *merged);
-  int in = 0;
-  for (std::size_t j = 0; j < samples.size(); ++j) {
-    if (!seen[j]) continue;
-    ++run.seen_samples;
-    for (const auto& s : fused->ssvs) {
-      if (geometry::distance(geometry::Ssv::point(samples[j], 0.0), s).distance <= 1e-9) {
-        ++in;
-        break;
+  // Of the marked samples, how many lie inside the SSVs; and how many were marked.
+  auto inside = [](const std::vector<Vector3d>& all, const std::vector<char>& marks,
+                   const std::vector<geometry::Ssv>& ssvs, int& marked) {
+    int in = 0;
+    marked = 0;
+    for (std::size_t j = 0; j < all.size(); ++j) {
+      if (!marks[j]) continue;
+      ++marked;
+      for (const auto& s : ssvs) {
+        if (geometry::distance(geometry::Ssv::point(all[j], 0.0), s).distance <= 1e-9) {
+          ++in;
+          break;
+        }
       }
     }
-  }
+    return in;
+  };
+  const int in = inside(samples, seen, fused->ssvs, run.seen_samples);
   run.enclosed = run.seen_samples ? static_cast<double>(in) / run.seen_samples : 0.0;
+  for (const auto* tr : {&tracker, &union_tracker}) {
+    for (const auto& t : tr->tracks()) {
+      if ((t.box.center - prism.X_WO.translation()).head<2>().norm() > 0.2) continue;
+      int marked = 0;
+      const int prism_in = inside(prism_samples, prism_seen, t.ssvs, marked);
+      const double f = marked ? static_cast<double>(prism_in) / marked : 0.0;
+      if (tr == &tracker) run.prism_enclosed = f;
+      std::printf(
+          "  seeds %u+: exp2 prism, %-12s box height %.4f (true %.3f), %d of %d seen samples "
+          "inside (%.5f)\n",
+          seed_base, tr == &tracker ? "fused" : "1 cm union", t.box.top(), prism.shape.size.z(),
+          prism_in, marked, f);
+    }
+  }
   std::printf(
       "  seeds %u+: %d of %d seen true surface samples inside the fused SSVs (%.5f, %s); static "
       "tracks' largest speed %.4f m/s (from the detected centres %.4f m/s)\n",
@@ -226,6 +257,7 @@ TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
   EXPECT_LT(run.static_speed, 0.02);
   EXPECT_GT(run.seen_samples, 500);
   EXPECT_GE(run.enclosed, 0.999);
+  EXPECT_GE(run.prism_enclosed, 0.999);
 }
 
 TEST(ObstacleTracker, FollowsAMovingObstacle) {
