@@ -124,8 +124,8 @@ std::int64_t cell_key(const Eigen::Vector3i& c) {
   return (x << 42) | (y << 21) | z;
 }
 
-// The merged views through the detector's recipe, on the frame's floor, with the margin of the
-// farthest view merged.
+// The merged or fused views through the detector's recipe, on the frame's floor, with the
+// margin of TrackedObstacle::range.
 void refit(TrackedObstacle& t, const FloorPlane& floor, const FitOptions& options) {
   if (t.cloud.empty()) return;
   ObstaclePoints in;
@@ -164,8 +164,8 @@ void TrackerOptions::validate() const {
 // r - (its distance along that ray), positive in front of the surface, within the truncation mu
 // on both sides; the views' values are averaged with weights 1 / sigma(r)^2, the depth noise's
 // variance at that range (Khoshelham and Elberink 2012: sigma = 1.425e-3 z^2 for the Kinect).
-// mu covers four sigma and the disparity quantisation (1.3 cm at 2 m for the Kinect) with three
-// cells at least.
+// The truncation mu is four sigma and at least three cells (3 cm, which also spans the Kinect's
+// disparity step at 2 m, 1.3 cm).
 void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>& points_W,
                                 const Vector3d& camera_W) {
   FusionGrid& grid = grids_[t.id];
@@ -199,6 +199,7 @@ void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>&
     }
   }
   ++t.views;
+  t.fused = false;
   if (t.views < options_.fusion_min_views) {
     merge_cells(t.cloud, points_W, options_.max_points);
     return;
@@ -207,8 +208,9 @@ void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>&
   // neighbours differ by at most one cell side in a projective distance; more is the clamp of
   // two surfaces' bands meeting, not a surface.
   std::vector<Vector3d> out;
-  const int need = std::max(options_.fusion_min_views,
-                            static_cast<int>(std::ceil(options_.fusion_min_view_fraction * t.views)));
+  const int need =
+      std::max(options_.fusion_min_views,
+               static_cast<int>(std::ceil(options_.fusion_min_view_fraction * t.views)));
   auto value = [&](const FusionCell& c, double& f) {
     if (c.views < need || !(c.weight > 0.0f)) return false;
     f = c.sdf_weighted / c.weight;
@@ -237,6 +239,7 @@ void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>&
     return;
   }
   t.cloud = std::move(out);
+  t.fused = true;
 }
 
 ObstacleTracker::ObstacleTracker(const TrackerOptions& options) : options_(options) {
@@ -300,6 +303,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     if (moving || det.cloud.empty()) {
       grids_.erase(t.id);  // what moved is not fused: a static track starts afresh
       t.views = 0;
+      t.fused = false;
       t.ssvs = det.ssvs;  // a moving obstacle: the newest view
       t.kind = det.kind;
       t.volume = det.volume;
@@ -320,8 +324,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       // The union of cells keeps every view's noise: the margin of the farthest. The fused
       // surface is the weighted mean of the views, no noisier than the newest (nearest) view
       // alone: its margin.
-      const bool fused = options_.fuse && t.views >= options_.fusion_min_views;
-      t.range = fused ? det.range : std::max(t.range, det.range);
+      t.range = t.fused ? det.range : std::max(t.range, det.range);
       refit(t, frame.floor, options_.fit);
     }
     ++t.hits;

@@ -23,8 +23,8 @@ struct TrackedObstacle {
   double volume = 0.0;              ///< [m^3] of the SSVs (DetectedObstacle::volume)
   geometry::GravityAlignedBox box;
   int points = 0;  ///< points of the merged views
-  /// [m] the refits' margin range (DetectedObstacle::range): the newest view's once the views
-  /// are fused, the largest of the merged views' while they are a union of cells
+  /// [m] the refits' margin range (DetectedObstacle::range): the newest view's while `fused`,
+  /// the largest of the merged views' while they are a union of cells
   double range = 0.0;
   int hits = 0;            ///< frames it was seen in
   int misses = 0;          ///< consecutive frames it was not seen while visible
@@ -37,15 +37,16 @@ struct TrackedObstacle {
   /// then changes.
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   struct Sighting {
-    double t = 0.0;             ///< [s]
-    Eigen::Vector3d center;     ///< of the detected box, in W
-    Eigen::Vector2d lo, hi;     ///< [m] the view's near and far W x and y (percentiles)
+    double t = 0.0;          ///< [s]
+    Eigen::Vector3d center;  ///< of the detected box, in W
+    Eigen::Vector2d lo, hi;  ///< [m] the view's near and far W x and y (percentiles)
   };
   std::vector<Sighting> history;  ///< the last 15 detections
   /// The fused views (TrackerOptions::fuse): the zero crossings of the track's truncated signed
   /// distance grid; else the views merged as 1 cm cells. For refits.
   std::vector<Eigen::Vector3d> cloud;
-  int views = 0;  ///< views fused since the track last moved
+  int views = 0;       ///< views fused since the track last moved
+  bool fused = false;  ///< `cloud` is the fused surface (not yet the union of the views' cells)
   std::vector<Eigen::Vector3d> strip;  ///< the newest view's strip at the foot, for refits
   /// The newest view's unseen points (DetectedObstacle::unseen): in the SSVs, not in the box.
   std::vector<Eigen::Vector3d> unseen;

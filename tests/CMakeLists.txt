@@ -12,7 +12,8 @@ function(hurdle_add_tests module)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE HURDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${target} PRIVATE hurdle::${module} GTest::gtest_main GTest::gmock ${ARG_LIBS})
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
+  # Named <module>.<Suite>.<Test>, so that `ctest -R <module>` selects a module's tests.
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${module}.")
 endfunction()
 
 hurdle_add_tests(geometry
