@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -135,12 +136,18 @@ CourseRun walk_course(unsigned seed_base) {
   CourseRun run;
   // Per track id, its detected centres, for the velocity as it was (least squares over 15).
   std::map<geometry::ObstacleId, std::vector<std::pair<double, Vector3d>>> centres;
+  double fused_ms = 0.0, union_ms = 0.0;  // in update(), for the figures printed
   for (int i = 0; i < 90; ++i) {
     const double t = i / 30.0;
     const datasets::Frame f = render(es, path.pose_at(t), t, seed_base + i);
     const FrameObstacles r = detector.detect(f);
+    const auto t0 = std::chrono::steady_clock::now();
     tracker.update(r);
+    const auto t1 = std::chrono::steady_clock::now();
     union_tracker.update(r);
+    const auto t2 = std::chrono::steady_clock::now();
+    fused_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    union_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
     for (const auto& tr : tracker.tracks()) {
       if (tr.history.size() < 15 || tr.last_seen != t) continue;
       run.static_speed = std::max(run.static_speed, tr.velocity.norm());
@@ -175,6 +182,8 @@ CourseRun walk_course(unsigned seed_base) {
     mark(prism, prism_samples, prism_seen);
   }
   run.confirmed = tracker.environment().size();
+  std::printf("  seeds %u+: update() %.2f ms per frame fused, %.2f ms as the union of cells\n",
+              seed_base, fused_ms / 90.0, union_ms / 90.0);
   auto find_box = [&](const ObstacleTracker& tr) -> const TrackedObstacle* {
     for (const auto& t : tr.tracks()) {
       if ((t.box.center - truth.X_WO.translation()).head<2>().norm() < 0.1) return &t;
