@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -323,6 +324,68 @@ TEST(ObstacleTracker, SlowObstacleVelocityIsMeasured) {
               env[0].velocity.y());
   EXPECT_NEAR(env[0].velocity.y(), -0.1, 0.03);
   EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.03);
+}
+
+// The fusion itself, without the detector: a flat face 2 m ahead seen in 20 views, each with the
+// Kinect's depth noise along its rays (sigma = 1.425e-3 r^2, 0.6 cm here). The fused surface lies
+// within a fraction of the noise of the true plane, and its box is thin; the union of cells keeps
+// every view's noise.
+TEST(ObstacleTracker, FusedViewsAverageTheDepthNoise) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  TrackerOptions fused_options, union_options;
+  union_options.fuse = false;
+  ObstacleTracker fused(fused_options), merged(union_options);
+  const double kFace = 2.0;  // [m] the face's x
+  double raw_sq = 0.0;
+  int raw_n = 0;
+  for (int v = 0; v < 20; ++v) {
+    FrameObstacles f;
+    f.timestamp = v / 30.0;
+    f.X_WC.translation() = Vector3d(0.01 * v, 0.0, 1.0);  // walking towards the face
+    const Vector3d c = f.X_WC.translation();
+    DetectedObstacle ob;
+    for (double y = -0.15; y <= 0.15; y += 0.008) {
+      for (double z = 0.1; z <= 0.4; z += 0.008) {
+        const Vector3d p(kFace, y, z);
+        const double r = (p - c).norm();
+        const double e = 1.425e-3 * r * r * gauss(rng);
+        const Vector3d q = p + e * (p - c) / r;
+        raw_sq += (q.x() - kFace) * (q.x() - kFace);
+        ++raw_n;
+        ob.cloud.push_back(q);
+      }
+    }
+    ob.points = static_cast<int>(ob.cloud.size());
+    std::vector<geometry::Ssv> pts;
+    for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
+    ob.box = geometry::gravity_aligned_box(pts);
+    ob.ssvs = {geometry::Ssv::point(ob.box.center, 0.4)};
+    ob.range = 2.3;
+    f.obstacles = {ob};
+    fused.update(f);
+    merged.update(f);
+  }
+  ASSERT_EQ(fused.tracks().size(), 1u);
+  ASSERT_EQ(merged.tracks().size(), 1u);
+  const TrackedObstacle& t = fused.tracks()[0];
+  EXPECT_TRUE(t.fused);
+  EXPECT_EQ(t.views, 20);
+  double sq = 0.0;
+  for (const auto& p : t.cloud) sq += (p.x() - kFace) * (p.x() - kFace);
+  const double raw_rms = std::sqrt(raw_sq / raw_n), fused_rms = std::sqrt(sq / t.cloud.size());
+  const double fused_depth = std::min(t.box.size.x(), t.box.size.y());
+  const double union_depth =
+      std::min(merged.tracks()[0].box.size.x(), merged.tracks()[0].box.size.y());
+  std::printf(
+      "  flat face: raw noise rms %.4f m, fused surface rms %.4f m (%zu points); box depth fused "
+      "%.4f m, union %.4f m\n",
+      raw_rms, fused_rms, t.cloud.size(), fused_depth, union_depth);
+  EXPECT_GT(t.cloud.size(), 300u);
+  EXPECT_LT(fused_rms, 0.3 * raw_rms);
+  EXPECT_LT(fused_depth, 0.5 * union_depth);
+  // The union's depth holds the noise of every view: some 6 sigma and more.
+  EXPECT_GT(union_depth, 4.0 * raw_rms);
 }
 
 TEST(ObstacleTracker, HysteresisBeforeAddingAndRemoving) {
