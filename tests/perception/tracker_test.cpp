@@ -1,3 +1,8 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -77,6 +82,194 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
   }
 }
 
+// Least-squares slope over time of a value, for the figures printed beside the tracker's.
+double slope_of(const std::vector<std::pair<double, double>>& tv) {
+  double mt = 0.0, mv = 0.0;
+  for (const auto& [t, v] : tv) {
+    mt += t;
+    mv += v;
+  }
+  mt /= static_cast<double>(tv.size());
+  mv /= static_cast<double>(tv.size());
+  double stt = 0.0, stv = 0.0;
+  for (const auto& [t, v] : tv) {
+    stt += (t - mt) * (t - mt);
+    stv += (t - mt) * (v - mv);
+  }
+  return stv / stt;
+}
+
+// What one walk along the course gives for exp1's box, fused and as the union of 1 cm cells.
+struct CourseRun {
+  Vector3d fused_error, union_error;  // box depth, width, height - the true ones [m]
+  double enclosed = 0.0;              // of the true surface the views saw, inside the SSVs
+  int seen_samples = 0;
+  double static_speed = 0.0;  // [m/s] the largest of both static tracks over the walk
+  double centre_speed = 0.0;  // [m/s] the same from the detected centres, as before
+  std::size_t confirmed = 0;
+  double prism_enclosed = 0.0;  // exp2's prism: of the true surface its views saw, inside
+};
+
+// The course walked by the head camera with the Kinect model (render seeds seed_base + frame):
+// the fused exp1 box against the scene's true box (datasets' course), its SSVs against the
+// Embree ground truth of what the views saw, both static obstacles' velocity at every frame once
+// a track has a full window of 15 detections. The union of 1 cm cells (TrackerOptions::fuse off,
+// as before fusion) runs on the same detections for comparison.
+CourseRun walk_course(unsigned seed_base) {
+  const datasets::Scene scene = datasets::builtin_scene("course");
+  const datasets::EmbreeScene es(scene);
+  const datasets::SceneObstacle& truth = scene.obstacles[0];  // exp1's box
+  EXPECT_EQ(truth.shape.kind, datasets::ShapeKind::kBox);
+  const datasets::CameraPath path{Vector3d(-0.6, 0.0, 1.75)};
+  DetectorOptions dopt;
+  dopt.keep_clouds = true;
+  ObstacleDetector detector(dopt);
+  TrackerOptions topt;
+  topt.fit = dopt.fit_options();
+  TrackerOptions union_options = topt;
+  union_options.fuse = false;
+  ObstacleTracker tracker(topt), union_tracker(union_options);
+  const std::vector<Vector3d> samples = es.surface_samples(truth.id, 20000, 7);
+  std::vector<char> seen(samples.size(), 0);
+  const datasets::SceneObstacle& prism = scene.obstacles[1];  // exp2's
+  const std::vector<Vector3d> prism_samples = es.surface_samples(prism.id, 20000, 8);
+  std::vector<char> prism_seen(prism_samples.size(), 0);
+  CourseRun run;
+  // Per track id, its detected centres, for the velocity as it was (least squares over 15).
+  std::map<geometry::ObstacleId, std::vector<std::pair<double, Vector3d>>> centres;
+  double fused_ms = 0.0, union_ms = 0.0;  // in update(), for the figures printed
+  for (int i = 0; i < 90; ++i) {
+    const double t = i / 30.0;
+    const datasets::Frame f = render(es, path.pose_at(t), t, seed_base + i);
+    const FrameObstacles r = detector.detect(f);
+    const auto t0 = std::chrono::steady_clock::now();
+    tracker.update(r);
+    const auto t1 = std::chrono::steady_clock::now();
+    union_tracker.update(r);
+    const auto t2 = std::chrono::steady_clock::now();
+    fused_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    union_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+    for (const auto& tr : tracker.tracks()) {
+      if (tr.history.size() < 15 || tr.last_seen != t) continue;
+      run.static_speed = std::max(run.static_speed, tr.velocity.norm());
+      auto& c = centres[tr.id];
+      c.clear();
+      for (const auto& s : tr.history) c.emplace_back(s.t, s.center);
+      std::vector<std::pair<double, double>> cx, cy;
+      for (const auto& [ts, p] : c) {
+        cx.emplace_back(ts, p.x());
+        cy.emplace_back(ts, p.y());
+      }
+      run.centre_speed = std::max(run.centre_speed, std::hypot(slope_of(cx), slope_of(cy)));
+    }
+    if (i % 3 != 0) continue;
+    // The true surface each view that detected the obstacle saw (Embree: inside the image, not
+    // occluded); visible() keeps the samples' order.
+    auto mark = [&](const datasets::SceneObstacle& o, const std::vector<Vector3d>& all,
+                    std::vector<char>& marks) {
+      bool detected = false;
+      for (const auto& ob : r.obstacles)
+        detected = detected || (ob.box.center - o.X_WO.translation()).head<2>().norm() < 0.2;
+      if (!detected) return;
+      const auto visible = es.visible(all, f.intrinsics, *f.X_WC);
+      for (std::size_t j = 0, k = 0; j < all.size() && k < visible.size(); ++j) {
+        if (all[j] == visible[k]) {
+          marks[j] = 1;
+          ++k;
+        }
+      }
+    };
+    mark(truth, samples, seen);
+    mark(prism, prism_samples, prism_seen);
+  }
+  run.confirmed = tracker.environment().size();
+  std::printf("  seeds %u+: update() %.2f ms per frame fused, %.2f ms as the union of cells\n",
+              seed_base, fused_ms / 90.0, union_ms / 90.0);
+  auto find_box = [&](const ObstacleTracker& tr) -> const TrackedObstacle* {
+    for (const auto& t : tr.tracks()) {
+      if ((t.box.center - truth.X_WO.translation()).head<2>().norm() < 0.1) return &t;
+    }
+    return nullptr;
+  };
+  const TrackedObstacle* fused = find_box(tracker);
+  const TrackedObstacle* merged = find_box(union_tracker);
+  if (!fused || !merged) {
+    ADD_FAILURE() << "exp1's box is not tracked";
+    return run;
+  }
+  // The true box is yaw 0: depth along x, width along y. Compare the footprints' short and long
+  // sides, whatever yaw the fit chose.
+  const double true_depth = std::min(truth.shape.size.x(), truth.shape.size.y());
+  const double true_width = std::max(truth.shape.size.x(), truth.shape.size.y());
+  const double true_height = truth.shape.size.z();
+  auto report = [&](const char* name, const TrackedObstacle& t) {
+    const double depth = std::min(t.box.size.x(), t.box.size.y());
+    const double width = std::max(t.box.size.x(), t.box.size.y());
+    std::printf(
+        "  seeds %u+: %-20s depth %.4f (true %.3f) width %.4f (true %.3f) height %.4f (true "
+        "%.3f), %d points\n",
+        seed_base, name, depth, true_depth, width, true_width, t.box.top(), true_height, t.points);
+    return Vector3d(depth - true_depth, width - true_width, t.box.top() - true_height);
+  };
+  run.fused_error = report("exp1 box, fused", *fused);
+  run.union_error = report("exp1 box, 1 cm union", *merged);
+  // Of the marked samples, how many lie inside the SSVs; and how many were marked.
+  auto inside = [](const std::vector<Vector3d>& all, const std::vector<char>& marks,
+                   const std::vector<geometry::Ssv>& ssvs, int& marked) {
+    int in = 0;
+    marked = 0;
+    for (std::size_t j = 0; j < all.size(); ++j) {
+      if (!marks[j]) continue;
+      ++marked;
+      for (const auto& s : ssvs) {
+        if (geometry::distance(geometry::Ssv::point(all[j], 0.0), s).distance <= 1e-9) {
+          ++in;
+          break;
+        }
+      }
+    }
+    return in;
+  };
+  const int in = inside(samples, seen, fused->ssvs, run.seen_samples);
+  run.enclosed = run.seen_samples ? static_cast<double>(in) / run.seen_samples : 0.0;
+  for (const auto* tr : {&tracker, &union_tracker}) {
+    for (const auto& t : tr->tracks()) {
+      if ((t.box.center - prism.X_WO.translation()).head<2>().norm() > 0.2) continue;
+      int marked = 0;
+      const int prism_in = inside(prism_samples, prism_seen, t.ssvs, marked);
+      const double f = marked ? static_cast<double>(prism_in) / marked : 0.0;
+      if (tr == &tracker) run.prism_enclosed = f;
+      std::printf(
+          "  seeds %u+: exp2 prism, %-12s box height %.4f (true %.3f), %d of %d seen samples "
+          "inside (%.5f)\n",
+          seed_base, tr == &tracker ? "fused" : "1 cm union", t.box.top(), prism.shape.size.z(),
+          prism_in, marked, f);
+    }
+  }
+  std::printf(
+      "  seeds %u+: %d of %d seen true surface samples inside the fused SSVs (%.5f, %s); static "
+      "tracks' largest speed %.4f m/s (from the detected centres %.4f m/s)\n",
+      seed_base, in, run.seen_samples, run.enclosed, fused->kind, run.static_speed,
+      run.centre_speed);
+  return run;
+}
+
+// The tracker's targets on the course: the fused box within 1.5 cm of the true depth, width and
+// height, nearer than the union of cells; both static obstacles under 0.02 m/s at every frame;
+// at least 99.9 % of the true surface the views saw inside the SSVs. Chosen on other walks:
+// TrackerOptions::fusion_min_view_fraction on render seeds 10+, the velocity's rule on 1000+;
+// this walk, 2000+, was not used for choosing.
+TEST(ObstacleTracker, CourseFusedBoxWithinOneAndAHalfCentimetresAndStill) {
+  const CourseRun run = walk_course(2000);
+  EXPECT_EQ(run.confirmed, 2u);
+  EXPECT_LE(run.fused_error.cwiseAbs().maxCoeff(), 0.015);
+  EXPECT_LT(run.fused_error.cwiseAbs().maxCoeff(), run.union_error.cwiseAbs().maxCoeff());
+  EXPECT_LT(run.static_speed, 0.02);
+  EXPECT_GT(run.seen_samples, 500);
+  EXPECT_GE(run.enclosed, 0.999);
+  EXPECT_GE(run.prism_enclosed, 0.999);
+}
+
 TEST(ObstacleTracker, FollowsAMovingObstacle) {
   const std::string json =
       R"({"obstacles": [{"id": 1, "shape": "cylinder", "radius": 0.1, "height": 0.4,
@@ -99,8 +292,10 @@ TEST(ObstacleTracker, FollowsAMovingObstacle) {
   EXPECT_EQ(ids.size(), 1u);
   const auto env = tracker.environment();
   ASSERT_EQ(env.size(), 1u);
-  EXPECT_NEAR(env[0].velocity.y(), -0.4, 0.1);
-  EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.1);
+  std::printf("  moving cylinder: velocity (%.4f, %.4f) m/s, true (0, -0.4)\n", env[0].velocity.x(),
+              env[0].velocity.y());
+  EXPECT_NEAR(env[0].velocity.y(), -0.4, 0.05);
+  EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.05);
   EXPECT_NEAR(env[0].box.center.y(), 0.6 - 0.4 * 44 / 15.0, 0.08);
 }
 
@@ -129,6 +324,68 @@ TEST(ObstacleTracker, SlowObstacleVelocityIsMeasured) {
               env[0].velocity.y());
   EXPECT_NEAR(env[0].velocity.y(), -0.1, 0.03);
   EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.03);
+}
+
+// The fusion itself, without the detector: a flat face 2 m ahead seen in 20 views, each with the
+// Kinect's depth noise along its rays (sigma = 1.425e-3 r^2, 0.6 cm here). The fused surface lies
+// within a fraction of the noise of the true plane, and its box is thin; the union of cells keeps
+// every view's noise.
+TEST(ObstacleTracker, FusedViewsAverageTheDepthNoise) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  TrackerOptions fused_options, union_options;
+  union_options.fuse = false;
+  ObstacleTracker fused(fused_options), merged(union_options);
+  const double kFace = 2.0;  // [m] the face's x
+  double raw_sq = 0.0;
+  int raw_n = 0;
+  for (int v = 0; v < 20; ++v) {
+    FrameObstacles f;
+    f.timestamp = v / 30.0;
+    f.X_WC.translation() = Vector3d(0.01 * v, 0.0, 1.0);  // walking towards the face
+    const Vector3d c = f.X_WC.translation();
+    DetectedObstacle ob;
+    for (double y = -0.15; y <= 0.15; y += 0.008) {
+      for (double z = 0.1; z <= 0.4; z += 0.008) {
+        const Vector3d p(kFace, y, z);
+        const double r = (p - c).norm();
+        const double e = 1.425e-3 * r * r * gauss(rng);
+        const Vector3d q = p + e * (p - c) / r;
+        raw_sq += (q.x() - kFace) * (q.x() - kFace);
+        ++raw_n;
+        ob.cloud.push_back(q);
+      }
+    }
+    ob.points = static_cast<int>(ob.cloud.size());
+    std::vector<geometry::Ssv> pts;
+    for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
+    ob.box = geometry::gravity_aligned_box(pts);
+    ob.ssvs = {geometry::Ssv::point(ob.box.center, 0.4)};
+    ob.range = 2.3;
+    f.obstacles = {ob};
+    fused.update(f);
+    merged.update(f);
+  }
+  ASSERT_EQ(fused.tracks().size(), 1u);
+  ASSERT_EQ(merged.tracks().size(), 1u);
+  const TrackedObstacle& t = fused.tracks()[0];
+  EXPECT_TRUE(t.fused);
+  EXPECT_EQ(t.views, 20);
+  double sq = 0.0;
+  for (const auto& p : t.cloud) sq += (p.x() - kFace) * (p.x() - kFace);
+  const double raw_rms = std::sqrt(raw_sq / raw_n), fused_rms = std::sqrt(sq / t.cloud.size());
+  const double fused_depth = std::min(t.box.size.x(), t.box.size.y());
+  const double union_depth =
+      std::min(merged.tracks()[0].box.size.x(), merged.tracks()[0].box.size.y());
+  std::printf(
+      "  flat face: raw noise rms %.4f m, fused surface rms %.4f m (%zu points); box depth fused "
+      "%.4f m, union %.4f m\n",
+      raw_rms, fused_rms, t.cloud.size(), fused_depth, union_depth);
+  EXPECT_GT(t.cloud.size(), 300u);
+  EXPECT_LT(fused_rms, 0.3 * raw_rms);
+  EXPECT_LT(fused_depth, 0.5 * union_depth);
+  // The union's depth holds the noise of every view: some 6 sigma and more.
+  EXPECT_GT(union_depth, 4.0 * raw_rms);
 }
 
 TEST(ObstacleTracker, HysteresisBeforeAddingAndRemoving) {
