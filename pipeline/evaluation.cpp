@@ -19,6 +19,7 @@
 #include "geometry/bounding_box.hpp"
 #include "geometry/tessellation.hpp"
 #include "pipeline/figures.hpp"
+#include "pipeline/ground_truth.hpp"
 
 namespace hurdle::pipeline {
 
@@ -255,20 +256,25 @@ SceneResult evaluate_scene(const Scene& scene, unsigned seed, const walking::Rob
     return r;
   }
   try {
-    const walking::WalkLog log =
+    walking::WalkLog log =
         walking::run_obstacle_walk(model, collision, distance, options.step_length,
                                    obstacle_models(scene, 0.0, options.models), wo);
+    use_ground_truth(check_ground_truth(scene, model, collision, log), log.report);
     const walking::WalkReport& w = log.report;
     r.steps = w.steps;
     r.min_clearance_m = w.min_clearance_m;
-    r.clearance_source = "ssv";
+    r.clearance_source = "ground_truth";
     r.contact_cycles = w.contact_cycles;
     r.collisions = w.collisions;
     if (w.contact_cycles > 0) {
       r.outcome = Outcome::kCollided;
       r.failing_obstacle = static_cast<long long>(w.closest_obstacle);
-      r.reason = w.closest_link + " touched obstacle " + std::to_string(w.closest_obstacle) +
-                 " at t = " + std::to_string(w.closest_t) + " s";
+      r.reason = w.min_clearance_m <= 0.0
+                     ? w.closest_link + " touched obstacle " +
+                           std::to_string(w.closest_obstacle) + " at t = " +
+                           std::to_string(w.closest_t) + " s"
+                     : "a swing solid went " + std::to_string(-w.min_floor_clearance_m) +
+                           " m below the floor";
     } else if (!w.completed) {
       r.outcome = Outcome::kFailed;
       r.reason = w.stop_reason;

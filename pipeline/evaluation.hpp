@@ -103,9 +103,9 @@ struct EvalSummary {
 };
 
 /// Labels and walks one scene (seed for the row), the obstacles modelled by `options.models`,
-/// the walk a metre past the farthest obstacle. The clearance and contacts are the robot SSVs'
-/// against the obstacle models' (conservative: both enclose the true shapes). Never throws for
-/// a scene the walker rejects: that is a kFailed row with the reason.
+/// the walk a metre past the farthest obstacle. The clearance and contacts are the ground
+/// truth's (check_ground_truth: the true link solids against the true meshes and the floor).
+/// Never throws for a scene the walker rejects: that is a kFailed row with the reason.
 SceneResult evaluate_scene(const datasets::Scene& scene, unsigned seed,
                            const walking::RobotModel& model,
                            const walking::CollisionModel& collision, const EvalOptions& options);

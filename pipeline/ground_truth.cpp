@@ -161,4 +161,20 @@ GroundTruthReport check_ground_truth(const datasets::Scene& scene, const walking
   return rep;
 }
 
+void use_ground_truth(const GroundTruthReport& truth, walking::WalkReport& report) {
+  report.min_clearance_m = truth.min_clearance_m;
+  report.contact_cycles = truth.contact_cycles;
+  report.collisions = truth.collisions;
+  report.min_floor_clearance_m = truth.min_floor_clearance_m;
+  report.closest_t = truth.closest.t;
+  report.closest_link = truth.closest.link;
+  report.closest_obstacle =
+      truth.closest.obstacle_id >= 0 ? static_cast<geometry::ObstacleId>(truth.closest.obstacle_id)
+                                     : 0;
+  report.closest_p_W = truth.closest.p_W;
+  report.min_clearance_source =
+      "ground truth: the robot's true link solids against the scene's true meshes and the floor "
+      "(GJK, Embree BVH), every cycle";
+}
+
 }  // namespace hurdle::pipeline

@@ -89,4 +89,9 @@ GroundTruthReport check_ground_truth(const datasets::Scene& scene, const walking
                                      const walking::WalkLog& log,
                                      const GroundTruthOptions& options = {});
 
+/// Puts the ground truth into the walk's report: min_clearance_m, contact_cycles, collisions and
+/// closest_* become the true geometry's (the SSV figures stay in ssv_min_clearance_m and
+/// ssv_contact_cycles), min_floor_clearance_m is set and min_clearance_source names the check.
+void use_ground_truth(const GroundTruthReport& truth, walking::WalkReport& report);
+
 }  // namespace hurdle::pipeline

@@ -19,6 +19,7 @@
 #include "perception/tracker.hpp"
 #include "pipeline/evaluation.hpp"
 #include "pipeline/figures.hpp"
+#include "pipeline/ground_truth.hpp"
 #include "pipeline/obstacle_models.hpp"
 #include "geometry/bounding_box.hpp"
 #include "walking/walk.hpp"
@@ -153,6 +154,10 @@ int run_walk_command(const std::string& scene_name, int steps, double step_lengt
     log = w::run_obstacle_walk(model, collision, distance, step_length, std::move(obstacles),
                                options);
   }
+  // Every walk checked against the true geometry.
+  const hurdle::pipeline::GroundTruthReport truth =
+      hurdle::pipeline::check_ground_truth(scene, model, collision, log);
+  hurdle::pipeline::use_ground_truth(truth, log.report);
   const w::WalkReport& r = log.report;
   std::printf("walked %d footsteps in %.2f s%s%s\n", r.steps, r.duration_s,
               r.completed ? "" : ": STOPPED, ", r.stop_reason.c_str());
@@ -164,14 +169,20 @@ int run_walk_command(const std::string& scene_name, int steps, double step_lengt
   }
   if (!r.reached_goal) std::printf("  stopped before the goal: %s\n", r.ssta_stop_reason.c_str());
   if (!log.obstacle_models.empty()) {
-    std::printf("  min clearance         %.4f m (robot-obstacle SSV distance), %d cycles in "
-                "contact, %d collisions\n",
-                r.min_clearance_m, r.contact_cycles, r.collisions);
+    std::printf("  min clearance         %.4f m (ground truth: true link solids against the true "
+                "meshes; %s at t = %.3f s), %d cycles in contact, %d collisions\n",
+                r.min_clearance_m, r.closest_link.c_str(), r.closest_t, r.contact_cycles,
+                r.collisions);
+    std::printf("  min SSV clearance     %.4f m (collision model against the obstacle models), "
+                "%d cycles below 0\n",
+                r.ssv_min_clearance_m, r.ssv_contact_cycles);
     std::printf("  swing feet            left up to %.3f m, right up to %.3f m; lateral shift "
                 "left %.3f m, right %.3f m\n",
                 r.max_swing_height_m[0], r.max_swing_height_m[1], r.max_lateral_shift_m[0],
                 r.max_lateral_shift_m[1]);
   }
+  std::printf("  min floor clearance   %.4f m (swing solids; %d contact cycles in all)\n",
+              r.min_floor_clearance_m, r.contact_cycles);
   std::printf("  max task error        %.3g m, %.3g rad\n", r.max_task_error_m,
               r.max_task_error_rad);
   std::printf("  min self distance     %.4f m\n", r.min_self_distance_m);

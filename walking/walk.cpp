@@ -254,6 +254,8 @@ void run_cycles(const WalkingPatternGenerator& generator, RmrcController& contro
     if (contact) ++rep.contact_cycles;
     if (contact && !in_contact) ++rep.collisions;
     in_contact = contact;
+    rep.ssv_min_clearance_m = rep.min_clearance_m;
+    rep.ssv_contact_cycles = rep.contact_cycles;
     for (int f = 0; f < 2; ++f) {
       rep.max_swing_height_m[f] =
           std::max(rep.max_swing_height_m[f], w.achieved.X_WF[f].translation().z());
@@ -545,7 +547,10 @@ void write_walk(const WalkLog& log, const RobotModel& model, const std::string& 
   report["reached_goal"] = r.reached_goal;
   report["ssta_stop_reason"] = r.ssta_stop_reason;
   report["min_clearance_m"] = r.min_clearance_m;
-  report["min_clearance_source"] = "SSV distance of the collision model";
+  report["min_clearance_source"] = r.min_clearance_source;
+  report["ssv_min_clearance_m"] = r.ssv_min_clearance_m;
+  report["ssv_contact_cycles"] = r.ssv_contact_cycles;
+  if (r.min_floor_clearance_m < 1e8) report["min_floor_clearance_m"] = r.min_floor_clearance_m;
   report["contact_cycles"] = r.contact_cycles;
   report["collisions"] = r.collisions;
   report["rca_cycle_time_us"] = r.rca_cycle_time_us;

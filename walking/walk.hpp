@@ -112,12 +112,18 @@ struct WalkReport {
   double cycle_time_us = 0.0;               ///< median wall time of one control cycle
   double cycle_time_max_us = 0.0;
   double planning_time_ms = 0.0;  ///< footsteps and pattern of the whole walk
-  // Among obstacles (SSV distances of the collision model until the ground-truth check).
+  // Among obstacles. The walk fills in the SSV distances of the collision model against the
+  // obstacle models; a ground-truth check (pipeline::check_ground_truth) may replace them with
+  // the true geometry's and says so in min_clearance_source.
   bool reached_goal = true;         ///< false: SSTA stopped the robot before an obstacle
   std::string ssta_stop_reason;     ///< why SSTA stopped it
-  double min_clearance_m = 1e9;     ///< least robot-obstacle SSV distance over the walk
-  int contact_cycles = 0;           ///< cycles with a robot-obstacle SSV distance below 0
+  double min_clearance_m = 1e9;     ///< least robot-obstacle distance over the walk
+  int contact_cycles = 0;           ///< cycles in contact
   int collisions = 0;               ///< contact events (runs of contact cycles)
+  std::string min_clearance_source = "SSV distance of the collision model";
+  double ssv_min_clearance_m = 1e9;  ///< least robot-obstacle SSV distance, always
+  int ssv_contact_cycles = 0;        ///< cycles with an SSV distance below 0, always
+  double min_floor_clearance_m = 1e9;  ///< ground truth: least height of a non-stance solid
   double rca_cycle_time_us = 0.0;   ///< median control cycle while RCA modified a swing
   double ssta_time_ms = 0.0;        ///< SSTA for the whole walk
   std::array<double, 2> max_swing_height_m{0.0, 0.0};   ///< achieved sole height, per foot
