@@ -116,7 +116,7 @@ struct DetectorOptions {
   /// centres of the cubic cells it occupies, fit_cell wide (doubled until at most this many),
   /// with the margin grown by half a cell's diagonal so that every point stays inside; the
   /// frame's note says so.
-  int max_fit_points = 6000;
+  int max_fit_points = 20000;
   double fit_cell = 0.01;  ///< [m]
   /// The fitting recipe's options (fit_obstacle) from these: margin, noise, the foot band
   /// (min_height + floor_band), cluster_tolerance and max_ssvs.

@@ -45,6 +45,7 @@ void RcaOptions::validate() const {
   check_in_range(o, "return_fraction", return_fraction, 0.05, 0.99);
   check_in_range(o, "rotation_scale", rotation_scale, 0.0, 10.0);
   check_in_range(o, "foot_length [m]", foot_length, 0.01, 1.0);
+  check_in_range(o, "floor_margin [m]", floor_margin, 0.0, 0.1);
   check_in_range(o, "foot_width [m]", foot_width, 0.01, 1.0);
 }
 
@@ -257,7 +258,7 @@ void Rca::apply(const KinematicsData& kin, const geometry::CollisionResult& coll
     X.linear() = Eigen::AngleAxisd(angle, e_.tail<3>() / angle).toRotationMatrix() * R0;
   }
   // The floor: no corner of the modified sole below the lower of the ideal sole's lowest corner
-  // and z = 0 (the ideal reference itself never goes below the floor).
+  // and floor_margin (the ideal reference itself never goes below the floor).
   const auto lowest = [&](const Eigen::Isometry3d& pose) {
     double z = 1e9;
     for (double sx : {-1.0, 1.0}) {
@@ -271,7 +272,9 @@ void Rca::apply(const KinematicsData& kin, const geometry::CollisionResult& coll
   Eigen::Isometry3d X0 = Eigen::Isometry3d::Identity();
   X0.linear() = R0;
   X0.translation() = p0;
-  const double floor = std::min(0.0, lowest(X0));
+  // While returning, the quintic brings e_F to zero and the clamp must not lift it past zero
+  // (an overshoot): the floor itself then.
+  const double floor = std::min(returning_ ? 0.0 : options_.floor_margin, lowest(X0));
   const double below = floor - lowest(X);
   if (below > 0.0) {
     e_[2] += below;

@@ -53,6 +53,11 @@ struct RcaOptions {
   double rotation_scale = 0.3;
   /// The sole rectangle (for the floor: no corner of the modified sole goes below it) [m].
   double foot_length = 0.22, foot_width = 0.14;
+  /// [m] the modified sole's lowest corner stays this high above the floor, or as high as the
+  /// ideal sole's where that is lower (lift-off, touch-down; while returning, the floor): the
+  /// achieved foot lags the modified reference by up to about 1.5 mm when RCA pushes it down
+  /// (measured on the random suite: a rolled swing sole's edge 1.5 mm under the floor without).
+  double floor_margin = 0.005;
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 
