@@ -13,6 +13,7 @@
 #include "datasets/embree_scene.hpp"
 #include "geometry/distance.hpp"
 #include "pipeline/evaluation.hpp"
+#include "tests/walking/walk_util.hpp"
 
 namespace hurdle::pipeline {
 namespace {
@@ -24,10 +25,8 @@ constexpr int kSuiteScenes = 30;
 #endif
 
 struct Robot {
-  walking::RobotModel model =
-      walking::RobotModel::from_urdf_file(walking::default_model_dir() + "/lola.urdf");
-  walking::CollisionModel collision = walking::CollisionModel::from_json_file(
-      walking::default_model_dir() + "/lola_collision.json", model);
+  const walking::RobotModel& model = walking::test::lola();
+  const walking::CollisionModel& collision = walking::test::lola_collision();
 };
 const Robot& robot() {
   static const Robot r;

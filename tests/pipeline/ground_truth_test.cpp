@@ -12,20 +12,13 @@
 #include "pipeline/ground_truth.hpp"
 #include "pipeline/obstacle_models.hpp"
 #include "walking/walk.hpp"
+#include "tests/walking/walk_util.hpp"
 
 namespace hurdle::pipeline {
 namespace {
 
-const walking::RobotModel& lola() {
-  static const walking::RobotModel m =
-      walking::RobotModel::from_urdf_file(walking::default_model_dir() + "/lola.urdf");
-  return m;
-}
-const walking::CollisionModel& lola_collision() {
-  static const walking::CollisionModel c = walking::CollisionModel::from_json_file(
-      walking::default_model_dir() + "/lola_collision.json", lola());
-  return c;
-}
+using walking::test::lola;
+using walking::test::lola_collision;
 const datasets::Scene& exp1() {
   static const datasets::Scene s = datasets::builtin_scene("exp1");
   return s;

@@ -14,6 +14,7 @@
 #include "pipeline/figures.hpp"
 #include "pipeline/obstacle_models.hpp"
 #include "walking/walk.hpp"
+#include "tests/walking/walk_util.hpp"
 
 namespace hurdle::pipeline {
 namespace {
@@ -55,16 +56,8 @@ TEST(ObstacleModels, Exp1IsThePapersLineSsvAndEnclosesTheBox) {
   }
 }
 
-const walking::RobotModel& lola() {
-  static const walking::RobotModel m =
-      walking::RobotModel::from_urdf_file(walking::default_model_dir() + "/lola.urdf");
-  return m;
-}
-const walking::CollisionModel& lola_collision() {
-  static const walking::CollisionModel c = walking::CollisionModel::from_json_file(
-      walking::default_model_dir() + "/lola_collision.json", lola());
-  return c;
-}
+using walking::test::lola;
+using walking::test::lola_collision;
 
 walking::WalkLog walk_scene(const std::string& name) {
   const datasets::Scene scene = datasets::builtin_scene(name);
