@@ -1,5 +1,7 @@
 #include "datasets/embree_scene.hpp"
 
+#include "datasets/ray_parity_internal.hpp"
+
 #include <embree3/rtcore.h>
 
 #include <cmath>
@@ -170,30 +172,7 @@ struct EmbreeScene::Impl {
 
   // Ray parity: is p inside obstacle mesh `geom` (closed)?
   bool inside(unsigned geom, const Vector3d& p) const {
-    RTCScene s = per_obstacle[geom];
-    const Vector3d d = Vector3d(0.5381, 0.6017, 0.5903).normalized();  // off every axis
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    int crossings = 0;
-    float tnear = 0.0f;
-    for (int guard = 0; guard < 100000; ++guard) {
-      RTCRayHit rh{};
-      rh.ray.org_x = static_cast<float>(p.x());
-      rh.ray.org_y = static_cast<float>(p.y());
-      rh.ray.org_z = static_cast<float>(p.z());
-      rh.ray.dir_x = static_cast<float>(d.x());
-      rh.ray.dir_y = static_cast<float>(d.y());
-      rh.ray.dir_z = static_cast<float>(d.z());
-      rh.ray.tnear = tnear;
-      rh.ray.tfar = std::numeric_limits<float>::infinity();
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(s, &ctx, &rh);
-      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
-      ++crossings;
-      tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity()) + 1e-6f;
-    }
-    return crossings % 2 == 1;
+    return internal::inside_by_ray_parity(per_obstacle[geom], p);
   }
 };
 

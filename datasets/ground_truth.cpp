@@ -1,5 +1,7 @@
 #include "datasets/ground_truth.hpp"
 
+#include "datasets/ray_parity_internal.hpp"
+
 #include <embree3/rtcore.h>
 
 #include <algorithm>
@@ -193,28 +195,7 @@ struct TrueClearance::Impl {
 
   // Ray parity of p (in O) against the obstacle's BVH.
   bool inside(const ObstacleMesh& m, const Vector3d& p) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    int crossings = 0;
-    float tnear = 0.0f;
-    for (int guard = 0; guard < 100000; ++guard) {
-      RTCRayHit rh{};
-      rh.ray.org_x = static_cast<float>(p.x());
-      rh.ray.org_y = static_cast<float>(p.y());
-      rh.ray.org_z = static_cast<float>(p.z());
-      rh.ray.dir_x = static_cast<float>(kRayDirection.x());
-      rh.ray.dir_y = static_cast<float>(kRayDirection.y());
-      rh.ray.dir_z = static_cast<float>(kRayDirection.z());
-      rh.ray.tnear = tnear;
-      rh.ray.tfar = std::numeric_limits<float>::infinity();
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(m.scene, &ctx, &rh);
-      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
-      ++crossings;
-      tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity()) + 1e-6f;
-    }
-    return crossings % 2 == 1;
+    return internal::inside_by_ray_parity(m.scene, p);
   }
 
   void query_one(const ConvexSolid& solid_W, std::span<const std::pair<double, int>> order,
