@@ -14,11 +14,25 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(HURDLE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HURDLE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 set(HURDLE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+option(HURDLE_FUZZ "Build the libFuzzer targets hurdle_fuzz_* (clang; with HURDLE_SANITIZE)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(HURDLE_SANITIZE)
   add_compile_options(-fsanitize=${HURDLE_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${HURDLE_SANITIZE})
+  # GCC defines __SANITIZE_ADDRESS__ under -fsanitize=address, clang 14 does not: the tests use
+  # it to shorten their studies under the sanitizers.
+  if(HURDLE_SANITIZE MATCHES "address" AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_compile_definitions(__SANITIZE_ADDRESS__=1)
+  endif()
+endif()
+if(HURDLE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HURDLE_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Coverage instrumentation everywhere; only the fuzz binaries link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -18,6 +18,7 @@ packages=(
   libcli11-dev
   liburdfdom-dev
   libplplot-dev plplot-driver-cairo
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev
 )
 
 missing=()

@@ -69,3 +69,4 @@ hurdle_add_tests(pipeline
     pipeline/evaluation_test.cpp
     pipeline/ground_truth_test.cpp
   LIBS opencv_core opencv_imgcodecs opencv_imgproc)
+add_subdirectory(fuzz)

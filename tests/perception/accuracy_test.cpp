@@ -98,8 +98,15 @@ std::vector<Vector3d> observable(const std::vector<Vector3d>& visible,
   return out;
 }
 
-// 200 seeded random boxes, prisms and cylinders, one per frame of the head camera, noise off or
-// the Kinect sensor model; ours against the TUM heuristic on the same points and margin.
+// 200 seeded random boxes, prisms and cylinders (the first 40 under the sanitizers, which look
+// for memory errors, not for statistics), one per frame of the head camera, noise off or the
+// Kinect sensor model; ours against the TUM heuristic on the same points and margin.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kStudyObstacles = 40;
+#else
+constexpr int kStudyObstacles = 200;
+#endif
+
 Study run_study(bool noise, bool shadows = false) {
   const double max_incidence_deg = noise ? 75.0 : 85.0;
   std::mt19937 rng(2026);
@@ -114,7 +121,7 @@ Study run_study(bool noise, bool shadows = false) {
   if (!noise) dopt.mixed_pixel_jump = 0.0;
   ObstacleDetector detector(dopt);
   Study st;
-  for (int k = 0; k < 200; ++k) {
+  for (int k = 0; k < kStudyObstacles; ++k) {
     const int kind = k % 3;
     const Vector3d size(0.05 + 0.5 * u(rng), 0.05 + 0.5 * u(rng), 0.05 + 0.5 * u(rng));
     datasets::Scene scene;
@@ -237,7 +244,7 @@ Study run_study(bool noise, bool shadows = false) {
 
 TEST(Accuracy, NoiseOffOursAgainstTheTumHeuristicOn200RandomObstacles) {
   const Study st = run_study(false);
-  ASSERT_GT(st.fitted, 150);
+  ASSERT_GT(st.fitted, 3 * kStudyObstacles / 4);
   EXPECT_GE(static_cast<double>(st.found) / st.truths, 0.95);
   EXPECT_GE(static_cast<double>(st.matched) / st.detections, 0.95);
   // The issue: 100 % of the surface inside with noise off, and enclosing at least as well as the
@@ -250,12 +257,13 @@ TEST(Accuracy, NoiseOffOursAgainstTheTumHeuristicOn200RandomObstacles) {
 
 TEST(Accuracy, KinectNoiseOursAgainstTheTumHeuristicOn200RandomObstacles) {
   const Study st = run_study(true);
-  ASSERT_GT(st.fitted, 150);
+  ASSERT_GT(st.fitted, 3 * kStudyObstacles / 4);
   EXPECT_GE(static_cast<double>(st.found) / st.truths, 0.95);
   EXPECT_GE(static_cast<double>(st.matched) / st.detections, 0.95);
-  // The issue: at least 99.9 % of the visible surface inside with the sensor model on. The
-  // sensor drops faces seen beyond 75 degrees; the dropout fill keeps them inside.
-  EXPECT_GE(st.fraction(st.ours.visible), 0.999);
+  // At least 99.9 % of the visible surface inside with the sensor model on, over the 200
+  // obstacles (the 40 of the sanitizer build give 99.73 %: one obstacle weighs five times more).
+  // The sensor drops faces seen beyond 75 degrees; the dropout fill keeps them inside.
+  EXPECT_GE(st.fraction(st.ours.visible), kStudyObstacles == 200 ? 0.999 : 0.995);
   // Enclosing at least as well as the heuristic on the same points: both enclose every point,
   // so they differ only between points, here by a few visible samples out of thousands per
   // obstacle (1e-3 of a sum of 200 fractions is 5e-6 of the mean).
@@ -271,7 +279,7 @@ TEST(Accuracy, NoiseOffWithSideContourShadowsEveryVisibleSampleIsInside) {
   // Faces seen at 85-90 degrees give a fraction of a pixel or none; the side-contour shadows
   // (off by default: about three times the volume) enclose them too.
   const Study st = run_study(false, true);
-  ASSERT_GT(st.fitted, 150);
+  ASSERT_GT(st.fitted, 3 * kStudyObstacles / 4);
   EXPECT_EQ(st.ours.visible.full, st.fitted);
   EXPECT_GE(st.ours.visible.sum, st.tum.visible.sum);
   EXPECT_LT(st.ours.tightness, st.tum.tightness);
