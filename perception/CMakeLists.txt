@@ -14,6 +14,6 @@ hurdle_add_module(perception
 # PCL's include paths as system headers, privately: they stay out of our public headers.
 target_include_directories(hurdle_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(hurdle_perception
-  PUBLIC hurdle::geometry hurdle::datasets
+  PUBLIC hurdle::geometry hurdle::frame
   PRIVATE CGAL::CGAL opencv_core opencv_imgproc opencv_imgcodecs ${PCL_COMMON_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
           ${PCL_SEGMENTATION_LIBRARIES} nlohmann_json::nlohmann_json)

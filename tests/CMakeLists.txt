@@ -48,7 +48,7 @@ hurdle_add_tests(perception
     perception/accuracy_test.cpp
     perception/tight_fit_test.cpp
     perception/adversarial_test.cpp
-  LIBS opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
+  LIBS hurdle::datasets opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 hurdle_add_tests(walking
   SOURCES

@@ -11,7 +11,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common filters search kdtree sample_co
 add_executable(hurdle_bench_perception bench_perception.cpp)
 target_include_directories(hurdle_bench_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(hurdle_bench_perception PRIVATE HURDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(hurdle_bench_perception PRIVATE hurdle::perception benchmark::benchmark ${PCL_LIBRARIES})
+target_link_libraries(hurdle_bench_perception PRIVATE hurdle::perception hurdle::datasets benchmark::benchmark ${PCL_LIBRARIES})
 
 add_executable(hurdle_bench_walking bench_walking.cpp bench_walking_cycle.cpp)
 target_link_libraries(hurdle_bench_walking PRIVATE hurdle::walking benchmark::benchmark)
