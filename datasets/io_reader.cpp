@@ -1,4 +1,5 @@
 // FrameReader and read_frames(): whatever input, one frame at a time.
+#include <fstream>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
