@@ -1,0 +1,58 @@
+#include "tools/cli_util.hpp"
+
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
+
+namespace hurdle::tools {
+
+void progress_bar_of(int done, int total, const char* unit) {
+  const int width = 40;
+  const int filled = total > 0 ? done * width / total : width;
+  std::fprintf(stderr, "\r[%.*s%*s] %d/%d %s", filled,
+               "========================================", width - filled, "", done, total, unit);
+  if (done == total) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+void progress_bar(int done, int total) { progress_bar_of(done, total, "frames"); }
+
+std::pair<int, int> parse_shard(const std::string& s) {
+  const auto slash = s.find('/');
+  try {
+    if (slash != std::string::npos) {
+      std::size_t a = 0, b = 0;
+      const int k = std::stoi(s.substr(0, slash), &a);
+      const int n = std::stoi(s.substr(slash + 1), &b);
+      if (a == slash && b == s.size() - slash - 1 && n >= 1 && k >= 0 && k < n) return {k, n};
+    }
+  } catch (const std::exception&) {
+  }
+  throw std::invalid_argument("eval: --shard '" + s + "': expected K/N with 0 <= K < N, e.g. 0/4");
+}
+
+unsigned parse_seed(const std::string& digits, const std::string& name) {
+  if (digits.empty() || digits.size() > 9 ||
+      digits.find_first_not_of("0123456789") != std::string::npos) {
+    throw std::invalid_argument("scene '" + name +
+                                "': expected eval:SEED with a non-negative "
+                                "integer seed");
+  }
+  return static_cast<unsigned>(std::stoul(digits));
+}
+
+void run_command(const std::function<int()>& body) {
+  int code = 1;
+  try {
+    code = body();
+  } catch (const std::exception& e) {
+    std::cerr << "hurdle: " << e.what() << "\n";
+    code = 1;
+  }
+  throw CLI::RuntimeError(code);
+}
+
+}  // namespace hurdle::tools

@@ -1,0 +1,29 @@
+#pragma once
+
+// Helpers shared by the hurdle tool's subcommands (cmd_*.cpp).
+
+#include <functional>
+#include <string>
+#include <utility>
+
+namespace hurdle::tools {
+
+/// A one-line progress bar on stderr: `done` of `total` `unit`s; ends the line at done == total.
+void progress_bar_of(int done, int total, const char* unit);
+
+/// progress_bar_of(done, total, "frames").
+void progress_bar(int done, int total);
+
+/// Parses "K/N" with 0 <= K < N; throws std::invalid_argument naming --shard otherwise.
+std::pair<int, int> parse_shard(const std::string& s);
+
+/// The seed of a scene name "eval:SEED" (`digits` is what follows "eval:", `name` the whole
+/// name for the message); throws std::invalid_argument unless it is 1 to 9 decimal digits.
+unsigned parse_seed(const std::string& digits, const std::string& name);
+
+/// Runs a subcommand's body from its CLI11 callback and ends parsing with CLI::RuntimeError
+/// carrying its exit code, which CLI::App::exit returns without printing. An exception from
+/// `body` is printed as "hurdle: <what>" on stderr, exit code 1.
+[[noreturn]] void run_command(const std::function<int()>& body);
+
+}  // namespace hurdle::tools
