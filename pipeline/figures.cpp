@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 #include <vector>
 
 #include "geometry/bounding_box.hpp"
+#include "pipeline/ground_truth.hpp"
 
 namespace hurdle::pipeline {
 
@@ -205,6 +207,75 @@ void write_walk_figures(const WalkLog& log, const std::string& dir) {
     }
   }
   check_written((std::filesystem::path(dir) / "fig4.png").string());
+}
+
+void write_clearance_figure(const WalkLog& log, const GroundTruthReport& truth,
+                            const std::string& dir) {
+  if (log.samples.empty()) throw std::invalid_argument("write_clearance_figure: the walk is empty");
+  if (truth.clearance_m.size() != log.samples.size() ||
+      truth.floor_clearance_m.size() != log.samples.size()) {
+    throw std::invalid_argument("write_clearance_figure: expected the ground truth of this walk (" +
+                                std::to_string(log.samples.size()) + " cycles), got " +
+                                std::to_string(truth.clearance_m.size()) + " cycles");
+  }
+  const std::string path = (std::filesystem::path(dir) / "clearance.png").string();
+  const std::size_t n = log.samples.size();
+  // In cm; the sentinels (nothing within the ground truth's reach, no obstacle SSVs) are gaps.
+  std::vector<PLFLT> t(n), gt(n), ssv(n), floor(n);
+  double lo = 0.0, hi = 5.0;
+  auto cm = [](double v) { return std::isfinite(v) && std::abs(v) < 1e8 ? 100.0 * v : NAN; };
+  for (std::size_t k = 0; k < n; ++k) {
+    t[k] = log.samples[k].t;
+    gt[k] = cm(truth.clearance_m[k]);
+    ssv[k] = log.obstacle_models.empty() ? NAN : cm(log.samples[k].min_obstacle_distance);
+    floor[k] = cm(truth.floor_clearance_m[k]);
+    for (const double v : {gt[k], ssv[k], floor[k]}) {
+      if (!std::isnan(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+  }
+  hi = std::min(hi, 40.0);  // far away the curves leave the picture: the interest is near 0
+  const double pad = 0.05 * (hi - lo);
+  {
+    Plot p(path, 1200, 560);
+    p.pls.col0(kBlack);
+    p.pls.env(t.front(), t.back(), lo - pad, hi + pad, 0, 0);
+    p.pls.lab("t [s]", "clearance [cm]",
+              "Clearance over the walk: true (robot solids to the scene's meshes), SSV model, floor");
+    p.line({t.front(), t.back()}, {0.0, 0.0}, kRed, 2);
+    // One polyline per run of finite values.
+    auto curve = [&](const std::vector<PLFLT>& v, Colour c, int style) {
+      std::vector<PLFLT> x, y;
+      for (std::size_t k = 0; k <= n; ++k) {
+        if (k < n && !std::isnan(v[k])) {
+          x.push_back(t[k]);
+          y.push_back(v[k]);
+        } else {
+          p.line(x, y, c, style);
+          x.clear();
+          y.clear();
+        }
+      }
+    };
+    curve(floor, kGrey, 2);
+    curve(ssv, kOrange, 2);
+    curve(gt, kBlue, 1);
+    p.key(0.50, 0.92, "true clearance (robot solids to true meshes)", kBlue, 1);
+    p.key(0.50, 0.85, "SSV clearance (collision model to obstacle SSVs)", kOrange, 2);
+    p.key(0.50, 0.78, "floor clearance of the swing solids", kGrey, 2);
+    if (truth.min_clearance_m < 1e8 && truth.closest.t >= t.front()) {
+      PLFLT x = truth.closest.t, y = 100.0 * truth.min_clearance_m;
+      p.pls.col0(kRed);
+      p.pls.poin(1, &x, &y, 4);
+      char text[160];
+      std::snprintf(text, sizeof text, "  min %.1f cm at t = %.2f s (%s)", y, x,
+                    truth.closest.link.c_str());
+      p.pls.ptex(x, y + 0.04 * (hi - lo), 1.0, 0.0, 0.0, text);
+    }
+  }
+  check_written(path);
 }
 
 void write_outcome_plot(const std::vector<OutcomePoint>& points, const std::string& path,

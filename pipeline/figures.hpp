@@ -13,9 +13,19 @@
 
 namespace hurdle::pipeline {
 
+struct GroundTruthReport;
+
 /// Writes fig3.png and fig4.png into `dir` (which must exist). Throws std::runtime_error naming
 /// the file when it cannot be written, std::invalid_argument for an empty walk.
 void write_walk_figures(const walking::WalkLog& log, const std::string& dir);
+
+/// Writes clearance.png into `dir` (which must exist): over time, the true clearance between the
+/// robot's solids and the scene's meshes (`truth`, check_ground_truth of `log`), the collision
+/// model's SSV clearance to the obstacle SSVs, and the floor clearance of the swing solids [cm],
+/// with the least true clearance marked. Throws like write_walk_figures(), and
+/// std::invalid_argument when `truth` is not of `log` (another cycle count).
+void write_clearance_figure(const walking::WalkLog& log, const GroundTruthReport& truth,
+                            const std::string& dir);
 
 /// One scene of an evaluation in the outcome plot.
 struct OutcomePoint {

@@ -68,5 +68,6 @@ hurdle_add_tests(pipeline
     pipeline/pipeline_test.cpp
     pipeline/evaluation_test.cpp
     pipeline/ground_truth_test.cpp
-  LIBS opencv_core opencv_imgcodecs opencv_imgproc)
+    pipeline/report_html_test.cpp
+  LIBS opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 add_subdirectory(fuzz)
