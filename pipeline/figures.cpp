@@ -240,10 +240,12 @@ void write_clearance_figure(const WalkLog& log, const GroundTruthReport& truth,
   const double pad = 0.05 * (hi - lo);
   {
     Plot p(path, 1200, 560);
+    p.pls.schr(0.0, 0.8);
     p.pls.col0(kBlack);
-    p.pls.env(t.front(), t.back(), lo - pad, hi + pad, 0, 0);
-    p.pls.lab("t [s]", "clearance [cm]",
-              "Clearance over the walk: true (robot solids to the scene's meshes), SSV model, floor");
+    // The top quarter is kept free for the legend.
+    p.pls.env(t.front(), t.back(), lo - pad, hi + pad + 0.36 * (hi - lo), 0, 0);
+    p.pls.lab("t [s]", "clearance [cm] (cut at 40 cm)",
+              "Clearance between the robot and the obstacles over the walk");
     p.line({t.front(), t.back()}, {0.0, 0.0}, kRed, 2);
     // One polyline per run of finite values.
     auto curve = [&](const std::vector<PLFLT>& v, Colour c, int style) {
@@ -262,17 +264,23 @@ void write_clearance_figure(const WalkLog& log, const GroundTruthReport& truth,
     curve(floor, kGrey, 2);
     curve(ssv, kOrange, 2);
     curve(gt, kBlue, 1);
-    p.key(0.50, 0.92, "true clearance (robot solids to true meshes)", kBlue, 1);
-    p.key(0.50, 0.85, "SSV clearance (collision model to obstacle SSVs)", kOrange, 2);
-    p.key(0.50, 0.78, "floor clearance of the swing solids", kGrey, 2);
+    p.key(0.03, 0.94, "true: robot solids to the true meshes", kBlue, 1);
+    p.key(0.03, 0.88, "SSV: collision model to the obstacle SSVs", kOrange, 2);
+    p.key(0.03, 0.82, "floor: lowest swing solid", kGrey, 2);
     if (truth.min_clearance_m < 1e8 && truth.closest.t >= t.front()) {
       PLFLT x = truth.closest.t, y = 100.0 * truth.min_clearance_m;
       p.pls.col0(kRed);
       p.pls.poin(1, &x, &y, 4);
       char text[160];
-      std::snprintf(text, sizeof text, "  min %.1f cm at t = %.2f s (%s)", y, x,
+      std::snprintf(text, sizeof text, "least true clearance %.1f cm at t = %.2f s (%s)", y, x,
                     truth.closest.link.c_str());
-      p.pls.ptex(x, y + 0.04 * (hi - lo), 1.0, 0.0, 0.0, text);
+      // Named in the legend, where it overlaps no curve.
+      PLFLT xmin, xmax, ymin, ymax;
+      p.pls.gvpw(xmin, xmax, ymin, ymax);
+      PLFLT kx = xmin + 0.055 * (xmax - xmin), ky = ymin + 0.76 * (ymax - ymin);
+      p.pls.poin(1, &kx, &ky, 4);
+      p.pls.col0(kBlack);
+      p.pls.ptex(xmin + 0.09 * (xmax - xmin), ky, 1.0, 0.0, 0.0, text);
     }
   }
   check_written(path);

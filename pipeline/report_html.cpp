@@ -180,9 +180,9 @@ ReportContent from_walk(const datasets::Scene& scene, const walking::RobotModel&
 
   // Plot series: the clearances' least value over each interval (a short dip stays visible),
   // the soles' heights at its first cycle.
-  ReportSeries truth_series{"true clearance (robot solids to true meshes)", "#1f5fbf", false, {}};
-  ReportSeries ssv_series{"SSV clearance (collision model to obstacle SSVs)", "#e07b00", true, {}};
-  ReportSeries floor_series{"floor clearance of the swing solids", "#777777", true, {}};
+  ReportSeries truth_series{"true: robot solids to the true meshes", "#1f5fbf", false, {}};
+  ReportSeries ssv_series{"SSV: collision model to the obstacle SSVs", "#e07b00", true, {}};
+  ReportSeries floor_series{"floor: lowest swing solid", "#777777", true, {}};
   std::array<ReportSeries, 2> sole{ReportSeries{"left sole, walked", "#2ca02c", false, {}},
                                    ReportSeries{"right sole, walked", "#222222", false, {}}};
   std::array<ReportSeries, 2> ideal{ReportSeries{"left sole, ideal (w0)", "#2ca02c", true, {}},
@@ -248,7 +248,9 @@ ReportContent from_walk(const datasets::Scene& scene, const walking::RobotModel&
                      fixed(100.0 * r.max_lateral_shift_m[1], 1, "cm"));
   s.emplace_back("max task error", fixed(1000.0 * r.max_task_error_m, 2, "mm"));
   s.emplace_back("min self distance", fixed(100.0 * r.min_self_distance_m, 1, "cm"));
-  s.emplace_back("min ZMP margin (achieved)", fixed(100.0 * r.min_achieved_zmp_margin_m, 1, "cm"));
+  s.emplace_back("min ZMP margin planned / achieved",
+                 fixed(100.0 * r.min_zmp_margin_m, 1, "") + " / " +
+                     fixed(100.0 * r.min_achieved_zmp_margin_m, 1, "cm"));
   s.emplace_back("control cycle (median / max)",
                  fixed(r.cycle_time_us, 0, "") + " / " + fixed(r.cycle_time_max_us, 0, "us"));
   for (const walking::ObstaclePlan& op : log.obstacles) {
@@ -364,7 +366,7 @@ void write_report_html(const ReportContent& c, const std::string& path) {
     }
     if (best < v.size() && std::abs(v[best]) < 1e8) {
       d["clearance_mark"] = {c.series_t[best], v[best],
-                             "min " + fixed(100.0 * v[best], 1, "cm") + " at t = " +
+                             "least " + fixed(100.0 * v[best], 1, "cm") + " at t = " +
                                  fixed(c.series_t[best], 2, "s")};
       d["initial_t"] = c.series_t[best];
     }

@@ -123,9 +123,21 @@ TEST(ReportHtml, FromWalkHoldsTheWalkAtTheFrameRateAndItsLeastClearance) {
                std::invalid_argument);
 }
 
+bool under_ci() {
+  const char* ci = std::getenv("CI");
+  return ci && std::string(ci) == "true";
+}
+
+// A build without three.js (cmake warned) writes pages without the 3D view.
+#define REQUIRE_3D_VIEW()                                                                    \
+  if (!report_has_3d_view()) {                                                               \
+    if (under_ci()) FAIL() << "this build has no three.js: run scripts/install-deps.sh";     \
+    GTEST_SKIP() << "this build has no three.js (run scripts/install-deps.sh, then cmake): " \
+                    "the 3D view's checks are skipped";                                      \
+  }
+
 TEST(ReportHtml, ThePageIsOneFileThatFetchesNothing) {
-  ASSERT_TRUE(report_has_3d_view())
-      << "this build has no three.js: run scripts/install-deps.sh, then cmake again";
+  REQUIRE_3D_VIEW();
   const std::string html = read_text(report_path());
   // Nothing is loaded from elsewhere: no src/href attributes, no stylesheet links, no imports.
   EXPECT_EQ(html.find(" src="), std::string::npos);
@@ -175,12 +187,8 @@ std::string chromium_path() {
   return "";
 }
 
-bool under_ci() {
-  const char* ci = std::getenv("CI");
-  return ci && std::string(ci) == "true";
-}
-
 #define REQUIRE_CHROMIUM()                                                                  \
+  REQUIRE_3D_VIEW();                                                                        \
   const std::string chromium = chromium_path();                                             \
   if (chromium.empty()) {                                                                   \
     if (under_ci()) FAIL() << "chromium is not installed: run scripts/install-deps.sh";     \
