@@ -114,7 +114,8 @@ void ReportOptions::validate() const {
   }
   for (const Eigen::Vector3d& p : perceived_points_W) {
     if (!p.allFinite()) {
-      throw std::invalid_argument("ReportOptions: expected finite perceived_points_W, got NaN or inf");
+      throw std::invalid_argument(
+          "ReportOptions: expected finite perceived_points_W, got NaN or inf");
     }
   }
 }
@@ -202,7 +203,8 @@ ReportContent from_walk(const datasets::Scene& scene, const walking::RobotModel&
     ssv_series.values.push_back(ssv);
     floor_series.values.push_back(fl);
     for (int f = 0; f < 2; ++f) {
-      const Eigen::Vector3d p = log.samples[first].achieved.X_WF[static_cast<std::size_t>(f)].translation();
+      const Eigen::Vector3d p =
+          log.samples[first].achieved.X_WF[static_cast<std::size_t>(f)].translation();
       sole[static_cast<std::size_t>(f)].values.push_back(p.z());
       ideal[static_cast<std::size_t>(f)].values.push_back(
           log.samples[first].ideal.X_WF[static_cast<std::size_t>(f)].translation().z());
@@ -212,10 +214,12 @@ ReportContent from_walk(const datasets::Scene& scene, const walking::RobotModel&
   // The floor drawn: a metre beyond the feet's paths and the obstacles, at least 3 m either way.
   double extent = 3.0;
   for (const auto& path : c.foot_paths_W) {
-    for (const Eigen::Vector3d& p : path) extent = std::max(extent, p.head<2>().cwiseAbs().maxCoeff() + 1.0);
+    for (const Eigen::Vector3d& p : path)
+      extent = std::max(extent, p.head<2>().cwiseAbs().maxCoeff() + 1.0);
   }
   for (const ReportMesh& m : c.obstacle_meshes) {
-    for (const Eigen::Vector3d& p : m.mesh_W.vertices) extent = std::max(extent, p.head<2>().cwiseAbs().maxCoeff() + 1.0);
+    for (const Eigen::Vector3d& p : m.mesh_W.vertices)
+      extent = std::max(extent, p.head<2>().cwiseAbs().maxCoeff() + 1.0);
   }
   c.floor_half_extent = std::ceil(std::min(extent, scene.floor_half_extent));
   if (has_obstacles) {
@@ -229,20 +233,24 @@ ReportContent from_walk(const datasets::Scene& scene, const walking::RobotModel&
   use_ground_truth(*truth, r);
   auto& s = c.summary;
   s.emplace_back("walk", r.completed ? "completed" : "STOPPED: " + r.stop_reason);
-  s.emplace_back("footsteps, duration", std::to_string(r.steps) + ", " + fixed(r.duration_s, 2, "s"));
+  s.emplace_back("footsteps, duration",
+                 std::to_string(r.steps) + ", " + fixed(r.duration_s, 2, "s"));
   if (!r.reached_goal) s.emplace_back("stopped before the goal", r.ssta_stop_reason);
   if (has_obstacles) {
-    s.emplace_back("min true clearance", fixed(100.0 * r.min_clearance_m, 1, "cm") +
-                                             (r.closest_link.empty() ? "" : " (" + r.closest_link +
-                                              ", t = " + fixed(r.closest_t, 2, "s") + ")"));
+    s.emplace_back("min true clearance",
+                   fixed(100.0 * r.min_clearance_m, 1, "cm") +
+                       (r.closest_link.empty()
+                            ? ""
+                            : " (" + r.closest_link + ", t = " + fixed(r.closest_t, 2, "s") + ")"));
     s.emplace_back("min SSV clearance", fixed(100.0 * r.ssv_min_clearance_m, 1, "cm"));
   }
   s.emplace_back("collisions (contact cycles)",
                  std::to_string(r.collisions) + " (" + std::to_string(r.contact_cycles) + ")");
-  s.emplace_back("min floor clearance, swing solids", fixed(100.0 * r.min_floor_clearance_m, 2, "cm"));
-  s.emplace_back("max sole height left / right", fixed(100.0 * r.max_swing_height_m[0], 1, "") +
-                                                     " / " +
-                                                     fixed(100.0 * r.max_swing_height_m[1], 1, "cm"));
+  s.emplace_back("min floor clearance, swing solids",
+                 fixed(100.0 * r.min_floor_clearance_m, 2, "cm"));
+  s.emplace_back("max sole height left / right",
+                 fixed(100.0 * r.max_swing_height_m[0], 1, "") + " / " +
+                     fixed(100.0 * r.max_swing_height_m[1], 1, "cm"));
   s.emplace_back("max lateral shift left / right",
                  fixed(100.0 * r.max_lateral_shift_m[0], 1, "") + " / " +
                      fixed(100.0 * r.max_lateral_shift_m[1], 1, "cm"));
@@ -323,7 +331,8 @@ void write_report_html(const ReportContent& c, const std::string& path) {
                         {"p", {pq[0], pq[1], pq[2]}},
                         {"q", {pq[3], pq[4], pq[5], pq[6]}}});
     }
-    segments.push_back({{"name", s.name}, {"ssvs", std::move(ssvs)}, {"solids", std::move(solids)}});
+    segments.push_back(
+        {{"name", s.name}, {"ssvs", std::move(ssvs)}, {"solids", std::move(solids)}});
   }
   d["segments"] = std::move(segments);
 
@@ -366,8 +375,8 @@ void write_report_html(const ReportContent& c, const std::string& path) {
     }
     if (best < v.size() && std::abs(v[best]) < 1e8) {
       d["clearance_mark"] = {c.series_t[best], v[best],
-                             "least " + fixed(100.0 * v[best], 1, "cm") + " at t = " +
-                                 fixed(c.series_t[best], 2, "s")};
+                             "least " + fixed(100.0 * v[best], 1, "cm") +
+                                 " at t = " + fixed(c.series_t[best], 2, "s")};
       d["initial_t"] = c.series_t[best];
     }
   }

@@ -60,7 +60,7 @@ struct ReportSeries {
 /// Everything the page shows. Frames: W (z up, x the walking direction); lengths in m, times in s.
 struct ReportContent {
   std::string title = "hurdle walk";
-  std::string subtitle;  ///< one line under the title, e.g. the scene and the avoidance
+  std::string subtitle;            ///< one line under the title, e.g. the scene and the avoidance
   double floor_half_extent = 3.0;  ///< half the side of the floor square drawn [m]
   std::vector<ReportMesh> obstacle_meshes;
   std::vector<walking::Obstacle> obstacles;            ///< SSVs walked among (W)

@@ -14,13 +14,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <regex>
 #include <set>
 #include <string>
 
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <unistd.h>
 
 #include "pipeline/figures.hpp"
 #include "pipeline/ground_truth.hpp"
@@ -58,7 +59,8 @@ const GroundTruthReport& truth() {
 }
 
 fs::path out_dir() {
-  const fs::path d = fs::temp_directory_path() / ("hurdle_report_test_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("hurdle_report_test_" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
 }
@@ -68,13 +70,37 @@ std::string read_text(const fs::path& p) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-// Writes exp1's report once; its path.
+// A stand-in for a perceived cloud: 3000 seeded points on the true box's surface (uniform over
+// its triangles' vertices' convex combinations), 1 cm of noise.
+std::vector<Eigen::Vector3d> cloud_on_the_box() {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  const geometry::TriangleMesh m = exp1().obstacles.front().mesh_W(0.0);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 3000; ++i) {
+    const auto& t = m.triangles[static_cast<std::size_t>(i) % m.triangles.size()];
+    double a = u(rng), b = u(rng);
+    if (a + b > 1.0) a = 1.0 - a, b = 1.0 - b;
+    const auto& v = m.vertices;
+    points.push_back(v[static_cast<std::size_t>(t[0])] +
+                     a * (v[static_cast<std::size_t>(t[1])] - v[static_cast<std::size_t>(t[0])]) +
+                     b * (v[static_cast<std::size_t>(t[2])] - v[static_cast<std::size_t>(t[0])]) +
+                     Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  }
+  return points;
+}
+
+// Writes exp1's report once (with the enclosing models as "perceived" SSVs and a cloud on the
+// box, so that every layer of the page is drawn); its path.
 const fs::path& report_path() {
   static const fs::path p = [] {
     ReportOptions o;
     o.truth = &truth();
     o.title = "hurdle walk: scene exp1";
     o.subtitle = "report_html_test";
+    o.perceived_obstacles = obstacle_models(exp1(), 0.0, ObstacleModelKind::kEnclosing);
+    o.perceived_points_W = cloud_on_the_box();
     const fs::path path = out_dir() / "report.html";
     write_report_html(from_walk(exp1(), lola(), lola_collision(), walk(), o), path.string());
     return path;
@@ -150,6 +176,8 @@ TEST(ReportHtml, ThePageIsOneFileThatFetchesNothing) {
   EXPECT_EQ(d["segments"].size(), lola_collision().segments.size());
   EXPECT_EQ(d["frames"]["poses"].size(), 7 * d["segments"].size() * d["frames"]["t"].size());
   EXPECT_EQ(d["meshes"].size(), 1u);
+  EXPECT_EQ(d["cloud"].size(), 3u * 3000u);
+  EXPECT_EQ(d["perceived"].size(), 1u);
   std::printf("report.html: %.0f kB, %zu frames\n", static_cast<double>(html.size()) / 1024.0,
               d["frames"]["t"].size());
   EXPECT_LT(html.size(), 6u << 20) << "the page should stay small";
@@ -203,9 +231,10 @@ int run_chromium(const std::string& chromium, const fs::path& page, const std::s
   const std::string cmd = "timeout 120 " + chromium +
                           " --headless --no-sandbox --disable-gpu --use-angle=swiftshader"
                           " --enable-unsafe-swiftshader --no-first-run --disable-extensions"
-                          " --user-data-dir=" + profile.string() +
-                          " --window-size=1200,900 --hide-scrollbars " + what + " file://" +
-                          page.string() + " > " + out.string() + " 2> " + out.string() + ".log";
+                          " --user-data-dir=" +
+                          profile.string() + " --window-size=1200,900 --hide-scrollbars " + what +
+                          " file://" + page.string() + " > " + out.string() + " 2> " +
+                          out.string() + ".log";
   return std::system(cmd.c_str());
 }
 
@@ -241,10 +270,13 @@ SelfTest self_test(const std::string& chromium, const fs::path& page) {
 
 // What a person would call a working page: loaded, no errors, a 3D view with content.
 testing::AssertionResult page_works(const SelfTest& s) {
-  if (s.state != "done") return testing::AssertionFailure() << "page state '" << s.state << "' (errors: " << s.errors_text << ")";
+  if (s.state != "done")
+    return testing::AssertionFailure()
+           << "page state '" << s.state << "' (errors: " << s.errors_text << ")";
   if (s.errors != 0) return testing::AssertionFailure() << s.errors << " errors: " << s.errors_text;
   if (s.view != "webgl") return testing::AssertionFailure() << "no WebGL view ('" << s.view << "')";
-  if (s.colours < 50) return testing::AssertionFailure() << "3D view blank: " << s.colours << " colours";
+  if (s.colours < 50)
+    return testing::AssertionFailure() << "3D view blank: " << s.colours << " colours";
   return testing::AssertionSuccess() << s.colours << " colours, no errors";
 }
 
@@ -289,8 +321,8 @@ TEST(ReportHtmlBrowser, TheCheckRejectsABrokenPageAndABlankView) {
     return p;
   };
   // A script error: the page's code calls something that does not exist.
-  const SelfTest broken =
-      self_test(chromium, variant("broken.html", "new THREE.WebGLRenderer(", "new THREE.NoSuchRenderer("));
+  const SelfTest broken = self_test(
+      chromium, variant("broken.html", "new THREE.WebGLRenderer(", "new THREE.NoSuchRenderer("));
   EXPECT_FALSE(page_works(broken));
   EXPECT_GE(broken.errors, 1);
   // A view that never draws the scene.
