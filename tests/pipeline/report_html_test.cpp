@@ -248,7 +248,10 @@ SelfTest self_test(const std::string& chromium, const fs::path& page) {
   const fs::path dom = page.string() + ".dom.html";
   const int rc = run_chromium(chromium, page, "--dump-dom", dom);
   EXPECT_EQ(rc, 0) << "chromium failed: " << read_text(dom.string() + ".log");
-  const std::string text = read_text(dom);
+  // The element alone (std::regex recurses per character: keep its input short).
+  const std::string dump = read_text(dom);
+  const std::size_t at = dump.find("<div id=\"selftest\"");
+  const std::string text = at == std::string::npos ? "" : dump.substr(at, 4000);
   SelfTest s;
   std::smatch m;
   const std::regex element("<div id=\"selftest\"([^>]*)>([^<]*)</div>");
