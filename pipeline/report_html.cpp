@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <limits>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -19,8 +18,6 @@ namespace hurdle::pipeline {
 namespace {
 
 using nlohmann::json;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Millimetres are enough for a picture and keep the page small.
 double mm(double x) { return std::round(x * 1000.0) / 1000.0; }
