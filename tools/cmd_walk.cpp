@@ -15,6 +15,7 @@
 #include "pipeline/figures.hpp"
 #include "pipeline/ground_truth.hpp"
 #include "pipeline/obstacle_models.hpp"
+#include "pipeline/report_html.hpp"
 #include "tools/cli_util.hpp"
 #include "tools/commands.hpp"
 #include "walking/walk.hpp"
@@ -120,8 +121,21 @@ int run(const WalkArgs& a) {
   if (!a.out.empty()) {
     w::write_walk(log, model, a.out);
     pipeline::write_walk_figures(log, a.out);
-    std::printf("wrote %s/trajectories.csv, joints.csv, report.json, fig3.png, fig4.png\n",
-                a.out.c_str());
+    pipeline::write_clearance_figure(log, truth, a.out);
+    pipeline::ReportOptions report;
+    report.truth = &truth;
+    report.title = "hurdle walk: scene " + a.scene;
+    char subtitle[256];
+    std::snprintf(subtitle, sizeof subtitle,
+                  "avoidance %s, step length %.2f m, step time %.2f s; obstacle SSVs: the seed's "
+                  "models where it has them, else enclosing ones; clearance from the ground truth",
+                  a.avoidance.c_str(), a.step_length, a.step_time);
+    report.subtitle = subtitle;
+    pipeline::write_report_html(pipeline::from_walk(scene, model, collision, log, report),
+                                a.out + "/report.html");
+    std::printf("wrote %s/trajectories.csv, joints.csv, report.json, fig3.png, fig4.png, "
+                "clearance.png, report.html%s\n",
+                a.out.c_str(), pipeline::report_has_3d_view() ? "" : " (without 3D view: see cmake)");
   }
   return r.completed ? 0 : 2;
 }
@@ -148,7 +162,8 @@ void add_walk_command(CLI::App& app) {
       ->check(CLI::IsMember({"none", "ssta", "rca", "both"}))
       ->capture_default_str();
   cmd->add_option("--out", args->out,
-                  "Write trajectories.csv, joints.csv and report.json into this folder");
+                  "Write trajectories.csv, joints.csv, report.json, fig3.png, fig4.png, clearance.png and "
+                  "report.html into this folder");
   cmd->add_option("--model", args->model, "Folder with lola.urdf and lola_collision.json")
       ->capture_default_str();
   cmd->callback([args] { run_command([&] { return run(*args); }); });
