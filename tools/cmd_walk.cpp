@@ -127,7 +127,7 @@ int run(const WalkArgs& a) {
     report.title = "hurdle walk: scene " + a.scene;
     char subtitle[256];
     std::snprintf(subtitle, sizeof subtitle,
-                  "avoidance %s, step length %.2f m, step time %.2f s; obstacle SSVs: the seed's "
+                  "avoidance %s, step length %.2f m, step time %.2f s; obstacle SSVs: the paper's "
                   "models where it has them, else enclosing ones; clearance from the ground truth",
                   a.avoidance.c_str(), a.step_length, a.step_time);
     report.subtitle = subtitle;
