@@ -61,11 +61,13 @@ hurdle_add_tests(walking
     walking/support_polygon_test.cpp
     walking/swing_trajectory_test.cpp
     walking/walking_pattern_test.cpp
-    walking/avoidance_test.cpp)
+    walking/avoidance_test.cpp
+    walking/online_walk_test.cpp)
 
 hurdle_add_tests(pipeline
   SOURCES
     pipeline/pipeline_test.cpp
     pipeline/evaluation_test.cpp
     pipeline/ground_truth_test.cpp
+    pipeline/closed_loop_test.cpp
   LIBS opencv_core opencv_imgcodecs opencv_imgproc)

@@ -15,6 +15,7 @@ hurdle_add_module(walking
   swing_trajectory.cpp
   walking_pattern.cpp
   walk.cpp
+  online_walk.cpp
 )
 target_link_libraries(hurdle_walking
   PUBLIC hurdle::geometry Eigen3::Eigen

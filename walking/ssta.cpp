@@ -85,18 +85,39 @@ void SstaOptions::validate() const {
 SstaPlan plan_ssta(double start_x, double distance, double step_length,
                    std::span<const Obstacle> obstacles, const StepLimits& limits,
                    const SstaOptions& options) {
+  geometry::check_in_range("plan_ssta", "start_x [m]", start_x, -1e4, 1e4);
+  geometry::check_in_range("plan_ssta", "distance [m]", distance, 0.0, 1e4);
+  limits.validate();
+  const double half_w = 0.5 * limits.nominal_step_width;
+  SstaStart start;
+  start.feet = {FootPose{start_x, half_w, 0.0}, FootPose{start_x, -half_w, 0.0}};
+  start.next = Side::kRight;
+  return plan_ssta(start, start_x + distance, step_length, obstacles, limits, options);
+}
+
+SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
+                   std::span<const Obstacle> obstacles, const StepLimits& limits,
+                   const SstaOptions& options) {
   const auto clock_start = std::chrono::steady_clock::now();
   limits.validate();
   options.validate();
-  geometry::check_in_range("plan_ssta", "start_x [m]", start_x, -1e4, 1e4);
-  geometry::check_in_range("plan_ssta", "distance [m]", distance, 0.0, 1e4);
+  geometry::check_in_range("plan_ssta", "start margin_slack [m]", start.margin_slack, 0.0,
+                           options.safety_margin);
+  for (const FootPose& f : start.feet) {
+    geometry::check_in_range("plan_ssta", "start foot x [m]", f.x, -1e4, 1e4);
+    geometry::check_in_range("plan_ssta", "start foot y [m]", f.y, -1e4, 1e4);
+  }
+  // The lead foot sets where the walk continues (the trailing foot steps past it); the trailing
+  // foot, which obstacles behind the robot are.
+  const double start_x = std::max(start.feet[0].x, start.feet[1].x);
+  const double trail_x = std::min(start.feet[0].x, start.feet[1].x);
+  geometry::check_in_range("plan_ssta", "goal x [m]", goal, start_x, 1e4);
   geometry::check_in_range("plan_ssta", "step_length [m]", step_length, 0.01,
                            limits.max_step_length);
   const double fl = limits.foot_length, fw = limits.foot_width;
   const double m = options.safety_margin, lm = options.lateral_margin;
   const double half_w = 0.5 * limits.nominal_step_width;
   const std::array<double, 2> foot_y{half_w, -half_w};  // Side order
-  const double goal = start_x + distance;
 
   const auto lean_margin = [&](double top) {
     return options.shank_lean * std::max(0.0, top - options.lean_height);
@@ -111,7 +132,7 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
     }
     Footprint f = footprint(geometry::gravity_aligned_box(o.ssvs_W));
     const double corridor = half_w + 0.5 * fw + lm;
-    const bool in_path = f.y1 > -corridor && f.y0 < corridor && f.x1 > start_x - 0.5 * fl &&
+    const bool in_path = f.y1 > -corridor && f.y0 < corridor && f.x1 > trail_x - 0.5 * fl &&
                          f.x0 < goal + 0.5 * fl + m && f.top > 0.0;
     if (!in_path) continue;
     f.ids = {o.id};
@@ -162,7 +183,7 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
     }
     const double height = g.top, width = g.y1 - g.y0, depth = g.x1 - g.x0;
     op.over_height = height + options.over_clearance;
-    if (g.x0 < start_x + 0.5 * fl + m) {
+    if (g.x0 < start_x + 0.5 * fl + m - start.margin_slack) {
       op.decision = ObstacleDecision::kTooLarge;
       op.reason = "within the safety margin of the starting feet";
     } else if (overlapping == 1 && std::abs(op.shift[overlaps[0] ? 0 : 1]) <=
@@ -233,8 +254,9 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
   }
   // Footsteps. Feet side by side at x_path; the next swing foot alternates, right first.
   double x_path = start_x;
-  std::array<FootPose, 2> feet{FootPose{start_x, foot_y[0], 0.0}, FootPose{start_x, foot_y[1], 0.0}};
-  Side next = Side::kRight;
+  std::array<FootPose, 2> feet = start.feet;
+  Side next = start.next;
+  const auto staggered = [&] { return std::abs(feet[0].x - feet[1].x) > 1e-9; };
   // The foothold of foot f at x: shifted beside a step-beside obstacle it would stand on.
   auto foothold = [&](int f, double x) {
     FootPose p{x, foot_y[f], 0.0};
@@ -283,7 +305,13 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
   // Walks from feet side by side at x_path to feet side by side at x_to.
   auto approach = [&](double x_to) {
     const double span = x_to - x_path;
-    if (span < 1e-3) return;
+    if (span < 1e-3) {
+      // Staggered (as committed footsteps left them): the trailing foot closes.
+      if (staggered()) {
+        push(next, foothold(index(next), x_path), limits.step_height, limits.step_time, {});
+      }
+      return;
+    }
     const int n = static_cast<int>(std::ceil(span / step_length - 1e-9));
     const double l = span / n;
     for (int k = 1; k <= n; ++k) {
@@ -341,6 +369,7 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
     // Nothing to walk: a closing step in place keeps the walk well formed.
     push(next, feet[index(next)], limits.step_height, limits.step_time, {});
   }
+  (void)staggered;
 
   // Every footstep within the limits (a step over an obstacle may be longer and higher).
   StepLimits over = limits;
@@ -350,7 +379,7 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
   over.max_step_time = std::max(limits.max_step_time, options.overcome_step_time);
   over.max_step_width = std::max(limits.max_step_width,
                                  limits.nominal_step_width + options.max_beside_shift);
-  std::array<FootPose, 2> at{FootPose{start_x, foot_y[0], 0.0}, FootPose{start_x, foot_y[1], 0.0}};
+  std::array<FootPose, 2> at = start.feet;
   for (std::size_t k = 0; k < plan.footsteps.size(); ++k) {
     const Footstep& s = plan.footsteps[k];
     StepPlanner::check(plan.edits[k].obstacle >= 0 ? over : limits, s, at[index(other(s.swing))],

@@ -100,6 +100,26 @@ SstaPlan plan_ssta(double start_x, double distance, double step_length,
                    std::span<const Obstacle> obstacles, const StepLimits& limits,
                    const SstaOptions& options = {});
 
+/// Where a plan starts: the soles standing side by side or staggered (as committed footsteps
+/// left them, e.g. when OnlineWalk re-plans the future) and the foot that swings next.
+struct SstaStart {
+  std::array<FootPose, 2> feet;  ///< index Side, in W
+  Side next = Side::kRight;
+  /// [m] an obstacle may come this much inside the safety margin of the lead foot before it is
+  /// too large to start from (a re-plan from committed feet placed for a model that has since
+  /// grown a little); 0 for a fresh start.
+  double margin_slack = 0.0;
+};
+
+/// The same plan from `start` to feet side by side at x = goal_x [m]: the walk continues from the
+/// lead foot (staggered feet: the trailing foot, which swings next, steps past it), and an
+/// obstacle within the safety margin of the lead foot (or between the feet) is too large.
+/// With feet side by side at x = s and the right foot next this is plan_ssta(s, goal_x - s, ...).
+/// Throws std::invalid_argument on bad arguments or when a footstep leaves the limits.
+SstaPlan plan_ssta(const SstaStart& start, double goal_x, double step_length,
+                   std::span<const Obstacle> obstacles, const StepLimits& limits,
+                   const SstaOptions& options = {});
+
 /// The footstep's default supporting points changed by `edit` (unchanged for kNone). The ends
 /// stay; z never goes below the lower end.
 SwingSupportPoints adapt_swing(const SwingSupportPoints& points, const SwingEdit& edit,

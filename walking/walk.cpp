@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "geometry/check.hpp"
+#include "walking/walk_internal.hpp"
 
 namespace hurdle::walking {
 
@@ -152,9 +153,10 @@ void plan_pattern(WalkingPatternGenerator& generator, const std::vector<Footstep
   if (generator.samples().empty()) throw std::logic_error("run_walk: the pattern is empty");
 }
 
-std::string generator_joint_name(const RmrcController& c, int j) {
-  return j >= 0 && j < c.model().joint_count() ? c.model().joint(j).name : "?";
-}
+
+}  // namespace
+
+namespace internal {
 
 SwingContext swing_context(const TaskSample& s) {
   SwingContext c;
@@ -165,6 +167,121 @@ SwingContext swing_context(const TaskSample& s) {
   }
   return c;
 }
+
+bool control_cycle(const WalkingPatternGenerator& generator, const TaskSample& s,
+                   RmrcController& controller, const WalkOptions& options, WalkReport& rep,
+                   bool& in_contact, WalkSample& w, RobotState& state) {
+  w = WalkSample{};
+  w.t = s.t;
+  w.ideal = to_task_reference(s);
+  w.zmp_ref = s.zmp_ref;
+  w.zmp = s.zmp;
+  w.double_support = s.double_support;
+  w.step = s.step;
+  w.zmp_margin = signed_distance(generator.support_polygon(s), s.zmp);
+  w.achieved = controller.achieved();  // w(q) at the start of this cycle
+  state = controller.state();          // same size: no allocation after the first
+  const auto t0 = std::chrono::steady_clock::now();
+  w.cycle = controller.step(w.ideal, swing_context(s));
+  w.cycle_time_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  w.modified = controller.modified_reference();
+  // Culled pairs report a lower bound of their distance: the least over all pairs bounds the
+  // clearance from below even when none was evaluated.
+  for (const geometry::PairDistance& p : controller.self_collision().obstacle_pairs) {
+    w.min_obstacle_distance = std::min(w.min_obstacle_distance, p.closest.distance);
+  }
+  if (const geometry::PairDistance* p = controller.self_collision().closest_obstacle_pair()) {
+    // The state the cycle started from was measured before the step; after it the result
+    // belongs to the new state, which the next sample reports.
+    w.closest_segment = p->segment;
+    w.closest_obstacle = p->obstacle_id;
+    w.closest_p_W = p->closest.p_surface_A;
+  }
+  rep.max_task_error_m = std::max(rep.max_task_error_m, w.cycle.position_error);
+  rep.max_task_error_rad = std::max(rep.max_task_error_rad, w.cycle.orientation_error);
+  rep.min_self_distance_m = std::min(rep.min_self_distance_m, w.cycle.min_self_distance);
+  rep.min_joint_limit_margin_rad =
+      std::min(rep.min_joint_limit_margin_rad, w.cycle.min_limit_margin);
+  rep.min_zmp_margin_m = std::min(rep.min_zmp_margin_m, w.zmp_margin);
+  if (w.min_obstacle_distance < rep.min_clearance_m) {
+    rep.min_clearance_m = w.min_obstacle_distance;
+    rep.closest_t = w.t + options.controller.dt;
+    if (w.closest_segment >= 0) {
+      rep.closest_link = controller.collision().segments[w.closest_segment].body_name;
+    } else {
+      rep.closest_link.clear();
+    }
+    rep.closest_obstacle = w.closest_obstacle;
+    rep.closest_p_W = w.closest_p_W;
+  }
+  const bool contact = w.min_obstacle_distance < 0.0;
+  if (contact) ++rep.contact_cycles;
+  if (contact && !in_contact) ++rep.collisions;
+  in_contact = contact;
+  rep.ssv_min_clearance_m = rep.min_clearance_m;
+  rep.ssv_contact_cycles = rep.contact_cycles;
+  for (int f = 0; f < 2; ++f) {
+    rep.max_swing_height_m[f] =
+        std::max(rep.max_swing_height_m[f], w.achieved.X_WF[f].translation().z());
+    // Sideways against the straight line between the swing's lift-off and touch-down.
+    if (!s.double_support && f == index(other(s.stance)) && s.step >= 0) {
+      const double y_line = 0.5 * (generator.swing_points(s.step).w.front()(1) +
+                                   generator.swing_points(s.step).w.back()(1));
+      rep.max_lateral_shift_m[f] = std::max(
+          rep.max_lateral_shift_m[f], std::abs(w.achieved.X_WF[f].translation().y() - y_line));
+    }
+    rep.max_rca_shift_m[f] =
+        std::max(rep.max_rca_shift_m[f],
+                 (w.modified.X_WF[f].translation() - w.ideal.X_WF[f].translation()).norm());
+  }
+  if (!w.cycle.ok) {
+    rep.completed = false;
+    rep.stop_reason = "control cycle at t = " + std::to_string(s.t) +
+                      " s failed (singular task Jacobian or non-finite reference); robot stopped";
+    return false;
+  }
+  if (w.cycle.min_limit_margin < -kSoftwareLimitInset) {
+    rep.completed = false;
+    const int j = w.cycle.min_limit_joint;
+    rep.stop_reason = "joint " +
+                      (j >= 0 && j < controller.model().joint_count()
+                           ? controller.model().joint(j).name
+                           : std::string("?")) +
+                      " reached its hardware limit at t = " + std::to_string(s.t) +
+                      " s: the reference needs more than the joint range; robot stopped";
+    return false;
+  }
+  if (w.cycle.position_error > options.stop_task_error) {
+    rep.completed = false;
+    rep.stop_reason = "task error " + std::to_string(w.cycle.position_error) + " m at t = " +
+                      std::to_string(s.t) + " s exceeds stop_task_error (" +
+                      std::to_string(options.stop_task_error) +
+                      " m): the reference left the legs' reach; robot stopped";
+    return false;
+  }
+  return true;
+}
+
+void apply_event(RmrcController& controller, const ObstacleEvent& e,
+                 std::vector<Obstacle>& models) {
+  switch (e.kind) {
+    case ObstacleEvent::Kind::kAdd:
+      controller.add_obstacle(e.obstacle.id, e.obstacle.ssvs_W);
+      models.push_back(e.obstacle);
+      break;
+    case ObstacleEvent::Kind::kUpdate:
+      controller.update_obstacle(e.obstacle.id, e.obstacle.ssvs_W);
+      break;
+    case ObstacleEvent::Kind::kRemove:
+      controller.remove_obstacle(e.obstacle.id);
+      break;
+  }
+}
+
+}  // namespace internal
+
+namespace {
 
 // Stage 3, cycle: every 2 ms, w0 -> (RCA) w1 -> RMRC; stops safely on a failed cycle, a joint at
 // its hardware limit or a task error beyond the options' bound.
@@ -192,108 +309,21 @@ void run_cycles(const WalkingPatternGenerator& generator, RmrcController& contro
   for (std::size_t i : order) events.push_back(options.obstacle_events[i]);
   for (const TaskSample& s : samples) {
     for (; next_event < events.size() && events[next_event].t <= s.t + 1e-12; ++next_event) {
-      const ObstacleEvent& e = events[next_event];
-      switch (e.kind) {
-        case ObstacleEvent::Kind::kAdd:
-          controller.add_obstacle(e.obstacle.id, e.obstacle.ssvs_W);
-          log.obstacle_models.push_back(e.obstacle);
-          break;
-        case ObstacleEvent::Kind::kUpdate:
-          controller.update_obstacle(e.obstacle.id, e.obstacle.ssvs_W);
-          break;
-        case ObstacleEvent::Kind::kRemove:
-          controller.remove_obstacle(e.obstacle.id);
-          break;
-      }
+      internal::apply_event(controller, events[next_event], log.obstacle_models);
     }
-    WalkSample w;
-    w.t = s.t;
-    w.ideal = to_task_reference(s);
-    w.zmp_ref = s.zmp_ref;
-    w.zmp = s.zmp;
-    w.double_support = s.double_support;
-    w.step = s.step;
-    w.zmp_margin = signed_distance(generator.support_polygon(s), s.zmp);
-    w.achieved = controller.achieved();  // w(q) at the start of this cycle
-    log.states.push_back(controller.state());
-    const auto t0 = std::chrono::steady_clock::now();
-    w.cycle = controller.step(w.ideal, swing_context(s));
-    w.cycle_time_us =
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    w.modified = controller.modified_reference();
-    // Culled pairs report a lower bound of their distance: the least over all pairs bounds the
-    // clearance from below even when none was evaluated.
-    for (const geometry::PairDistance& p : controller.self_collision().obstacle_pairs) {
-      w.min_obstacle_distance = std::min(w.min_obstacle_distance, p.closest.distance);
-    }
-    if (const geometry::PairDistance* p = controller.self_collision().closest_obstacle_pair()) {
-      // The state the cycle started from was measured before the step; after it the result
-      // belongs to the new state, which the next sample reports.
-      w.closest_segment = p->segment;
-      w.closest_obstacle = p->obstacle_id;
-      w.closest_p_W = p->closest.p_surface_A;
-    }
-    cycle_times.push_back(w.cycle_time_us);
-    if (w.cycle.rca.active) rca_times.push_back(w.cycle_time_us);
-    rep.max_task_error_m = std::max(rep.max_task_error_m, w.cycle.position_error);
-    rep.max_task_error_rad = std::max(rep.max_task_error_rad, w.cycle.orientation_error);
-    rep.min_self_distance_m = std::min(rep.min_self_distance_m, w.cycle.min_self_distance);
-    rep.min_joint_limit_margin_rad =
-        std::min(rep.min_joint_limit_margin_rad, w.cycle.min_limit_margin);
-    rep.min_zmp_margin_m = std::min(rep.min_zmp_margin_m, w.zmp_margin);
-    if (w.min_obstacle_distance < rep.min_clearance_m) {
-      rep.min_clearance_m = w.min_obstacle_distance;
-      rep.closest_t = w.t + options.controller.dt;
-      rep.closest_link = w.closest_segment >= 0
-                             ? controller.collision().segments[w.closest_segment].body_name
-                             : "";
-      rep.closest_obstacle = w.closest_obstacle;
-      rep.closest_p_W = w.closest_p_W;
-    }
-    const bool contact = w.min_obstacle_distance < 0.0;
-    if (contact) ++rep.contact_cycles;
-    if (contact && !in_contact) ++rep.collisions;
-    in_contact = contact;
-    rep.ssv_min_clearance_m = rep.min_clearance_m;
-    rep.ssv_contact_cycles = rep.contact_cycles;
-    for (int f = 0; f < 2; ++f) {
-      rep.max_swing_height_m[f] =
-          std::max(rep.max_swing_height_m[f], w.achieved.X_WF[f].translation().z());
-      // Sideways against the straight line between the swing's lift-off and touch-down.
-      if (!s.double_support && f == index(other(s.stance)) && s.step >= 0) {
-        const double y_line = 0.5 * (generator.swing_points(s.step).w.front()(1) +
-                                     generator.swing_points(s.step).w.back()(1));
-        rep.max_lateral_shift_m[f] = std::max(
-            rep.max_lateral_shift_m[f], std::abs(w.achieved.X_WF[f].translation().y() - y_line));
-      }
-      rep.max_rca_shift_m[f] =
-          std::max(rep.max_rca_shift_m[f], (w.modified.X_WF[f].translation() -
-                                            w.ideal.X_WF[f].translation()).norm());
-    }
-    log.samples.push_back(w);
-    if (!w.cycle.ok) {
-      rep.completed = false;
-      rep.stop_reason = "control cycle at t = " + std::to_string(s.t) +
-                        " s failed (singular task Jacobian or non-finite reference); robot stopped";
-      break;
-    }
-    if (w.cycle.min_limit_margin < -kSoftwareLimitInset) {
-      rep.completed = false;
-      rep.stop_reason = "joint " + generator_joint_name(controller, w.cycle.min_limit_joint) +
-                        " reached its hardware limit at t = " + std::to_string(s.t) +
-                        " s: the reference needs more than the joint range; robot stopped";
-      break;
-    }
-    if (w.cycle.position_error > options.stop_task_error) {
-      rep.completed = false;
-      rep.stop_reason = "task error " + std::to_string(w.cycle.position_error) +
-                        " m at t = " + std::to_string(s.t) + " s exceeds stop_task_error (" +
-                        std::to_string(options.stop_task_error) +
-                        " m): the reference left the legs' reach; robot stopped";
-      break;
-    }
+    log.samples.emplace_back();
+    log.states.emplace_back();
+    const bool go = internal::control_cycle(generator, s, controller, options, rep, in_contact,
+                                            log.samples.back(), log.states.back());
+    cycle_times.push_back(log.samples.back().cycle_time_us);
+    if (log.samples.back().cycle.rca.active) rca_times.push_back(log.samples.back().cycle_time_us);
+    if (!go) break;
   }
 }
+
+}  // namespace
+
+namespace internal {
 
 // Stage 4, report: the ZMP of the achieved motion (every body a point mass, accelerations by
 // central differences over the recorded states), the final rest and the cycle times.
@@ -348,7 +378,7 @@ void finish_report(const RobotModel& model, const WalkingPatternGenerator& gener
   }
 }
 
-}  // namespace
+}  // namespace internal
 
 WalkLog walk_footsteps(const RobotModel& model, const CollisionModel& collision,
                        std::vector<Footstep> footsteps, std::vector<SwingEdit> edits,
@@ -391,7 +421,7 @@ WalkLog walk_footsteps(const RobotModel& model, const CollisionModel& collision,
       std::numeric_limits<double>::infinity();
   std::vector<double> cycle_times, rca_times;
   run_cycles(generator, controller, options, log, cycle_times, rca_times);  // stage 3
-  finish_report(model, generator, options, cycle_times, rca_times, log);    // stage 4
+  internal::finish_report(model, generator, options, cycle_times, rca_times, log);  // stage 4
   return log;
 }
 
@@ -559,6 +589,11 @@ void write_walk(const WalkLog& log, const RobotModel& model, const std::string& 
                        {"obstacle", r.closest_obstacle},
                        {"p_W", {r.closest_p_W.x(), r.closest_p_W.y(), r.closest_p_W.z()}}};
   report["ssta_time_ms"] = r.ssta_time_ms;
+  if (r.replans > 0) {
+    report["replans"] = r.replans;
+    report["replan_time_ms"] = r.replan_time_ms;
+    report["replan_time_max_ms"] = r.replan_time_max_ms;
+  }
   nlohmann::json feet;
   for (int f = 0; f < 2; ++f) {
     feet[name(static_cast<Side>(f))] = {{"max_swing_height_m", r.max_swing_height_m[f]},

@@ -126,6 +126,11 @@ struct WalkReport {
   double min_floor_clearance_m = 1e9;  ///< ground truth: least height of a non-stance solid
   double rca_cycle_time_us = 0.0;   ///< median control cycle while RCA modified a swing
   double ssta_time_ms = 0.0;        ///< SSTA for the whole walk
+  /// OnlineWalk: SSTA re-plans on environment changes, their median and longest wall time [ms]
+  /// (Hildebrandt et al.'s budget for SSTA: 10 control cycles, 20 ms).
+  int replans = 0;
+  double replan_time_ms = 0.0;
+  double replan_time_max_ms = 0.0;
   std::array<double, 2> max_swing_height_m{0.0, 0.0};   ///< achieved sole height, per foot
   std::array<double, 2> max_lateral_shift_m{0.0, 0.0};  ///< |achieved - ideal y|, per foot
   std::array<double, 2> max_rca_shift_m{0.0, 0.0};      ///< |w1 - w0| of the sole, per foot

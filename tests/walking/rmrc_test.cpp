@@ -21,6 +21,12 @@ void count() {
 }
 }  // namespace
 
+// For the other tests of this binary (walk_util.hpp): the hooks above count for them too.
+namespace hurdle::walking::test {
+long allocation_count() { return g_allocations.load(); }
+void count_allocations(bool on) { g_counting = on; }
+}  // namespace hurdle::walking::test
+
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {

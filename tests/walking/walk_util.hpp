@@ -16,6 +16,11 @@
 
 namespace hurdle::walking::test {
 
+/// Heap allocations counted (global operator new and, outside sanitizer builds, malloc) while
+/// counting is on; defined with the counting hooks in rmrc_test.cpp.
+long allocation_count();
+void count_allocations(bool on);
+
 inline const RobotModel& lola() {
   static const RobotModel model = RobotModel::from_urdf_file(default_model_dir() + "/lola.urdf");
   return model;

@@ -1,0 +1,173 @@
+// OnlineWalk, the walk whose future changes while it walks: with every obstacle known from the
+// start it walks exactly as run_obstacle_walk; an obstacle that becomes known early enough gets
+// the decision it would have had from the start; one that becomes known too late stops the
+// robot safely or is avoided; a steady cycle allocates nothing.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tests/walking/walk_util.hpp"
+#include "walking/online_walk.hpp"
+#include "walking/walk.hpp"
+
+namespace hurdle::walking {
+namespace {
+
+using geometry::Ssv;
+
+// The paper's Experiment 1 model (Hildebrandt et al., real-time 3D collision avoidance for Lola:
+// a line-SSV of radius 10 cm, axis 7 cm above the floor), placed as the built-in scene exp1 does
+// but at x.
+Obstacle exp1_model(double x) {
+  return {1, {Ssv::line({x, -0.217 - 0.175, 0.07}, {x, -0.217 + 0.175, 0.07}, 0.10)}};
+}
+
+WalkOptions options() {
+  WalkOptions o;
+  o.controller = rca_controller_options();
+  o.avoidance = Avoidance::kBoth;
+  return o;
+}
+
+// Walks to the end; `at` (if >= 0) is when `obstacles` become known (before that: none).
+WalkLog walk_online(double distance, const std::vector<Obstacle>& obstacles, double at) {
+  OnlineWalk walk(test::lola(), test::lola_collision(), distance, 0.3, options());
+  bool told = false;
+  while (true) {
+    if (!told && walk.time() >= at - 1e-9) {
+      walk.set_obstacles(obstacles);
+      told = true;
+    }
+    if (!walk.step()) break;
+  }
+  return walk.finish();
+}
+
+void expect_finite(const WalkLog& log) {
+  for (const RobotState& s : log.states) ASSERT_TRUE(s.q.allFinite());
+  for (const WalkSample& w : log.samples) {
+    ASSERT_TRUE(w.achieved.p_WCm.allFinite()) << w.t;
+    ASSERT_TRUE(w.modified.X_WF[0].matrix().allFinite()) << w.t;
+    ASSERT_TRUE(w.modified.X_WF[1].matrix().allFinite()) << w.t;
+  }
+}
+
+TEST(OnlineWalk, ObstaclesKnownFromTheStartWalkAsRunObstacleWalk) {
+  const std::vector<Obstacle> obstacles{exp1_model(1.2)};
+  const WalkLog expected =
+      run_obstacle_walk(test::lola(), test::lola_collision(), 2.3, 0.3, obstacles, options());
+  const WalkLog online = walk_online(2.3, obstacles, 0.0);
+  ASSERT_EQ(online.footsteps.size(), expected.footsteps.size());
+  for (std::size_t i = 0; i < expected.footsteps.size(); ++i) {
+    const Footstep &a = online.footsteps[i], &b = expected.footsteps[i];
+    EXPECT_EQ(a.swing, b.swing) << i;
+    EXPECT_EQ(a.target.x, b.target.x) << i;
+    EXPECT_EQ(a.target.y, b.target.y) << i;
+    EXPECT_EQ(a.step_height, b.step_height) << i;
+    EXPECT_EQ(a.step_time, b.step_time) << i;
+    EXPECT_EQ(online.edits[i].mode, expected.edits[i].mode) << i;
+  }
+  ASSERT_EQ(online.samples.size(), expected.samples.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < expected.samples.size(); ++k) {
+    for (int f = 0; f < 2; ++f) {
+      worst = std::max(worst, (online.samples[k].achieved.X_WF[f].translation() -
+                               expected.samples[k].achieved.X_WF[f].translation())
+                                  .norm());
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
+  ASSERT_EQ(online.obstacles.size(), expected.obstacles.size());
+  EXPECT_EQ(online.obstacles[0].decision, expected.obstacles[0].decision);
+  EXPECT_EQ(online.obstacles[0].swing, expected.obstacles[0].swing);
+  EXPECT_TRUE(online.report.completed) << online.report.stop_reason;
+  EXPECT_EQ(online.report.ssv_contact_cycles, 0);
+  EXPECT_EQ(online.report.replans, 1);
+  expect_finite(online);
+}
+
+TEST(OnlineWalk, AnObstacleSeenAtOneSecondIsDecidedAsIfKnownFromTheStart) {
+  const std::vector<Obstacle> obstacles{exp1_model(2.6)};
+  const WalkLog known = walk_online(3.6, obstacles, 0.0);
+  const WalkLog late = walk_online(3.6, obstacles, 1.0);
+  ASSERT_EQ(known.obstacles.size(), 1u);
+  ASSERT_EQ(late.obstacles.size(), 1u);
+  EXPECT_EQ(late.obstacles[0].decision, known.obstacles[0].decision);
+  EXPECT_EQ(late.obstacles[0].swing, known.obstacles[0].swing);
+  EXPECT_EQ(late.obstacles[0].decision, ObstacleDecision::kOvercome);
+  EXPECT_TRUE(late.report.completed) << late.report.stop_reason;
+  EXPECT_TRUE(late.report.reached_goal) << late.report.ssta_stop_reason;
+  EXPECT_EQ(late.report.ssv_contact_cycles, 0);
+  // The re-plan fits the seed's budget of 10 control cycles.
+  EXPECT_EQ(late.report.replans, 1);
+  EXPECT_LT(late.report.replan_time_max_ms, 20.0);
+  // The robot ends past the obstacle.
+  EXPECT_GT(late.samples.back().achieved.X_WF[0].translation().x(), 2.9);
+  expect_finite(late);
+}
+
+TEST(OnlineWalk, AnObstacleSeenTooLateStopsTheRobotSafely) {
+  // At 2.1 s the first five footsteps (to x = 1.5 m) are committed; an obstacle whose model
+  // starts 1.1 cm in front of the lead foot's toes leaves no room to stand before it: SSTA stops
+  // the robot where it is (feet closed), RCA guarding the swings.
+  const WalkLog log = walk_online(3.0, {exp1_model(1.5 + 0.11 + 0.011 + 0.10)}, 2.1);
+  EXPECT_FALSE(log.report.reached_goal);
+  EXPECT_THAT(log.report.ssta_stop_reason, ::testing::HasSubstr("obstacle 1"));
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
+  for (const WalkSample& w : log.samples) {
+    ASSERT_LT(w.achieved.X_WF[0].translation().x(), 1.5 + 1e-3);
+    ASSERT_LT(w.achieved.X_WF[1].translation().x(), 1.5 + 1e-3);
+  }
+  expect_finite(log);
+}
+
+TEST(OnlineWalk, AnObstacleOnACommittedFootholdEndsTheWalkAfterTheCommittedSteps) {
+  // At 2.1 s the right foot is committed to land at x = 1.5 m: an obstacle there came too late
+  // for SSTA. The walk ends after the committed footsteps and says so.
+  OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options());
+  while (walk.time() < 2.1) ASSERT_TRUE(walk.step());
+  const std::size_t committed = walk.committed().size();
+  walk.set_obstacles({exp1_model(1.5)});
+  EXPECT_THAT(walk.report().ssta_stop_reason, ::testing::HasSubstr("came too late"));
+  ASSERT_EQ(walk.replans().size(), 1u);
+  EXPECT_FALSE(walk.replans()[0].adopted);
+  while (walk.step()) {
+  }
+  const WalkLog log = walk.finish();
+  EXPECT_LE(log.footsteps.size(), committed + 1);  // at most a closing step more
+  EXPECT_FALSE(log.report.reached_goal);
+  expect_finite(log);
+}
+
+TEST(OnlineWalk, SteadyCyclesAllocateNothing) {
+  OnlineWalk walk(test::lola(), test::lola_collision(), 2.3, 0.3, options());
+  walk.set_obstacles({exp1_model(1.2)});
+  long steady = 0, cycles = 0;
+  while (walk.time() < 6.0) {
+    const long before = test::allocation_count();
+    test::count_allocations(true);
+    const bool go = walk.step();
+    test::count_allocations(false);
+    ASSERT_TRUE(go);
+    if (walk.planned_last_step()) continue;  // a new pattern phase (once per step)
+    steady += test::allocation_count() - before;
+    ++cycles;
+  }
+  EXPECT_GT(cycles, 2500);
+  EXPECT_EQ(steady, 0);
+}
+
+TEST(OnlineWalk, RefusesBadArguments) {
+  EXPECT_THROW(OnlineWalk(test::lola(), test::lola_collision(), std::nan(""), 0.3, options()),
+               std::invalid_argument);
+  EXPECT_THROW(OnlineWalk(test::lola(), test::lola_collision(), 2.0, 0.9, options()),
+               std::invalid_argument);
+  OnlineWalk walk(test::lola(), test::lola_collision(), 2.0, 0.3, options());
+  EXPECT_THROW(walk.set_obstacles({Obstacle{3, {}}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hurdle::walking

@@ -1,0 +1,423 @@
+#include "walking/online_walk.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "geometry/bounding_box.hpp"
+#include "geometry/check.hpp"
+#include "walking/walk_internal.hpp"
+
+namespace hurdle::walking {
+
+namespace {
+
+WalkOptions prepared(const RobotModel& model, const WalkOptions& input) {
+  WalkOptions o = input;
+  o.obstacle_events.clear();
+  set_three_mass_model(model, o.pattern);
+  o.validate();
+  return o;
+}
+
+bool same_ssvs(const std::vector<geometry::Ssv>& a, const std::vector<geometry::Ssv>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].type() != b[i].type() || a[i].radius() != b[i].radius() ||
+        a[i].vertices() != b[i].vertices()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool overlap(double a0, double a1, double b0, double b1) { return a0 < b1 && b0 < a1; }
+
+std::string metres(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f m", v);
+  return b;
+}
+
+}  // namespace
+
+OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision, double distance,
+                       double step_length, const WalkOptions& options)
+    : model_(model),
+      collision_(collision),
+      options_(prepared(model, options)),
+      distance_(distance),
+      step_length_(step_length),
+      ssta_(options.avoidance == Avoidance::kSsta || options.avoidance == Avoidance::kBoth),
+      generator_(options_.pattern) {
+  geometry::check_in_range("OnlineWalk", "distance [m]", distance, 0.0, 1e4);
+  geometry::check_in_range("OnlineWalk", "step_length [m]", step_length, 0.01,
+                           options_.limits.max_step_length);
+  const double half_w = 0.5 * options_.limits.nominal_step_width;
+  const FootPose left{0.0, half_w, 0.0}, right{0.0, -half_w, 0.0};
+  if (ssta_) {
+    SstaPlan plan = plan_ssta(0.0, distance, step_length, {}, options_.limits, options_.ssta);
+    pending_ = std::move(plan.footsteps);
+    pending_edits_ = std::move(plan.edits);
+  } else {
+    StepPlanner planner(options_.limits, left, right);
+    const WalkCommand command = WalkCommand::walk_steps(distance, step_length);
+    pending_ = planner.plan(std::span<const WalkCommand>(&command, 1));
+    pending_edits_.assign(pending_.size(), SwingEdit{});
+  }
+  // Room for the re-plans' extra steps (overcome pairs, closing steps) without reallocating.
+  const int expected_steps = 2 * static_cast<int>(pending_.size()) + 32;
+  generator_.reset(left, right, expected_steps);
+  committed_.reserve(expected_steps);
+  committed_edits_.reserve(expected_steps);
+  default_points_.reserve(expected_steps);
+
+  // The first reference, as the generator's first sample will be: standing at rest, the CoM at
+  // com_height over the feet's midpoint. The robot settles on it before anything is planned, so
+  // that obstacles set before the first cycle are planned for exactly as run_obstacle_walk does.
+  TaskSample first;
+  first.p_WCom = Eigen::Vector3d(0.0, 0.0, options_.pattern.com_height);
+  first.v_WCom.setZero();
+  for (int f = 0; f < 2; ++f) {
+    const FootPose& p = f == 0 ? left : right;
+    first.p_WF[f] = Eigen::Vector3d(p.x, p.y, 0.0);
+    first.v_WF[f].setZero();
+    first.rpy_WF[f] = Eigen::Vector3d(0.0, 0.0, p.yaw);
+    first.w_WF[f].setZero();
+  }
+  first.p_WCom.head<2>() = 0.5 * (first.p_WF[0].head<2>() + first.p_WF[1].head<2>());
+  const Eigen::VectorXd posture = nominal_posture(model);
+  RobotState initial;
+  initial.q = posture;
+  ControllerOptions controller_options = options_.controller;
+  controller_options.rca.enabled =
+      controller_options.rca.enabled &&
+      (options_.avoidance == Avoidance::kRca || options_.avoidance == Avoidance::kBoth);
+  controller_ = std::make_unique<RmrcController>(model, collision, controller_options, initial,
+                                                 posture);
+  const CycleReport settled = controller_->settle(to_task_reference(first));
+  if (!settled.ok || settled.position_error > 1e-6) {
+    throw std::runtime_error("OnlineWalk: the robot cannot stand on the first reference");
+  }
+  controller_->reset_rca();
+  kin_ = std::make_unique<KinematicsData>(model);
+
+  // The log, presized for the whole walk (states with q of the model's size), so that a cycle
+  // only assigns.
+  double walk_time = options_.pattern.start_hold_time + options_.pattern.start_shift_time +
+                     options_.pattern.end_time;
+  for (const Footstep& f : pending_) walk_time += f.step_time;
+  walk_time += 8.0 * options_.ssta.overcome_step_time;  // re-plans may add steps
+  const std::size_t capacity =
+      static_cast<std::size_t>(walk_time / options_.controller.dt) + 64;
+  log_.samples.resize(capacity);
+  log_.states.assign(capacity, controller_->state());
+  cycle_times_.reserve(capacity);
+  rca_times_.reserve(capacity);
+  WalkReport& rep = log_.report;
+  rep.completed = true;
+  rep.min_self_distance_m = rep.min_joint_limit_margin_rad = rep.min_zmp_margin_m =
+      std::numeric_limits<double>::infinity();
+  rep.closest_link.reserve(64);
+  replans_.reserve(256);
+}
+
+OnlineWalk::~OnlineWalk() = default;
+
+double OnlineWalk::time() const {
+  return static_cast<double>(next_sample_) * options_.controller.dt;
+}
+
+const RobotState& OnlineWalk::state() const { return controller_->state(); }
+
+const KinematicsData& OnlineWalk::kinematics() const {
+  forward_kinematics(model_, controller_->state(), *kin_);
+  return *kin_;
+}
+
+void OnlineWalk::set_obstacles(std::vector<Obstacle> obstacles) {
+  for (const Obstacle& o : obstacles) {
+    if (o.ssvs_W.empty()) {
+      throw std::invalid_argument("OnlineWalk::set_obstacles: expected at least one SSV for "
+                                  "obstacle " + std::to_string(o.id) + ", got none");
+    }
+  }
+  bool changed = false;
+  // Removed, then changed and added (the controller's environment throws on bad SSVs before
+  // anything of the obstacle is kept).
+  for (const Obstacle& old : obstacles_) {
+    const bool kept = std::any_of(obstacles.begin(), obstacles.end(),
+                                  [&](const Obstacle& o) { return o.id == old.id; });
+    if (!kept) {
+      controller_->remove_obstacle(old.id);
+      changed = true;
+    }
+  }
+  for (const Obstacle& o : obstacles) {
+    auto it = std::find_if(obstacles_.begin(), obstacles_.end(),
+                           [&](const Obstacle& p) { return p.id == o.id; });
+    if (it == obstacles_.end()) {
+      controller_->add_obstacle(o.id, o.ssvs_W);
+      changed = true;
+    } else if (!same_ssvs(it->ssvs_W, o.ssvs_W)) {
+      controller_->update_obstacle(o.id, o.ssvs_W);
+      changed = true;
+    }
+  }
+  obstacles_ = std::move(obstacles);
+  if (changed && ssta_ && !stopped_) replan(time());
+}
+
+std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
+                                        std::vector<SwingEdit>& refreshed) const {
+  const double fl = options_.limits.foot_length, fw = options_.limits.foot_width;
+  const double lm = options_.ssta.lateral_margin;
+  const double half_w = 0.5 * options_.limits.nominal_step_width;
+  std::array<FootPose, 2> feet{FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
+  for (std::size_t i = 0; i < committed_.size(); ++i) {
+    const Footstep& s = committed_[i];
+    const FootPose from = feet[index(s.swing)];
+    const FootPose& to = s.target;
+    feet[index(s.swing)] = to;
+    const bool planned = step_planned(static_cast<int>(i));
+    for (const Obstacle& o : obstacles) {
+      const geometry::AxisAlignedBox b = geometry::axis_aligned_box(o.ssvs_W);
+      if (b.max.z() <= 0.0) continue;
+      const std::string what = "obstacle " + std::to_string(o.id) + " came too late: committed "
+                               "footstep " + std::to_string(i);
+      if (overlap(to.x - 0.5 * fl, to.x + 0.5 * fl, b.min.x(), b.max.x()) &&
+          overlap(to.y - 0.5 * fw, to.y + 0.5 * fw, b.min.y(), b.max.y())) {
+        return what + " lands on it";
+      }
+      const bool passes =
+          overlap(std::min(from.x, to.x) - 0.5 * fl, std::max(from.x, to.x) + 0.5 * fl,
+                  b.min.x(), b.max.x()) &&
+          overlap(std::min(from.y, to.y) - 0.5 * fw, std::max(from.y, to.y) + 0.5 * fw,
+                  b.min.y(), b.max.y());
+      if (!passes) continue;
+      SwingEdit& e = refreshed[i];
+      const bool meant = e.mode != SwingMode::kNone &&
+                         overlap(e.x_begin - 0.05, e.x_end + 0.05, b.min.x(), b.max.x());
+      if (!meant) return what + " swings through it with no step over or around it";
+      if (planned) continue;  // its swing is final: RCA handles what changed
+      // Refresh the edit for the model as now known (SSTA's rule: over the top by
+      // over_clearance, around it by the lateral margin).
+      e.x_begin = b.min.x();
+      e.x_end = b.max.x();
+      if (e.mode == SwingMode::kOver) {
+        e.height = b.max.z() + options_.ssta.over_clearance;
+        if (b.max.z() > options_.ssta.max_over_height) {
+          return what + " must now step over " + metres(b.max.z()) + ", higher than " +
+                 metres(options_.ssta.max_over_height);
+        }
+      } else {
+        const double mid_y = 0.5 * (from.y + to.y);
+        e.shift = e.shift > 0.0 ? std::max(0.0, b.max.y() + lm + 0.5 * fw - mid_y)
+                                : std::min(0.0, b.min.y() - lm - 0.5 * fw - mid_y);
+        if (std::abs(e.shift) > options_.ssta.max_around_shift) {
+          return what + " must now swing around it by " + metres(std::abs(e.shift)) +
+                 ", more than " + metres(options_.ssta.max_around_shift);
+        }
+      }
+    }
+  }
+  return {};
+}
+
+void OnlineWalk::replan(double t) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ReplanRecord rec;
+  rec.t = t;
+  rec.committed = static_cast<int>(committed_.size());
+  std::vector<SwingEdit> refreshed = committed_edits_;
+  std::string conflict = check_committed(obstacles_, refreshed);
+  SstaPlan plan;
+  if (conflict.empty()) {
+    const double half_w = 0.5 * options_.limits.nominal_step_width;
+    SstaStart start;
+    start.feet = {FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
+    for (const Footstep& s : committed_) start.feet[index(s.swing)] = s.target;
+    start.next = committed_.empty() ? Side::kRight : other(committed_.back().swing);
+    start.margin_slack = committed_.empty() ? 0.0 : 0.5 * options_.ssta.safety_margin;
+    const double goal = std::max({distance_, start.feet[0].x, start.feet[1].x});
+    try {
+      plan = plan_ssta(start, goal, step_length_, obstacles_, options_.limits, options_.ssta);
+    } catch (const std::invalid_argument& e) {
+      conflict = std::string("SSTA found no plan on from the committed footsteps: ") + e.what();
+    }
+  }
+  if (conflict.empty()) {
+    for (std::size_t i = 0; i < committed_.size(); ++i) {
+      const SwingEdit& a = refreshed[i];
+      const SwingEdit& b = committed_edits_[i];
+      const bool same = a.mode == b.mode && a.height == b.height && a.shift == b.shift &&
+                        a.x_begin == b.x_begin && a.x_end == b.x_end;
+      if (same || step_planned(static_cast<int>(i))) continue;
+      generator_.set_swing_points(
+          static_cast<int>(i), adapt_swing(default_points_[i], a, options_.limits.foot_length));
+    }
+    committed_edits_ = std::move(refreshed);
+    pending_ = std::move(plan.footsteps);
+    pending_edits_ = std::move(plan.edits);
+    next_pending_ = 0;
+    for (const ObstaclePlan& op : plan.obstacles) {
+      auto it = std::find_if(decisions_.begin(), decisions_.end(), [&](const ObstaclePlan& d) {
+        return d.ids.front() == op.ids.front();
+      });
+      if (it == decisions_.end()) {
+        decisions_.push_back(op);
+      } else {
+        *it = op;
+      }
+    }
+    std::erase_if(decisions_, [&](const ObstaclePlan& d) {
+      return std::none_of(obstacles_.begin(), obstacles_.end(),
+                          [&](const Obstacle& o) { return o.id == d.ids.front(); });
+    });
+    log_.report.reached_goal = !plan.stops_early;
+    log_.report.ssta_stop_reason = plan.stop_reason;
+    rec.adopted = true;
+  } else {
+    stop(conflict);
+    rec.conflict = conflict;
+  }
+  rec.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  replans_.push_back(rec);
+}
+
+void OnlineWalk::stop(const std::string& reason) {
+  stopped_ = true;
+  log_.report.reached_goal = false;
+  log_.report.ssta_stop_reason = reason + "; the robot stops after its committed footsteps (RCA "
+                                          "guards their swings)";
+  pending_.clear();
+  pending_edits_.clear();
+  next_pending_ = 0;
+  if (finished_) return;
+  // A closing step brings the trailing foot beside the lead one, if its sole stays a safety
+  // margin clear of every obstacle.
+  const double half_w = 0.5 * options_.limits.nominal_step_width;
+  std::array<FootPose, 2> feet{FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
+  for (const Footstep& s : committed_) feet[index(s.swing)] = s.target;
+  if (std::abs(feet[0].x - feet[1].x) < 1e-9 || committed_.empty()) return;
+  const Side trailing = feet[0].x < feet[1].x ? Side::kLeft : Side::kRight;
+  const Side lead = other(trailing);
+  Footstep close;
+  close.swing = trailing;
+  close.target = {feet[index(lead)].x, trailing == Side::kLeft ? half_w : -half_w, 0.0};
+  close.step_height = options_.limits.step_height;
+  close.step_time = options_.limits.step_time;
+  const double fl = options_.limits.foot_length, fw = options_.limits.foot_width;
+  const double m = options_.ssta.safety_margin;
+  const FootPose& from = feet[index(trailing)];
+  for (const Obstacle& o : obstacles_) {
+    const geometry::AxisAlignedBox b = geometry::axis_aligned_box(o.ssvs_W);
+    if (b.max.z() <= 0.0) continue;
+    if (overlap(std::min(from.x, close.target.x) - 0.5 * fl - m,
+                close.target.x + 0.5 * fl + m, b.min.x(), b.max.x()) &&
+        overlap(close.target.y - 0.5 * fw - m, close.target.y + 0.5 * fw + m, b.min.y(),
+                b.max.y())) {
+      return;
+    }
+  }
+  pending_.push_back(close);
+  pending_edits_.push_back(SwingEdit{});
+}
+
+void OnlineWalk::queue(std::size_t i) {
+  const int k = static_cast<int>(committed_.size());
+  generator_.add_footstep(pending_[i]);
+  default_points_.push_back(generator_.swing_points(k));
+  const SwingEdit e = i < pending_edits_.size() ? pending_edits_[i] : SwingEdit{};
+  if (e.mode != SwingMode::kNone) {
+    generator_.set_swing_points(k, adapt_swing(default_points_.back(), e,
+                                               options_.limits.foot_length));
+  }
+  committed_.push_back(pending_[i]);
+  committed_edits_.push_back(e);
+}
+
+bool OnlineWalk::feed() {
+  if (finished_) return false;
+  if (next_pending_ >= pending_.size()) {
+    generator_.finish();
+    finished_ = true;
+    return true;
+  }
+  // One footstep, and the steps over, around or beside an obstacle that follow it: committed
+  // feet never stop halfway over an obstacle or right in front of it.
+  const auto obstacle_of = [&](std::size_t j) {
+    return j < pending_edits_.size() ? pending_edits_[j].obstacle : -1;
+  };
+  queue(next_pending_++);
+  while (next_pending_ < pending_.size() && obstacle_of(next_pending_) >= 0) {
+    queue(next_pending_++);
+  }
+  return true;
+}
+
+bool OnlineWalk::step() {
+  planned_last_ = false;
+  if (over_) return false;
+  const std::vector<TaskSample>& samples = generator_.samples();
+  while (next_sample_ >= samples.size()) {
+    if (generator_.done()) {
+      over_ = true;
+      return false;
+    }
+    if (!generator_.plan_step().empty()) {
+      ++planned_phases_;
+      planned_last_ = true;
+      continue;
+    }
+    if (!feed()) throw std::logic_error("OnlineWalk: the pattern generator made no progress");
+  }
+  if (recorded_ == log_.samples.size()) {  // beyond the estimate: grow (allocates, rarely)
+    log_.samples.resize(2 * recorded_);
+    log_.states.resize(2 * recorded_, controller_->state());
+  }
+  const TaskSample& s = samples[next_sample_++];
+  WalkSample& w = log_.samples[recorded_];
+  const bool go = internal::control_cycle(generator_, s, *controller_, options_, log_.report,
+                                          in_contact_, w, log_.states[recorded_]);
+  ++recorded_;
+  cycle_times_.push_back(w.cycle_time_us);
+  if (w.cycle.rca.active) rca_times_.push_back(w.cycle_time_us);
+  if (!go) over_ = true;
+  return go;
+}
+
+WalkLog OnlineWalk::finish() {
+  if (finished_log_) throw std::logic_error("OnlineWalk::finish: called twice");
+  finished_log_ = true;
+  log_.samples.resize(recorded_);
+  log_.states.resize(recorded_);
+  log_.footsteps = committed_;
+  log_.edits = committed_edits_;
+  log_.obstacles = decisions_;
+  log_.obstacle_models = obstacles_;
+  WalkReport& rep = log_.report;
+  rep.steps = static_cast<int>(committed_.size());
+  if (recorded_ > 0) {
+    internal::finish_report(model_, generator_, options_, cycle_times_, rca_times_, log_);
+  }
+  std::vector<double> t;
+  t.reserve(replans_.size());
+  rep.ssta_time_ms = 0.0;
+  for (const ReplanRecord& r : replans_) {
+    t.push_back(r.time_ms);
+    rep.ssta_time_ms += r.time_ms;
+  }
+  rep.replans = static_cast<int>(t.size());
+  if (!t.empty()) {
+    std::sort(t.begin(), t.end());
+    rep.replan_time_ms = t[t.size() / 2];
+    rep.replan_time_max_ms = t.back();
+  }
+  return std::move(log_);
+}
+
+}  // namespace hurdle::walking

@@ -1,0 +1,129 @@
+#pragma once
+
+/// @file
+/// A straight walk along +x of W run one 2 ms control cycle at a time, whose future may change
+/// while it walks: the environment is set as it becomes known (e.g. from perception), RCA reacts
+/// from the next cycle and SSTA re-plans the footsteps not yet committed to the pattern
+/// generator (Hildebrandt et al., real-time 3D collision avoidance for Lola, IROS 2014: SSTA
+/// once per step, RCA every cycle).
+///
+/// Committed footsteps: the walking pattern generator (Kajita et al. 2003 preview control) plans
+/// a phase only once the ZMP reference is final two preview horizons past its end, so footsteps
+/// are queued lazily, only when plan_step() needs more, and a queued footstep cannot change any
+/// more (its swing can, until its phase is planned). An overcome pair (the two steps over or
+/// around one obstacle) is queued together.
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "walking/collision_model.hpp"
+#include "walking/rmrc.hpp"
+#include "walking/robot_model.hpp"
+#include "walking/ssta.hpp"
+#include "walking/walk.hpp"
+#include "walking/walking_pattern.hpp"
+
+namespace hurdle::walking {
+
+/// One SSTA re-plan of OnlineWalk.
+struct ReplanRecord {
+  double t = 0.0;           ///< walk time of the change [s]
+  double time_ms = 0.0;     ///< wall time of the re-plan (SSTA and the checks) [ms]
+  int committed = 0;        ///< footsteps queued in the generator then
+  bool adopted = false;     ///< the new future was taken
+  std::string conflict;     ///< why not (empty if adopted)
+};
+
+class OnlineWalk {
+ public:
+  /// Walks `distance` [m] along +x in steps of at most `step_length` from feet side by side at
+  /// x = 0 (as run_obstacle_walk), with no obstacles known. options.obstacle_events are not used
+  /// (set_obstacles() replaces them). The robot settles on its first reference here. Throws
+  /// std::invalid_argument like run_obstacle_walk.
+  OnlineWalk(const RobotModel& model, const CollisionModel& collision, double distance,
+             double step_length, const WalkOptions& options);
+  ~OnlineWalk();
+  OnlineWalk(const OnlineWalk&) = delete;
+  OnlineWalk& operator=(const OnlineWalk&) = delete;
+
+  /// The environment as now known (SSVs in W; ids stable across calls). Differences to the last
+  /// call are added, changed or removed in the controller (RCA, from the next cycle) and, with
+  /// SSTA on and the walk not stopped, SSTA re-plans the footsteps not yet committed: adopted when
+  /// the committed ones stay clear of the obstacles (their unplanned swings refreshed); otherwise
+  /// the walk stops after the committed footsteps (report().ssta_stop_reason says why; RCA still
+  /// guards the swings). Allocates; call it between cycles. Throws std::invalid_argument on an
+  /// obstacle without SSVs or a non-finite SSV.
+  void set_obstacles(std::vector<Obstacle> obstacles);
+
+  /// One control cycle. Returns false (and does nothing) once the walk is over: its last sample
+  /// done or the controller stopped the robot. No heap allocation unless the generator plans a
+  /// new phase this cycle.
+  bool step();
+  bool over() const { return over_; }
+  /// The time of the next cycle [s] (0 before the first).
+  double time() const;
+  /// The robot now (at the start of the next cycle) and its kinematics (computed on each call:
+  /// the head camera's pose at a frame's instant).
+  const RobotState& state() const;
+  const KinematicsData& kinematics() const;
+  const RmrcController& controller() const { return *controller_; }
+  /// Footsteps committed to the pattern generator so far, and those SSTA plans after them.
+  const std::vector<Footstep>& committed() const { return committed_; }
+  const std::vector<Footstep>& pending() const { return pending_; }
+  /// True if a cycle planned a pattern phase (and so may have allocated) in the last step().
+  bool planned_last_step() const { return planned_last_; }
+  const std::vector<ReplanRecord>& replans() const { return replans_; }
+  /// The report so far (finish() completes it).
+  const WalkReport& report() const { return log_.report; }
+
+  /// Ends the walk where it is and returns the log, with the same report as run_obstacle_walk
+  /// plus the re-plan times (WalkReport::replan_*). The log's footsteps are the committed ones,
+  /// its edits theirs, its obstacles SSTA's latest decision per obstacle (ObstaclePlan) and its
+  /// obstacle models the environment last set. Call once.
+  WalkLog finish();
+
+ private:
+  void replan(double t);
+  bool feed();  // queues one unit of pending footsteps or finishes; false if nothing changed
+  void queue(std::size_t pending_index);
+  bool step_planned(int i) const { return planned_phases_ > i + 1; }
+  void stop(const std::string& reason);
+  std::string check_committed(const std::vector<Obstacle>& obstacles,
+                              std::vector<SwingEdit>& refreshed) const;
+
+  const RobotModel& model_;
+  const CollisionModel& collision_;
+  WalkOptions options_;
+  double distance_ = 0.0, step_length_ = 0.0;
+  bool ssta_ = true;
+  WalkingPatternGenerator generator_;
+  std::unique_ptr<RmrcController> controller_;
+
+  std::vector<Footstep> committed_;
+  std::vector<SwingEdit> committed_edits_;
+  std::vector<SwingSupportPoints> default_points_;  // each committed swing before its edit
+  std::vector<Footstep> pending_;
+  std::vector<SwingEdit> pending_edits_;
+  std::size_t next_pending_ = 0;
+  bool finished_ = false;  // generator_.finish() called
+  int planned_phases_ = 0;
+  std::size_t next_sample_ = 0;
+  bool over_ = false;
+  bool planned_last_ = false;
+  bool stopped_ = false;       // SSTA stopped the walk: no more re-plans
+  bool finished_log_ = false;  // finish() was called
+  std::unique_ptr<KinematicsData> kin_;
+
+  std::vector<Obstacle> obstacles_;
+  std::vector<ObstaclePlan> decisions_;  // latest per obstacle group, by first id
+  std::vector<ReplanRecord> replans_;
+  WalkLog log_;
+  std::size_t recorded_ = 0;  // log_.samples/states in use (they are presized)
+  bool in_contact_ = false;
+  std::vector<double> cycle_times_, rca_times_;
+};
+
+}  // namespace hurdle::walking
