@@ -10,7 +10,8 @@ hurdle_add_module(pipeline
   figures.cpp
   evaluation.cpp
   ground_truth.cpp
+  closed_loop.cpp
 )
 target_link_libraries(hurdle_pipeline
-  PUBLIC hurdle::geometry hurdle::datasets hurdle::walking
-  PRIVATE hurdle::perception PkgConfig::PLPLOTCXX TBB::tbb nlohmann_json::nlohmann_json)
+  PUBLIC hurdle::geometry hurdle::datasets hurdle::walking hurdle::perception
+  PRIVATE PkgConfig::PLPLOTCXX TBB::tbb nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 find_package(CLI11 REQUIRED)
 
-add_executable(hurdle hurdle_main.cpp)
+add_executable(hurdle hurdle_main.cpp cmd_run.cpp)
+target_include_directories(hurdle PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hurdle PRIVATE hurdle::datasets hurdle::perception hurdle::walking hurdle::pipeline CLI11::CLI11)
 target_compile_definitions(hurdle PRIVATE HURDLE_VERSION="${PROJECT_VERSION}")
 

@@ -22,6 +22,7 @@
 #include "pipeline/ground_truth.hpp"
 #include "pipeline/obstacle_models.hpp"
 #include "geometry/bounding_box.hpp"
+#include "tools/commands.hpp"
 #include "walking/walk.hpp"
 
 namespace {
@@ -311,6 +312,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   eval_cmd->add_option("--model", eval_model, "Folder with lola.urdf and lola_collision.json")
       ->capture_default_str();
+
+  hurdle::tools::add_run_command(app);
 
   try {
     app.parse(argc, argv);

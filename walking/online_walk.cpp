@@ -44,7 +44,7 @@ std::string metres(double v) {
 }  // namespace
 
 OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision, double distance,
-                       double step_length, const WalkOptions& options)
+                       double step_length, const WalkOptions& options, double head_tilt)
     : model_(model),
       collision_(collision),
       options_(prepared(model, options)),
@@ -88,7 +88,13 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
     first.w_WF[f].setZero();
   }
   first.p_WCom.head<2>() = 0.5 * (first.p_WF[0].head<2>() + first.p_WF[1].head<2>());
-  const Eigen::VectorXd posture = nominal_posture(model);
+  Eigen::VectorXd posture = nominal_posture(model);
+  if (head_tilt != 0.0) {
+    const int j = model.joint_index("head_tilt");
+    geometry::check_in_range("OnlineWalk", "head_tilt [rad] (the joint's software limits)",
+                             head_tilt, model.joint(j).soft_lower, model.joint(j).soft_upper);
+    posture[j] = head_tilt;
+  }
   RobotState initial;
   initial.q = posture;
   ControllerOptions controller_options = options_.controller;
@@ -181,6 +187,9 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
     const FootPose from = feet[index(s.swing)];
     const FootPose& to = s.target;
     feet[index(s.swing)] = to;
+    // Footsteps under way or made: nothing can change them, and the robot's motion there is
+    // RCA's (a model that grew over a foot that stands is the model's error, not a conflict).
+    if (static_cast<int>(i) <= current_step_) continue;
     const bool planned = step_planned(static_cast<int>(i));
     for (const Obstacle& o : obstacles) {
       const geometry::AxisAlignedBox b = geometry::axis_aligned_box(o.ssvs_W);
@@ -189,7 +198,11 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
                                "footstep " + std::to_string(i);
       if (overlap(to.x - 0.5 * fl, to.x + 0.5 * fl, b.min.x(), b.max.x()) &&
           overlap(to.y - 0.5 * fw, to.y + 0.5 * fw, b.min.y(), b.max.y())) {
-        return what + " lands on it";
+        char where[160];
+        std::snprintf(where, sizeof where,
+                      " (lands at x %.3f, y %.3f m; the model spans x %.3f..%.3f, y %.3f..%.3f m)",
+                      to.x, to.y, b.min.x(), b.max.x(), b.min.y(), b.max.y());
+        return what + " lands on it" + where;
       }
       const bool passes =
           overlap(std::min(from.x, to.x) - 0.5 * fl, std::max(from.x, to.x) + 0.5 * fl,
@@ -380,6 +393,7 @@ bool OnlineWalk::step() {
     log_.states.resize(2 * recorded_, controller_->state());
   }
   const TaskSample& s = samples[next_sample_++];
+  current_step_ = s.step;
   WalkSample& w = log_.samples[recorded_];
   const bool go = internal::control_cycle(generator_, s, *controller_, options_, log_.report,
                                           in_contact_, w, log_.states[recorded_]);

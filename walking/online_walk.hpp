@@ -41,10 +41,13 @@ class OnlineWalk {
  public:
   /// Walks `distance` [m] along +x in steps of at most `step_length` from feet side by side at
   /// x = 0 (as run_obstacle_walk), with no obstacles known. options.obstacle_events are not used
-  /// (set_obstacles() replaces them). The robot settles on its first reference here. Throws
-  /// std::invalid_argument like run_obstacle_walk.
+  /// (set_obstacles() replaces them). `head_tilt` [rad] is the head_tilt joint's angle in the
+  /// posture the controller holds (positive tilts the head up; lola.urdf's head camera looks 33
+  /// degrees down at 0), if the model has that joint. The robot settles on its first reference
+  /// here. Throws std::invalid_argument like run_obstacle_walk, and for a head tilt outside the
+  /// joint's software limits.
   OnlineWalk(const RobotModel& model, const CollisionModel& collision, double distance,
-             double step_length, const WalkOptions& options);
+             double step_length, const WalkOptions& options, double head_tilt = 0.0);
   ~OnlineWalk();
   OnlineWalk(const OnlineWalk&) = delete;
   OnlineWalk& operator=(const OnlineWalk&) = delete;
@@ -111,6 +114,7 @@ class OnlineWalk {
   bool finished_ = false;  // generator_.finish() called
   int planned_phases_ = 0;
   std::size_t next_sample_ = 0;
+  int current_step_ = -1;  // the footstep of the last cycle's sample (-1 before the first)
   bool over_ = false;
   bool planned_last_ = false;
   bool stopped_ = false;       // SSTA stopped the walk: no more re-plans

@@ -18,3 +18,6 @@ target_link_libraries(hurdle_bench_walking PRIVATE hurdle::walking benchmark::be
 
 add_executable(hurdle_bench_ground_truth bench_ground_truth.cpp)
 target_link_libraries(hurdle_bench_ground_truth PRIVATE hurdle::pipeline benchmark::benchmark)
+
+add_executable(hurdle_bench_pipeline bench_pipeline.cpp)
+target_link_libraries(hurdle_bench_pipeline PRIVATE hurdle::pipeline benchmark::benchmark)

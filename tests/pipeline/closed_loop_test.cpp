@@ -1,0 +1,144 @@
+// The closed loop from the head camera to the feet: the seed's two experiments and the course
+// walked with perception in the loop make the decisions the true obstacles give and touch
+// nothing (ground truth); dropped and blank frames still end without contact; a recorded
+// dataset walks through what it saw.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "datasets/scene.hpp"
+#include "datasets/synth.hpp"
+#include "pipeline/closed_loop.hpp"
+#include "tests/walking/walk_util.hpp"
+
+namespace hurdle::pipeline {
+namespace {
+
+namespace test = walking::test;
+
+// Sanitizer builds run about ten times slower: fewer frames there.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
+// The Kinect's 320x240 depth mode (a quarter of the rays to cast), the detector sampling every
+// pixel: the same grid as every second pixel at 640x480.
+ClosedLoopOptions qvga() {
+  ClosedLoopOptions o;
+  o.intrinsics = {262.5, 262.5, 159.75, 119.75, 320, 240};
+  o.detector.stride = 1;
+  return o;
+}
+
+ClosedLoopResult walk(const std::string& scene, double rate_hz, ClosedLoopOptions o = qvga()) {
+  o.camera_rate_hz = kSanitized ? std::min(rate_hz, 10.0) : rate_hz;
+  return run_closed_loop(datasets::builtin_scene(scene), test::lola(), test::lola_collision(), o);
+}
+
+void expect_walked_through_without_contact(const ClosedLoopResult& r) {
+  const walking::WalkReport& w = r.log.report;
+  EXPECT_TRUE(w.completed) << w.stop_reason;
+  EXPECT_TRUE(w.reached_goal) << w.ssta_stop_reason;
+  ASSERT_TRUE(r.truth_checked);
+  EXPECT_EQ(r.truth.contact_cycles, 0) << "least true clearance " << r.truth.min_clearance_m
+                                       << " m, " << r.truth.closest.link;
+  EXPECT_EQ(w.contact_cycles, 0);
+  EXPECT_GT(r.frames, 10);
+  EXPECT_FALSE(r.decisions.empty());
+  for (const DecisionComparison& d : r.decisions) {
+    // The decision (beside, overcome, too large); the feet's swings may differ where the
+    // perceived SSVs' margins make a foot's path overlap that the true box misses.
+    EXPECT_TRUE(d.same) << "obstacle " << d.scene_id << ": perceived " << d.perceived
+                        << ", true " << d.truth;
+  }
+  EXPECT_TRUE(r.decisions_match);
+  for (const walking::RobotState& s : r.log.states) ASSERT_TRUE(s.q.allFinite());
+  // SSTA re-plans within the seed's budget of 10 control cycles (20 ms).
+  EXPECT_GT(r.replan.count, 0);
+  EXPECT_LT(r.replan.max_ms, 20.0 * (kSanitized ? 10.0 : 1.0));
+}
+
+TEST(ClosedLoop, HeadCameraLooksAheadAndDownInTheRenderOpticalFrame) {
+  walking::RobotState s;
+  s.q = walking::nominal_posture(test::lola());
+  walking::KinematicsData kin(test::lola());
+  walking::forward_kinematics(test::lola(), s, kin);
+  const Eigen::Isometry3d X_WC = head_camera_pose(test::lola(), kin);
+  const Eigen::Vector3d z = X_WC.linear().col(2), x = X_WC.linear().col(0);
+  // z forward (+x of W) and 33 degrees down, x to the right (-y of W), y down.
+  EXPECT_NEAR(std::atan2(-z.z(), z.x()) * 180.0 / M_PI, 33.0, 1.0);
+  EXPECT_NEAR(z.y(), 0.0, 1e-9);
+  EXPECT_NEAR(x.y(), -1.0, 1e-9);
+  EXPECT_LT(X_WC.linear().col(1).z(), 0.0);
+}
+
+TEST(ClosedLoop, Exp1WithPerceptionDecidesAsTheTrueObstacleAndTouchesNothing) {
+  const ClosedLoopResult r = walk("exp1", 15.0);
+  expect_walked_through_without_contact(r);
+  EXPECT_FALSE(r.perceived.obstacles.empty());
+  EXPECT_FALSE(r.perceived.cloud_W.empty());
+}
+
+#if !defined(__SANITIZE_ADDRESS__)
+TEST(ClosedLoop, Exp2WithPerceptionDecidesAsTheTrueObstacleAndTouchesNothing) {
+  expect_walked_through_without_contact(walk("exp2", 10.0));
+}
+
+TEST(ClosedLoop, CourseWithPerceptionDecidesAsTheTrueObstaclesAndTouchesNothing) {
+  const ClosedLoopResult r = walk("course", 10.0);
+  expect_walked_through_without_contact(r);
+  EXPECT_EQ(r.decisions.size(), 2u);
+}
+#endif
+
+TEST(ClosedLoop, HalfTheFramesDroppedAndBlankFramesStillEndWithoutContact) {
+  ClosedLoopOptions o = qvga();
+  o.drop_probability = 0.5;
+  o.blank_every = 4;
+  const ClosedLoopResult r = walk("exp1", 15.0, o);
+  EXPECT_GT(r.frames_dropped, 0);
+  ASSERT_TRUE(r.truth_checked);
+  EXPECT_EQ(r.truth.contact_cycles, 0) << r.truth.closest.link;
+  const walking::WalkReport& w = r.log.report;
+  // Crossed, or stopped safely with a reason.
+  EXPECT_TRUE(w.reached_goal || !w.ssta_stop_reason.empty());
+  for (const walking::RobotState& s : r.log.states) ASSERT_TRUE(s.q.allFinite());
+}
+
+TEST(ClosedLoop, ARecordedDatasetIsWalkedThroughWhatItSaw) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "hurdle_closed_loop_dataset";
+  std::filesystem::remove_all(dir);
+  datasets::SynthOptions s;
+  s.scene = "exp1";
+  s.out = dir;
+  s.frames = kSanitized ? 8 : 30;
+  s.noise = true;
+  datasets::synthesize(s);
+  const ClosedLoopResult r =
+      run_dataset_walk(dir, test::lola(), test::lola_collision(), ClosedLoopOptions{});
+  EXPECT_THAT(r.mode, ::testing::HasSubstr("open loop"));
+  EXPECT_EQ(r.frames, s.frames);
+  ASSERT_TRUE(r.truth_checked);
+  EXPECT_EQ(r.truth.contact_cycles, 0);
+  EXPECT_TRUE(r.decisions_match) << (r.decisions.empty() ? "no decision"
+                                                         : r.decisions[0].perceived);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ClosedLoop, RefusesBadOptions) {
+  ClosedLoopOptions o = qvga();
+  o.camera_rate_hz = 0.0;
+  EXPECT_THROW(walk("exp1", 0.0, o), std::invalid_argument);
+  o = qvga();
+  o.drop_probability = 2.0;
+  EXPECT_THROW(walk("exp1", 30.0, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hurdle::pipeline
