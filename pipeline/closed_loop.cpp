@@ -99,11 +99,12 @@ bool same_environment(const std::vector<walking::Obstacle>& a,
   return true;
 }
 
-// Per track, the least-volume fit among its last `window` ones. Every fit encloses the track's
-// points of its frame, but the tracker's refits flicker from frame to frame between candidate
-// sets (exp1's box: two slab triangle-SSVs spanning 14 cm along the walk, then one SSV spanning
-// 33 cm, then two again), and SSTA's decision and footholds follow the model: the walk gets the
-// tightest recent one. The price is a lag of up to `window` frames when a model must grow.
+// Per track, the fit of median volume among its last `window` ones. Every fit encloses the
+// track's points of its frame, but the tracker's refits flicker from frame to frame between
+// candidate sets (exp1's box: two slab triangle-SSVs spanning 14 cm along the walk, then one SSV
+// spanning 33 cm, then two again), and SSTA's decision and footholds follow the model: the
+// median drops the odd outlier either way (the least volume took a partial view of exp2's prism,
+// too short behind it). The price is a lag of up to half the window when a model must grow.
 class SteadyModels {
  public:
   explicit SteadyModels(int window) : window_(window) {}
@@ -118,10 +119,13 @@ class SteadyModels {
       auto& fits = recent_[t.id];
       fits.push_back({t.volume, t.ssvs});
       while (static_cast<int>(fits.size()) > window_) fits.pop_front();
-      const auto best = std::min_element(fits.begin(), fits.end(), [](const auto& a, const auto& b) {
-        return a.first < b.first;
+      // The median volume's fit (the lower median for an even count).
+      std::vector<std::size_t> order(fits.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return fits[a].first < fits[b].first || (fits[a].first == fits[b].first && a > b);
       });
-      out.push_back({t.id, best->second});
+      out.push_back({t.id, fits[order[(order.size() - 1) / 2]].second});
     }
     return out;
   }
@@ -192,7 +196,11 @@ void conclude(walking::OnlineWalk& walk, const datasets::Scene* scene, double di
               const ClosedLoopOptions& options, const walking::RobotModel& model,
               const walking::CollisionModel& collision, ClosedLoopResult& r) {
   std::vector<double> replan_ms;
-  for (const walking::ReplanRecord& rec : walk.replans()) replan_ms.push_back(rec.time_ms);
+  for (const walking::ReplanRecord& rec : walk.replans()) {
+    replan_ms.push_back(rec.time_ms);
+    r.replans.push_back({rec.t, rec.committed, rec.planned, rec.adopted,
+                         rec.adopted ? rec.stop : rec.conflict});
+  }
   r.replan = timing_of(std::move(replan_ms));
   r.log = walk.finish();
   r.sim_time_s = r.log.samples.empty() ? 0.0 : r.log.samples.back().t;
@@ -213,17 +221,29 @@ walking::WalkOptions ClosedLoopOptions::default_walk_options() {
   return w;
 }
 
+perception::DetectorOptions ClosedLoopOptions::default_detector_options() {
+  return perception::DetectorOptions{};
+}
+
 void ClosedLoopOptions::validate() const {
   using geometry::check_in_range;
   const char* o = "ClosedLoopOptions";
   check_in_range(o, "camera_rate_hz", camera_rate_hz, 0.1, 1000.0);
   check_in_range(o, "latency_s [s]", latency_s, 0.0, 10.0);
   check_in_range(o, "look_s [s]", look_s, 0.0, 60.0);
+  if (look_frames < 0) {
+    throw std::invalid_argument("ClosedLoopOptions: look_frames must be >= 0, got " +
+                                std::to_string(look_frames));
+  }
   check_in_range(o, "distance [m] (<= 0: automatic)", distance, -1e4, 1e4);
   check_in_range(o, "step_length [m]", step_length, 0.01, 1.0);
   check_in_range(o, "max_time_s [s] (<= 0: the whole walk)", max_time_s, -1e6, 1e6);
   check_in_range(o, "drop_probability", drop_probability, 0.0, 1.0);
   check_in_range(o, "head_tilt [rad]", head_tilt, -1.0, 0.3);
+  if (wait_steps < 0 || wait_steps > 100) {
+    throw std::invalid_argument("ClosedLoopOptions: wait_steps must be in [0, 100], got " +
+                                std::to_string(wait_steps));
+  }
   if (model_window < 1) {
     throw std::invalid_argument("ClosedLoopOptions: model_window must be >= 1, got " +
                                 std::to_string(model_window));
@@ -274,8 +294,10 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
   r.scene = scene.name;
   r.mode = "closed loop";
   const double distance = options.distance > 0.0 ? options.distance : walk_distance(scene);
-  walking::OnlineWalk walk(model, collision, distance, options.step_length, options.walk,
-                           options.head_tilt);
+  walking::OnlineWalkOptions online;
+  online.head_tilt = options.head_tilt;
+  online.wait_steps = options.wait_steps;
+  walking::OnlineWalk walk(model, collision, distance, options.step_length, options.walk, online);
 
   const bool moving = std::any_of(scene.obstacles.begin(), scene.obstacles.end(),
                                   [](const datasets::SceneObstacle& o) { return !o.v_W.isZero(); });
@@ -306,15 +328,15 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
   double last_delivery = -1e9;
   std::vector<float> incidence;
 
-  // One frame at walk time t, from where the head camera is now.
-  const auto capture = [&](double t) {
+  // One frame at walk time t (tracker time t_track), from where the head camera is now.
+  const auto capture = [&](double t, double t_track) {
     ++frame_count;
     if (options.drop_probability > 0.0 && uniform(drop_rng) < options.drop_probability) {
       ++r.frames_dropped;
       return;
     }
     datasets::Frame f;
-    f.timestamp = t + options.look_s;  // the tracker's clock starts at the first frame
+    f.timestamp = t_track;
     f.intrinsics = options.intrinsics;
     f.X_WC = head_camera_pose(model, walk.kinematics());
     last_X_WC = *f.X_WC;
@@ -355,14 +377,27 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
   }
   if (options.max_time_s > 0.0) total = std::min(total, options.max_time_s);
 
-  // Stand and look, then walk.
-  double next_frame = -options.look_s;
-  for (; next_frame < -1e-9; next_frame += period) capture(next_frame);
+  // Stand and look: at least look_s and look_frames perceived frames (dropped ones do not
+  // count), each update reaching the walk before the next frame (the robot stands still), so
+  // that the footsteps committed at t = 0 know what the camera saw. Then walk.
+  double t_stand = 0.0;
+  const double stand_limit = std::max(options.look_s, 10.0);
+  for (; (t_stand < options.look_s - 1e-9 || r.frames < options.look_frames) &&
+         t_stand < stand_limit;
+       t_stand += period) {
+    capture(-stand_limit, t_stand);
+    while (!deliveries.empty()) {
+      walk.set_obstacles(std::move(deliveries.front().obstacles));
+      deliveries.pop_front();
+    }
+  }
+  last_delivery = -1e9;
+  double next_frame = 0.0;
   int cycles = 0;
   while (true) {
     const double t = walk.time();
     if (options.max_time_s > 0.0 && t >= options.max_time_s - 1e-12) break;
-    for (; next_frame <= t + 1e-9; next_frame += period) capture(next_frame);
+    for (; next_frame <= t + 1e-9; next_frame += period) capture(next_frame, t_stand + next_frame);
     while (!deliveries.empty() && deliveries.front().t <= t + 1e-9) {
       walk.set_obstacles(std::move(deliveries.front().obstacles));
       deliveries.pop_front();
@@ -447,8 +482,10 @@ ClosedLoopResult run_dataset_walk(const std::filesystem::path& dir,
       distance = far + 1.0;
     }
   }
-  walking::OnlineWalk walk(model, collision, distance, options.step_length, options.walk,
-                           options.head_tilt);
+  walking::OnlineWalkOptions online;
+  online.head_tilt = options.head_tilt;
+  online.wait_steps = options.wait_steps;
+  walking::OnlineWalk walk(model, collision, distance, options.step_length, options.walk, online);
   walk.set_obstacles(obstacles);
   std::vector<double> control_ms;
   while (true) {
@@ -493,7 +530,16 @@ std::string closed_loop_json(const ClosedLoopResult& r, const std::string& walk_
                            {"size", {o.box.size.x(), o.box.size.y(), o.box.size.z()}},
                            {"yaw", o.box.yaw}}}});
   }
+  nlohmann::json replans = nlohmann::json::array();
+  for (const ClosedLoopResult::Replan& p : r.replans) {
+    replans.push_back({{"t", p.t},
+                       {"committed", p.committed},
+                       {"planned", p.planned},
+                       {"adopted", p.adopted},
+                       {"note", p.note}});
+  }
   j["closed_loop"] = {{"scene", r.scene},
+                      {"replans", replans},
                       {"mode", r.mode},
                       {"ground_truth_checked", r.truth_checked},
                       {"decisions_match", r.decisions_match},

@@ -35,9 +35,12 @@ struct ClosedLoopOptions {
   /// true: the latency is the frame's measured perception time (detector and tracker wall time)
   /// instead of latency_s.
   bool measured_latency = false;
-  /// The robot stands and looks this long before its first step [s] (frames from t = -look_s):
-  /// footsteps the pattern generator needs at t = 0 are committed then.
+  /// The robot stands and looks this long before its first step [s], each frame's update
+  /// reaching the walk before the next (it stands still): the footsteps the pattern generator
+  /// needs at t = 0 are committed then.
   double look_s = 0.2;
+  /// ... and until this many frames were perceived (dropped frames do not count; at most 10 s).
+  int look_frames = 4;
   bool sensor_noise = true;  ///< datasets::SensorModel::kinect(); false: exact renders
   unsigned seed = 1;         ///< of the sensor model
   datasets::Intrinsics intrinsics;  ///< default 640x480, 525 px (the Kinect's)
@@ -53,10 +56,20 @@ struct ClosedLoopOptions {
   /// until the robot is about to step over it (at 0, 33 degrees down, the view starts 1.1 m
   /// ahead: exp1's box is at its lower border from the start).
   double head_tilt = -15.0 * 3.14159265358979323846 / 180.0;
-  perception::DetectorOptions detector;  ///< keep_clouds is forced on (the tracker needs them)
+  /// Steps in place the robot makes in front of an obstacle SSTA finds too large before it stops
+  /// for good (walking::OnlineWalkOptions::wait_steps): a model seen from afar is larger than the
+  /// obstacle (exp2's prism: its shadow and dropouts behind it until the camera looks over it).
+  int wait_steps = 4;
+  /// keep_clouds is forced on (the tracker needs them). Measured on exp2 (QVGA, 10 Hz): its
+  /// prism, seen from in front, shows only its front face (the sides are edge-on to the camera
+  /// and drop out), so its model is 4 cm deep where the prism is 9 cm, and the right foot's
+  /// swing around it touches its back edge at landing; with shadow_side_contours on, the model
+  /// grows to 0.9 m deep and SSTA stops before it (too large). Neither is right yet: the
+  /// default stays the detector's.
+  perception::DetectorOptions detector = default_detector_options();
   perception::TrackerOptions tracker;
-  /// Per tracked obstacle the walk gets the least-volume fit of its last this many frames (the
-  /// tracker's refits flicker between candidate SSV sets; 1: every frame's own fit).
+  /// Per tracked obstacle the walk gets the fit of median volume among its last this many
+  /// frames (the tracker's refits flicker between candidate SSV sets; 1: every frame's own fit).
   int model_window = 5;
   /// Faults: each frame is dropped (never delivered) with this probability (seeded), and every
   /// blank_every-th frame (0: none) has no valid depth.
@@ -66,6 +79,7 @@ struct ClosedLoopOptions {
   int cloud_points = 20000;
   int cloud_frames = 3;
   static walking::WalkOptions default_walk_options();
+  static perception::DetectorOptions default_detector_options();
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -119,6 +133,15 @@ struct ClosedLoopResult {
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;  ///< simulated time / wall time
   PerceivedScene perceived;
+  /// The walk's SSTA re-plans: walk time, committed footsteps, adopted, footsteps planned after
+  /// them, why not adopted / why the plan stops early.
+  struct Replan {
+    double t = 0.0;
+    int committed = 0, planned = 0;
+    bool adopted = false;
+    std::string note;
+  };
+  std::vector<Replan> replans;
 };
 
 /// Walks `scene` with perception in the loop. `progress(t, total)` is called every simulated

@@ -34,6 +34,15 @@ bool same_ssvs(const std::vector<geometry::Ssv>& a, const std::vector<geometry::
 }
 
 bool overlap(double a0, double a1, double b0, double b1) { return a0 < b1 && b0 < a1; }
+double overlap_by(double a0, double a1, double b0, double b1) {
+  return std::min(a1, b1) - std::max(a0, b0);
+}
+
+// [m] a committed sole (where it lands, or the sweep of its swing) may overlap an obstacle
+// model's bounding box by this much (in x and in y) and still count as clear: the box of SSVs is larger than the SSVs at their rounded edges,
+// and perceived models grow by centimetres from view to view (measured on `hurdle run --scene
+// course`: 6 mm by 17 mm into the box's model with 7 cm of true clearance).
+constexpr double kLandingSlack = 0.02;
 
 std::string metres(double v) {
   char b[32];
@@ -44,7 +53,8 @@ std::string metres(double v) {
 }  // namespace
 
 OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision, double distance,
-                       double step_length, const WalkOptions& options, double head_tilt)
+                       double step_length, const WalkOptions& options,
+                       const OnlineWalkOptions& online)
     : model_(model),
       collision_(collision),
       options_(prepared(model, options)),
@@ -52,6 +62,9 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
       step_length_(step_length),
       ssta_(options.avoidance == Avoidance::kSsta || options.avoidance == Avoidance::kBoth),
       generator_(options_.pattern) {
+  online.validate();
+  waits_left_ = online.wait_steps;
+  const double head_tilt = online.head_tilt;
   geometry::check_in_range("OnlineWalk", "distance [m]", distance, 0.0, 1e4);
   geometry::check_in_range("OnlineWalk", "step_length [m]", step_length, 0.01,
                            options_.limits.max_step_length);
@@ -132,6 +145,14 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
 
 OnlineWalk::~OnlineWalk() = default;
 
+void OnlineWalkOptions::validate() const {
+  geometry::check_in_range("OnlineWalkOptions", "head_tilt [rad]", head_tilt, -3.2, 3.2);
+  if (wait_steps < 0 || wait_steps > 100) {
+    throw std::invalid_argument("OnlineWalkOptions: wait_steps must be in [0, 100], got " +
+                                std::to_string(wait_steps));
+  }
+}
+
 double OnlineWalk::time() const {
   return static_cast<double>(next_sample_) * options_.controller.dt;
 }
@@ -166,6 +187,7 @@ void OnlineWalk::set_obstacles(std::vector<Obstacle> obstacles) {
                            [&](const Obstacle& p) { return p.id == o.id; });
     if (it == obstacles_.end()) {
       controller_->add_obstacle(o.id, o.ssvs_W);
+      known_since_.emplace(o.id, committed_.size());
       changed = true;
     } else if (!same_ssvs(it->ssvs_W, o.ssvs_W)) {
       controller_->update_obstacle(o.id, o.ssvs_W);
@@ -194,10 +216,15 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
     for (const Obstacle& o : obstacles) {
       const geometry::AxisAlignedBox b = geometry::axis_aligned_box(o.ssvs_W);
       if (b.max.z() <= 0.0) continue;
+      // Only an obstacle unknown when the footstep was committed came too late for it; one the
+      // footstep was planned with whose model has since changed (perceived models grow and
+      // shrink by centimetres) is RCA's: stopping would not undo the committed steps anyway.
+      const auto since = known_since_.find(o.id);
+      const bool late = since == known_since_.end() || i < since->second;
       const std::string what = "obstacle " + std::to_string(o.id) + " came too late: committed "
                                "footstep " + std::to_string(i);
-      if (overlap(to.x - 0.5 * fl, to.x + 0.5 * fl, b.min.x(), b.max.x()) &&
-          overlap(to.y - 0.5 * fw, to.y + 0.5 * fw, b.min.y(), b.max.y())) {
+      if (late && overlap_by(to.x - 0.5 * fl, to.x + 0.5 * fl, b.min.x(), b.max.x()) > kLandingSlack &&
+          overlap_by(to.y - 0.5 * fw, to.y + 0.5 * fw, b.min.y(), b.max.y()) > kLandingSlack) {
         char where[160];
         std::snprintf(where, sizeof where,
                       " (lands at x %.3f, y %.3f m; the model spans x %.3f..%.3f, y %.3f..%.3f m)",
@@ -205,15 +232,18 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
         return what + " lands on it" + where;
       }
       const bool passes =
-          overlap(std::min(from.x, to.x) - 0.5 * fl, std::max(from.x, to.x) + 0.5 * fl,
-                  b.min.x(), b.max.x()) &&
-          overlap(std::min(from.y, to.y) - 0.5 * fw, std::max(from.y, to.y) + 0.5 * fw,
-                  b.min.y(), b.max.y());
+          overlap_by(std::min(from.x, to.x) - 0.5 * fl, std::max(from.x, to.x) + 0.5 * fl,
+                     b.min.x(), b.max.x()) > kLandingSlack &&
+          overlap_by(std::min(from.y, to.y) - 0.5 * fw, std::max(from.y, to.y) + 0.5 * fw,
+                     b.min.y(), b.max.y()) > kLandingSlack;
       if (!passes) continue;
       SwingEdit& e = refreshed[i];
       const bool meant = e.mode != SwingMode::kNone &&
                          overlap(e.x_begin - 0.05, e.x_end + 0.05, b.min.x(), b.max.x());
-      if (!meant) return what + " swings through it with no step over or around it";
+      if (!meant) {
+        if (!late) continue;
+        return what + " swings through it with no step over or around it";
+      }
       if (planned) continue;  // its swing is final: RCA handles what changed
       // Refresh the edit for the model as now known (SSTA's rule: over the top by
       // over_clearance, around it by the lateral margin).
@@ -221,7 +251,7 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
       e.x_end = b.max.x();
       if (e.mode == SwingMode::kOver) {
         e.height = b.max.z() + options_.ssta.over_clearance;
-        if (b.max.z() > options_.ssta.max_over_height) {
+        if (late && b.max.z() > options_.ssta.max_over_height) {
           return what + " must now step over " + metres(b.max.z()) + ", higher than " +
                  metres(options_.ssta.max_over_height);
         }
@@ -230,6 +260,11 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
         e.shift = e.shift > 0.0 ? std::max(0.0, b.max.y() + lm + 0.5 * fw - mid_y)
                                 : std::min(0.0, b.min.y() - lm - 0.5 * fw - mid_y);
         if (std::abs(e.shift) > options_.ssta.max_around_shift) {
+          if (!late) {
+            e.shift = std::clamp(e.shift, -options_.ssta.max_around_shift,
+                                 options_.ssta.max_around_shift);
+            continue;
+          }
           return what + " must now swing around it by " + metres(std::abs(e.shift)) +
                  ", more than " + metres(options_.ssta.max_around_shift);
         }
@@ -272,6 +307,8 @@ void OnlineWalk::replan(double t) {
           static_cast<int>(i), adapt_swing(default_points_[i], a, options_.limits.foot_length));
     }
     committed_edits_ = std::move(refreshed);
+    rec.planned = static_cast<int>(plan.footsteps.size());
+    rec.stop = plan.stop_reason;
     pending_ = std::move(plan.footsteps);
     pending_edits_ = std::move(plan.edits);
     next_pending_ = 0;
@@ -285,12 +322,11 @@ void OnlineWalk::replan(double t) {
         *it = op;
       }
     }
-    std::erase_if(decisions_, [&](const ObstaclePlan& d) {
-      return std::none_of(obstacles_.begin(), obstacles_.end(),
-                          [&](const Obstacle& o) { return o.id == d.ids.front(); });
-    });
+    // Decisions stay when their obstacle leaves the environment (the tracker drops tracks the
+    // robot has passed): they are what the robot did.
     log_.report.reached_goal = !plan.stops_early;
     log_.report.ssta_stop_reason = plan.stop_reason;
+    plan_stops_early_ = plan.stops_early;
     rec.adopted = true;
   } else {
     stop(conflict);
@@ -356,6 +392,23 @@ void OnlineWalk::queue(std::size_t i) {
 bool OnlineWalk::feed() {
   if (finished_) return false;
   if (next_pending_ >= pending_.size()) {
+    if (plan_stops_early_ && !stopped_ && waits_left_ > 0 && !committed_.empty()) {
+      // Mark time in front of the obstacle: a step in place of the foot that would swing next.
+      --waits_left_;
+      Footstep s;
+      s.swing = other(committed_.back().swing);
+      const double half_w = 0.5 * options_.limits.nominal_step_width;
+      std::array<FootPose, 2> feet{FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
+      for (const Footstep& c : committed_) feet[index(c.swing)] = c.target;
+      s.target = feet[index(s.swing)];
+      s.step_height = options_.limits.step_height;
+      s.step_time = options_.limits.step_time;
+      pending_.push_back(s);
+      pending_edits_.push_back(SwingEdit{});
+      queue(next_pending_++);
+      return true;
+    }
+    if (plan_stops_early_) stopped_ = true;  // the robot stays where SSTA stopped it
     generator_.finish();
     finished_ = true;
     return true;

@@ -14,6 +14,7 @@
 /// around one obstacle) is queued together.
 
 #include <array>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -34,20 +35,33 @@ struct ReplanRecord {
   double time_ms = 0.0;     ///< wall time of the re-plan (SSTA and the checks) [ms]
   int committed = 0;        ///< footsteps queued in the generator then
   bool adopted = false;     ///< the new future was taken
+  int planned = 0;          ///< footsteps SSTA planned after the committed ones
+  std::string stop;         ///< SSTA's stop reason of the new plan (it ends before an obstacle)
   std::string conflict;     ///< why not (empty if adopted)
+};
+
+/// What OnlineWalk adds to WalkOptions.
+struct OnlineWalkOptions {
+  /// [rad] the head_tilt joint's angle in the posture the controller holds (positive tilts the
+  /// head up; lola.urdf's head camera looks 33 degrees down at 0), if the model has that joint.
+  double head_tilt = 0.0;
+  /// When SSTA's plan ends before an obstacle it finds too large, the robot marks time (steps in
+  /// place, feet side by side) up to this many steps before it stops for good, so that a model
+  /// that shrinks as the camera sees more of the obstacle can still let it on.
+  int wait_steps = 0;
+  void validate() const;  ///< throws std::invalid_argument naming the bad field
 };
 
 class OnlineWalk {
  public:
   /// Walks `distance` [m] along +x in steps of at most `step_length` from feet side by side at
   /// x = 0 (as run_obstacle_walk), with no obstacles known. options.obstacle_events are not used
-  /// (set_obstacles() replaces them). `head_tilt` [rad] is the head_tilt joint's angle in the
-  /// posture the controller holds (positive tilts the head up; lola.urdf's head camera looks 33
-  /// degrees down at 0), if the model has that joint. The robot settles on its first reference
-  /// here. Throws std::invalid_argument like run_obstacle_walk, and for a head tilt outside the
-  /// joint's software limits.
+  /// (set_obstacles() replaces them). The robot settles on its first reference here. Throws
+  /// std::invalid_argument like run_obstacle_walk, and for a head tilt outside the joint's
+  /// software limits.
   OnlineWalk(const RobotModel& model, const CollisionModel& collision, double distance,
-             double step_length, const WalkOptions& options, double head_tilt = 0.0);
+             double step_length, const WalkOptions& options,
+             const OnlineWalkOptions& online = {});
   ~OnlineWalk();
   OnlineWalk(const OnlineWalk&) = delete;
   OnlineWalk& operator=(const OnlineWalk&) = delete;
@@ -55,8 +69,9 @@ class OnlineWalk {
   /// The environment as now known (SSVs in W; ids stable across calls). Differences to the last
   /// call are added, changed or removed in the controller (RCA, from the next cycle) and, with
   /// SSTA on and the walk not stopped, SSTA re-plans the footsteps not yet committed: adopted when
-  /// the committed ones stay clear of the obstacles (their unplanned swings refreshed); otherwise
-  /// the walk stops after the committed footsteps (report().ssta_stop_reason says why; RCA still
+  /// the committed ones stay clear of the obstacles they were committed without (their unplanned
+  /// swings refreshed for the models as now known); otherwise the walk stops after the committed
+  /// footsteps (report().ssta_stop_reason says why; RCA still
   /// guards the swings). Allocates; call it between cycles. Throws std::invalid_argument on an
   /// obstacle without SSVs or a non-finite SSV.
   void set_obstacles(std::vector<Obstacle> obstacles);
@@ -118,10 +133,15 @@ class OnlineWalk {
   bool over_ = false;
   bool planned_last_ = false;
   bool stopped_ = false;       // SSTA stopped the walk: no more re-plans
+  bool plan_stops_early_ = false;  // the adopted plan ends before a too-large obstacle
+  int waits_left_ = 0;
   bool finished_log_ = false;  // finish() was called
   std::unique_ptr<KinematicsData> kin_;
 
   std::vector<Obstacle> obstacles_;
+  // Per obstacle id: the footsteps committed when it first became known (those before it were
+  // planned without it).
+  std::map<geometry::ObstacleId, std::size_t> known_since_;
   std::vector<ObstaclePlan> decisions_;  // latest per obstacle group, by first id
   std::vector<ReplanRecord> replans_;
   WalkLog log_;
