@@ -1,8 +1,8 @@
 // The closed loop of `hurdle run` (pipeline/closed_loop.hpp): the first 10 s of walking the
 // course with the head camera at 30 Hz (Embree render, Kinect model, detector, tracker, SSTA
 // re-plans, the 2 ms control cycle), as the real-time factor (target >= 10x real time on one
-// core) and per-stage figures. Peers in the same run: the camera at 10 Hz, and the walk alone
-// (OnlineWalk with the true obstacle models known from the start: no camera).
+// core) and per-stage figures. Peers in the same run: the camera at 10 Hz, at 320x240, and the
+// walk alone (OnlineWalk with the true obstacle models known from the start: no camera).
 
 #include <benchmark/benchmark.h>
 
@@ -42,10 +42,15 @@ std::map<std::string, pipeline::ClosedLoopResult>& results() {
   return r;
 }
 
-void closed_loop(benchmark::State& state, const std::string& name, double rate_hz) {
+void closed_loop(benchmark::State& state, const std::string& name, double rate_hz,
+                 bool qvga = false) {
   const Setup& s = setup();
   pipeline::ClosedLoopOptions o;
   o.camera_rate_hz = rate_hz;
+  if (qvga) {  // the Kinect's 320x240 mode, the detector on every pixel
+    o.intrinsics = {262.5, 262.5, 159.75, 119.75, 320, 240};
+    o.detector.stride = 1;
+  }
   o.max_time_s = kSimulated;
   pipeline::ClosedLoopResult r;
   for (auto _ : state) {
@@ -65,6 +70,8 @@ void course_10s(benchmark::State& state) { closed_loop(state, "course_10s", 30.0
 void course_10s_camera_10hz(benchmark::State& state) {
   closed_loop(state, "course_10s_camera_10hz", 10.0);
 }
+
+void course_10s_qvga(benchmark::State& state) { closed_loop(state, "course_10s_qvga", 30.0, true); }
 
 void course_10s_walk_only(benchmark::State& state) {
   const Setup& s = setup();
@@ -87,6 +94,7 @@ void course_10s_walk_only(benchmark::State& state) {
 
 BENCHMARK(course_10s)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(course_10s_camera_10hz)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(course_10s_qvga)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(course_10s_walk_only)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 void print_stage(const char* name, const pipeline::StageTiming& t) {
@@ -97,6 +105,7 @@ void print_stage(const char* name, const pipeline::StageTiming& t) {
 void print_summary(const bench::SummaryReporter& reporter) {
   const double loop = reporter.ns("course_10s"), slow = reporter.ns("course_10s_camera_10hz");
   const double walk = reporter.ns("course_10s_walk_only");
+  const double qvga = reporter.ns("course_10s_qvga");
   std::printf("\nSummary (course, first %.0f s of walking):\n", kSimulated);
   if (loop > 0) {
     const double rtf = kSimulated / (loop * 1e-9);
@@ -117,6 +126,11 @@ void print_summary(const bench::SummaryReporter& reporter) {
   if (slow > 0) {
     std::printf("  camera 10 Hz: %.2fx real time", kSimulated / (slow * 1e-9));
     if (loop > 0) std::printf(" (30 Hz costs %.2fx as much)", loop / slow);
+    std::printf("\n");
+  }
+  if (qvga > 0) {
+    std::printf("  camera 30 Hz at 320x240: %.2fx real time", kSimulated / (qvga * 1e-9));
+    if (loop > 0) std::printf(" (640x480 costs %.2fx as much)", loop / qvga);
     std::printf("\n");
   }
   if (walk > 0) {
