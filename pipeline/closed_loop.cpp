@@ -198,8 +198,8 @@ void conclude(walking::OnlineWalk& walk, const datasets::Scene* scene, double di
   std::vector<double> replan_ms;
   for (const walking::ReplanRecord& rec : walk.replans()) {
     replan_ms.push_back(rec.time_ms);
-    r.replans.push_back({rec.t, rec.committed, rec.planned, rec.adopted,
-                         rec.adopted ? rec.stop : rec.conflict});
+    r.replans.push_back(
+        {rec.t, rec.committed, rec.planned, rec.adopted, rec.adopted ? rec.stop : rec.conflict});
   }
   r.replan = timing_of(std::move(replan_ms));
   r.log = walk.finish();
@@ -253,9 +253,10 @@ void ClosedLoopOptions::validate() const {
                                 std::to_string(blank_every));
   }
   if (cloud_points < 0 || cloud_frames < 1) {
-    throw std::invalid_argument("ClosedLoopOptions: cloud_points must be >= 0 and cloud_frames "
-                                ">= 1, got " + std::to_string(cloud_points) + " and " +
-                                std::to_string(cloud_frames));
+    throw std::invalid_argument(
+        "ClosedLoopOptions: cloud_points must be >= 0 and cloud_frames "
+        ">= 1, got " +
+        std::to_string(cloud_points) + " and " + std::to_string(cloud_frames));
   }
   intrinsics.validate();
   walk.validate();
@@ -382,8 +383,8 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
   // that the footsteps committed at t = 0 know what the camera saw. Then walk.
   double t_stand = 0.0;
   const double stand_limit = std::max(options.look_s, 10.0);
-  for (; (t_stand < options.look_s - 1e-9 || r.frames < options.look_frames) &&
-         t_stand < stand_limit;
+  for (;
+       (t_stand < options.look_s - 1e-9 || r.frames < options.look_frames) && t_stand < stand_limit;
        t_stand += period) {
     capture(-stand_limit, t_stand);
     while (!deliveries.empty()) {
@@ -415,7 +416,8 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
   r.control = timing_of(std::move(control_ms));
   r.perceived = perceived_of(tracker);
   r.perceived.X_WC = last_X_WC;
-  for (const auto& c : recent_clouds) r.perceived.cloud_W.insert(r.perceived.cloud_W.end(), c.begin(), c.end());
+  for (const auto& c : recent_clouds)
+    r.perceived.cloud_W.insert(r.perceived.cloud_W.end(), c.begin(), c.end());
   conclude(walk, &scene, distance, options, model, collision, r);
   r.wall_time_s = 1e-3 * ms_since(wall0);
   r.real_time_factor = r.wall_time_s > 0.0 ? r.sim_time_s / r.wall_time_s : 0.0;
@@ -430,8 +432,9 @@ ClosedLoopResult run_dataset_walk(const std::filesystem::path& dir,
   options.validate();
   const auto wall0 = Clock::now();
   ClosedLoopResult r;
-  r.mode = "recorded dataset (open loop: the walk plans on what the recording saw, every "
-           "obstacle known from t = 0)";
+  r.mode =
+      "recorded dataset (open loop: the walk plans on what the recording saw, every "
+      "obstacle known from t = 0)";
   const datasets::FrameReader reader(dir);
   std::optional<datasets::Scene> scene;
   if (!reader.scene_json().empty()) {
@@ -449,7 +452,8 @@ ClosedLoopResult run_dataset_walk(const std::filesystem::path& dir,
     const datasets::Frame f = reader.read(static_cast<std::size_t>(i));
     if (!f.X_WC) {
       throw std::invalid_argument("run_dataset_walk: " + dir.string() + ": frame " +
-                                  std::to_string(i) + " has no camera pose (groundtruth.txt): "
+                                  std::to_string(i) +
+                                  " has no camera pose (groundtruth.txt): "
                                   "expected every frame posed, as `hurdle synth` writes them");
     }
     const auto t0 = Clock::now();
@@ -467,7 +471,8 @@ ClosedLoopResult run_dataset_walk(const std::filesystem::path& dir,
     p.X_WC = r.perceived.X_WC;
     return p;
   }();
-  for (const auto& c : recent_clouds) r.perceived.cloud_W.insert(r.perceived.cloud_W.end(), c.begin(), c.end());
+  for (const auto& c : recent_clouds)
+    r.perceived.cloud_W.insert(r.perceived.cloud_W.end(), c.begin(), c.end());
 
   const std::vector<walking::Obstacle> obstacles = to_obstacles(tracker.environment());
   double distance = options.distance;
@@ -503,8 +508,8 @@ ClosedLoopResult run_dataset_walk(const std::filesystem::path& dir,
 }
 
 std::string closed_loop_json(const ClosedLoopResult& r, const std::string& walk_report_json) {
-  nlohmann::json j = walk_report_json.empty() ? nlohmann::json::object()
-                                              : nlohmann::json::parse(walk_report_json);
+  nlohmann::json j =
+      walk_report_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(walk_report_json);
   const auto stage = [](const StageTiming& s) {
     return nlohmann::json{{"count", s.count},
                           {"median_ms", s.median_ms},

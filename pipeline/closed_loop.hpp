@@ -41,8 +41,8 @@ struct ClosedLoopOptions {
   double look_s = 0.2;
   /// ... and until this many frames were perceived (dropped frames do not count; at most 10 s).
   int look_frames = 4;
-  bool sensor_noise = true;  ///< datasets::SensorModel::kinect(); false: exact renders
-  unsigned seed = 1;         ///< of the sensor model
+  bool sensor_noise = true;         ///< datasets::SensorModel::kinect(); false: exact renders
+  unsigned seed = 1;                ///< of the sensor model
   datasets::Intrinsics intrinsics;  ///< default 640x480, 525 px (the Kinect's)
   /// [m] walked; <= 0: a metre past the farthest obstacle (as `hurdle eval`).
   double distance = 0.0;
@@ -94,8 +94,8 @@ struct StageTiming {
 
 /// One true obstacle's SSTA decision with perception and on its true geometry.
 struct DecisionComparison {
-  int scene_id = -1;                       ///< the scene's obstacle
-  long long perceived_id = -1;             ///< the tracked obstacle matched to it (-1: none)
+  int scene_id = -1;                        ///< the scene's obstacle
+  long long perceived_id = -1;              ///< the tracked obstacle matched to it (-1: none)
   std::string perceived = "not perceived";  ///< e.g. "overcome (left: around, right: over)"
   std::string truth;
   bool same = false;         ///< the same ObstacleDecision (beside, overcome, too large)

@@ -72,9 +72,8 @@ int run(const RunArgs& a) {
 
   pipeline::ClosedLoopResult r;
   if (!a.dataset.empty()) {
-    r = pipeline::run_dataset_walk(a.dataset, model, collision, options, [](int d, int t) {
-      progress_line(d, t, "frames");
-    });
+    r = pipeline::run_dataset_walk(a.dataset, model, collision, options,
+                                   [](int d, int t) { progress_line(d, t, "frames"); });
   } else {
     const datasets::Scene scene = datasets::load_scene(a.scene);
     r = pipeline::run_closed_loop(scene, model, collision, options, [](double t, double total) {
@@ -104,15 +103,16 @@ int run(const RunArgs& a) {
   if (!w.reached_goal) std::printf("  stopped before the goal: %s\n", w.ssta_stop_reason.c_str());
   std::printf("  frames                 %d perceived, %d dropped\n", r.frames, r.frames_dropped);
   for (const pipeline::DecisionComparison& d : r.decisions) {
-    std::printf("  obstacle %-3d perceived %-3lld %s | true: %s%s\n", d.scene_id, d.perceived_id,
-                d.perceived.c_str(), d.truth.c_str(),
-                d.same ? (d.same_swings ? "" : "  (same decision, other swings)") : "  (DIFFERENT)");
+    std::printf(
+        "  obstacle %-3d perceived %-3lld %s | true: %s%s\n", d.scene_id, d.perceived_id,
+        d.perceived.c_str(), d.truth.c_str(),
+        d.same ? (d.same_swings ? "" : "  (same decision, other swings)") : "  (DIFFERENT)");
   }
   if (r.truth_checked) {
-    std::printf("  min clearance          %.4f m (ground truth; %s at t = %.3f s), %d cycles in "
-                "contact, %d collisions\n",
-                w.min_clearance_m, w.closest_link.c_str(), w.closest_t, w.contact_cycles,
-                w.collisions);
+    std::printf(
+        "  min clearance          %.4f m (ground truth; %s at t = %.3f s), %d cycles in "
+        "contact, %d collisions\n",
+        w.min_clearance_m, w.closest_link.c_str(), w.closest_t, w.contact_cycles, w.collisions);
     std::printf("  min floor clearance    %.4f m\n", w.min_floor_clearance_m);
   } else {
     std::printf("  no true scene (recording without scene.json): SSV clearance %.4f m\n",

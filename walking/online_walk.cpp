@@ -39,9 +39,10 @@ double overlap_by(double a0, double a1, double b0, double b1) {
 }
 
 // [m] a committed sole (where it lands, or the sweep of its swing) may overlap an obstacle
-// model's bounding box by this much (in x and in y) and still count as clear: the box of SSVs is larger than the SSVs at their rounded edges,
-// and perceived models grow by centimetres from view to view (measured on `hurdle run --scene
-// course`: 6 mm by 17 mm into the box's model with 7 cm of true clearance).
+// model's bounding box by this much (in x and in y) and still count as clear: the box of SSVs is
+// larger than the SSVs at their rounded edges, and perceived models grow by centimetres from view
+// to view (measured on `hurdle run --scene course`: 6 mm by 17 mm into the box's model with 7 cm of
+// true clearance).
 constexpr double kLandingSlack = 0.02;
 
 std::string metres(double v) {
@@ -114,8 +115,8 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
   controller_options.rca.enabled =
       controller_options.rca.enabled &&
       (options_.avoidance == Avoidance::kRca || options_.avoidance == Avoidance::kBoth);
-  controller_ = std::make_unique<RmrcController>(model, collision, controller_options, initial,
-                                                 posture);
+  controller_ =
+      std::make_unique<RmrcController>(model, collision, controller_options, initial, posture);
   const CycleReport settled = controller_->settle(to_task_reference(first));
   if (!settled.ok || settled.position_error > 1e-6) {
     throw std::runtime_error("OnlineWalk: the robot cannot stand on the first reference");
@@ -129,8 +130,7 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
                      options_.pattern.end_time;
   for (const Footstep& f : pending_) walk_time += f.step_time;
   walk_time += 8.0 * options_.ssta.overcome_step_time;  // re-plans may add steps
-  const std::size_t capacity =
-      static_cast<std::size_t>(walk_time / options_.controller.dt) + 64;
+  const std::size_t capacity = static_cast<std::size_t>(walk_time / options_.controller.dt) + 64;
   log_.samples.resize(capacity);
   log_.states.assign(capacity, controller_->state());
   cycle_times_.reserve(capacity);
@@ -167,8 +167,10 @@ const KinematicsData& OnlineWalk::kinematics() const {
 void OnlineWalk::set_obstacles(std::vector<Obstacle> obstacles) {
   for (const Obstacle& o : obstacles) {
     if (o.ssvs_W.empty()) {
-      throw std::invalid_argument("OnlineWalk::set_obstacles: expected at least one SSV for "
-                                  "obstacle " + std::to_string(o.id) + ", got none");
+      throw std::invalid_argument(
+          "OnlineWalk::set_obstacles: expected at least one SSV for "
+          "obstacle " +
+          std::to_string(o.id) + ", got none");
     }
   }
   bool changed = false;
@@ -221,9 +223,12 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
       // shrink by centimetres) is RCA's: stopping would not undo the committed steps anyway.
       const auto since = known_since_.find(o.id);
       const bool late = since == known_since_.end() || i < since->second;
-      const std::string what = "obstacle " + std::to_string(o.id) + " came too late: committed "
-                               "footstep " + std::to_string(i);
-      if (late && overlap_by(to.x - 0.5 * fl, to.x + 0.5 * fl, b.min.x(), b.max.x()) > kLandingSlack &&
+      const std::string what = "obstacle " + std::to_string(o.id) +
+                               " came too late: committed "
+                               "footstep " +
+                               std::to_string(i);
+      if (late &&
+          overlap_by(to.x - 0.5 * fl, to.x + 0.5 * fl, b.min.x(), b.max.x()) > kLandingSlack &&
           overlap_by(to.y - 0.5 * fw, to.y + 0.5 * fw, b.min.y(), b.max.y()) > kLandingSlack) {
         char where[160];
         std::snprintf(where, sizeof where,
@@ -303,8 +308,8 @@ void OnlineWalk::replan(double t) {
       const bool same = a.mode == b.mode && a.height == b.height && a.shift == b.shift &&
                         a.x_begin == b.x_begin && a.x_end == b.x_end;
       if (same || step_planned(static_cast<int>(i))) continue;
-      generator_.set_swing_points(
-          static_cast<int>(i), adapt_swing(default_points_[i], a, options_.limits.foot_length));
+      generator_.set_swing_points(static_cast<int>(i),
+                                  adapt_swing(default_points_[i], a, options_.limits.foot_length));
     }
     committed_edits_ = std::move(refreshed);
     rec.planned = static_cast<int>(plan.footsteps.size());
@@ -340,8 +345,9 @@ void OnlineWalk::replan(double t) {
 void OnlineWalk::stop(const std::string& reason) {
   stopped_ = true;
   log_.report.reached_goal = false;
-  log_.report.ssta_stop_reason = reason + "; the robot stops after its committed footsteps (RCA "
-                                          "guards their swings)";
+  log_.report.ssta_stop_reason = reason +
+                                 "; the robot stops after its committed footsteps (RCA "
+                                 "guards their swings)";
   pending_.clear();
   pending_edits_.clear();
   next_pending_ = 0;
@@ -365,8 +371,8 @@ void OnlineWalk::stop(const std::string& reason) {
   for (const Obstacle& o : obstacles_) {
     const geometry::AxisAlignedBox b = geometry::axis_aligned_box(o.ssvs_W);
     if (b.max.z() <= 0.0) continue;
-    if (overlap(std::min(from.x, close.target.x) - 0.5 * fl - m,
-                close.target.x + 0.5 * fl + m, b.min.x(), b.max.x()) &&
+    if (overlap(std::min(from.x, close.target.x) - 0.5 * fl - m, close.target.x + 0.5 * fl + m,
+                b.min.x(), b.max.x()) &&
         overlap(close.target.y - 0.5 * fw - m, close.target.y + 0.5 * fw + m, b.min.y(),
                 b.max.y())) {
       return;
@@ -382,8 +388,8 @@ void OnlineWalk::queue(std::size_t i) {
   default_points_.push_back(generator_.swing_points(k));
   const SwingEdit e = i < pending_edits_.size() ? pending_edits_[i] : SwingEdit{};
   if (e.mode != SwingMode::kNone) {
-    generator_.set_swing_points(k, adapt_swing(default_points_.back(), e,
-                                               options_.limits.foot_length));
+    generator_.set_swing_points(
+        k, adapt_swing(default_points_.back(), e, options_.limits.foot_length));
   }
   committed_.push_back(pending_[i]);
   committed_edits_.push_back(e);

@@ -31,13 +31,13 @@ namespace hurdle::walking {
 
 /// One SSTA re-plan of OnlineWalk.
 struct ReplanRecord {
-  double t = 0.0;           ///< walk time of the change [s]
-  double time_ms = 0.0;     ///< wall time of the re-plan (SSTA and the checks) [ms]
-  int committed = 0;        ///< footsteps queued in the generator then
-  bool adopted = false;     ///< the new future was taken
-  int planned = 0;          ///< footsteps SSTA planned after the committed ones
-  std::string stop;         ///< SSTA's stop reason of the new plan (it ends before an obstacle)
-  std::string conflict;     ///< why not (empty if adopted)
+  double t = 0.0;        ///< walk time of the change [s]
+  double time_ms = 0.0;  ///< wall time of the re-plan (SSTA and the checks) [ms]
+  int committed = 0;     ///< footsteps queued in the generator then
+  bool adopted = false;  ///< the new future was taken
+  int planned = 0;       ///< footsteps SSTA planned after the committed ones
+  std::string stop;      ///< SSTA's stop reason of the new plan (it ends before an obstacle)
+  std::string conflict;  ///< why not (empty if adopted)
 };
 
 /// What OnlineWalk adds to WalkOptions.
@@ -60,8 +60,7 @@ class OnlineWalk {
   /// std::invalid_argument like run_obstacle_walk, and for a head tilt outside the joint's
   /// software limits.
   OnlineWalk(const RobotModel& model, const CollisionModel& collision, double distance,
-             double step_length, const WalkOptions& options,
-             const OnlineWalkOptions& online = {});
+             double step_length, const WalkOptions& options, const OnlineWalkOptions& online = {});
   ~OnlineWalk();
   OnlineWalk(const OnlineWalk&) = delete;
   OnlineWalk& operator=(const OnlineWalk&) = delete;
@@ -132,7 +131,7 @@ class OnlineWalk {
   int current_step_ = -1;  // the footstep of the last cycle's sample (-1 before the first)
   bool over_ = false;
   bool planned_last_ = false;
-  bool stopped_ = false;       // SSTA stopped the walk: no more re-plans
+  bool stopped_ = false;           // SSTA stopped the walk: no more re-plans
   bool plan_stops_early_ = false;  // the adopted plan ends before a too-large obstacle
   int waits_left_ = 0;
   bool finished_log_ = false;  // finish() was called

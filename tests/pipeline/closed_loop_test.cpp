@@ -45,16 +45,16 @@ void expect_walked_through_without_contact(const ClosedLoopResult& r) {
   EXPECT_TRUE(w.completed) << w.stop_reason;
   EXPECT_TRUE(w.reached_goal) << w.ssta_stop_reason;
   ASSERT_TRUE(r.truth_checked);
-  EXPECT_EQ(r.truth.contact_cycles, 0) << "least true clearance " << r.truth.min_clearance_m
-                                       << " m, " << r.truth.closest.link;
+  EXPECT_EQ(r.truth.contact_cycles, 0)
+      << "least true clearance " << r.truth.min_clearance_m << " m, " << r.truth.closest.link;
   EXPECT_EQ(w.contact_cycles, 0);
   EXPECT_GT(r.frames, 10);
   EXPECT_FALSE(r.decisions.empty());
   for (const DecisionComparison& d : r.decisions) {
     // The decision (beside, overcome, too large); the feet's swings may differ where the
     // perceived SSVs' margins make a foot's path overlap that the true box misses.
-    EXPECT_TRUE(d.same) << "obstacle " << d.scene_id << ": perceived " << d.perceived
-                        << ", true " << d.truth;
+    EXPECT_TRUE(d.same) << "obstacle " << d.scene_id << ": perceived " << d.perceived << ", true "
+                        << d.truth;
   }
   EXPECT_TRUE(r.decisions_match);
   for (const walking::RobotState& s : r.log.states) ASSERT_TRUE(s.q.allFinite());
