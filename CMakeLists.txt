@@ -20,11 +20,10 @@ add_compile_options(-Wall -Wextra)
 if(HURDLE_SANITIZE)
   add_compile_options(-fsanitize=${HURDLE_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${HURDLE_SANITIZE})
-  # GCC defines __SANITIZE_ADDRESS__ under -fsanitize=address, clang 14 does not: the tests use
-  # it to shorten their studies under the sanitizers.
-  if(HURDLE_SANITIZE MATCHES "address" AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    add_compile_definitions(__SANITIZE_ADDRESS__=1)
-  endif()
+  # HURDLE_SANITIZED: the tests shorten their studies under the sanitizers. Not clang's missing
+  # __SANITIZE_ADDRESS__: defining it switches Eigen to its own aligned allocator, whose blocks
+  # PCL's shared libraries (built without it) free with std::free.
+  add_compile_definitions(HURDLE_SANITIZED=1)
 endif()
 if(HURDLE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

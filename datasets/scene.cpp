@@ -267,7 +267,7 @@ std::vector<std::string> builtin_scene_names() {
 Scene builtin_scene(const std::string& name) {
   Scene s;
   s.name = name;
-  // The seed's obstacles (IROS 2014, section IV), across the path 1.2 m ahead. Placed as in the
+  // The paper's obstacles (IROS 2014, section IV), across the path 1.2 m ahead. Placed as in the
   // paper's experiments for feet 0.18 m apart (soles 0.14 m wide): exp1's box covers the right
   // foot's path and its SSV model (a line-SSV of radius 0.1 m along the box) overlaps the left
   // foot's by 3.8 cm; exp2's prism stands between the feet's paths, off centre to the right

@@ -54,7 +54,7 @@ struct Scene {
 /// The built-in scene names: flat, exp1, exp2, course, random:SEED.
 std::vector<std::string> builtin_scene_names();
 
-/// A built-in scene (see the README). Throws std::invalid_argument listing the names.
+/// A built-in scene (see docs/datasets.md). Throws std::invalid_argument listing the names.
 Scene builtin_scene(const std::string& name);
 
 /// A built-in scene by name, or else a scene file (JSON). Throws with a clear message.

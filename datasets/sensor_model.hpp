@@ -52,7 +52,7 @@ struct SensorModel {
 };
 
 /// A head camera moving along the walking direction (W's x): at `height` above the floor,
-/// pitched `pitch` down, starting at `start`, at `speed`. Defaults: the seed robot's head
+/// pitched `pitch` down, starting at `start`, at `speed`. Defaults: Lola's head
 /// camera, about 1.75 m high and 33 degrees down, walking at 0.35 m/s.
 struct CameraPath {
   Eigen::Vector3d start = Eigen::Vector3d(0.0, 0.0, 1.75);  ///< [m], z is the height

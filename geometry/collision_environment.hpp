@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The collision environment of the seed paper (section III-A): robot segments, obstacles and
+/// The collision environment of the paper (section III-A): robot segments, obstacles and
 /// collision pairs, evaluated for the segments' poses with hierarchical culling (III-C-2).
 
 #include <cstdint>

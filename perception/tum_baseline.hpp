@@ -3,7 +3,7 @@
 /// @file
 /// The SSV choice of TUM's later vision system (lepp3), as a baseline to measure ours against:
 /// PCA eigenvalue ratios pick a sphere or a capsule, at most two SSVs per obstacle, never a
-/// triangle-SSV (FACTS.md).
+/// triangle-SSV.
 
 #include <span>
 

@@ -65,8 +65,9 @@ hurdle_add_module(pipeline
   ground_truth.cpp
   report_html.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/report_assets.cpp
+  closed_loop.cpp
 )
 target_compile_definitions(hurdle_pipeline PRIVATE HURDLE_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(hurdle_pipeline
-  PUBLIC hurdle::geometry hurdle::datasets hurdle::walking
-  PRIVATE hurdle::perception PkgConfig::PLPLOTCXX TBB::tbb nlohmann_json::nlohmann_json)
+  PUBLIC hurdle::geometry hurdle::datasets hurdle::walking hurdle::perception
+  PRIVATE PkgConfig::PLPLOTCXX TBB::tbb nlohmann_json::nlohmann_json)

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The seed paper's figures for a walk, as PNG files drawn with PLplot (cairo): Fig. 3, the top
+/// The paper's figures for a walk, as PNG files drawn with PLplot (cairo): Fig. 3, the top
 /// view of the step sequence (stance feet, the obstacles' boxes, the feet's TCP paths, ideal
 /// dashed), and Fig. 4, the vertical (z_F) and lateral (y_F) motion of both feet over time
 /// (ideal w0 dashed, the tracked reference with RCA's modification solid).

@@ -64,7 +64,7 @@ walking::Obstacle obstacle_model(const datasets::SceneObstacle& o, double t,
   switch (s.kind) {
     case datasets::ShapeKind::kBox:
       if (kind == ObstacleModelKind::kPaper && is_exp1_box(s)) {
-        // The seed's model of its rectangular obstacle: a line-SSV of radius 10 cm whose axis
+        // The paper's model of its rectangular obstacle: a line-SSV of radius 10 cm whose axis
         // lies 7 cm above the floor, here along the box's width (its length is not published).
         const double half = 0.5 * s.size.y();
         out.ssvs_W = {Ssv::line(X * Vector3d(0, -half, 0.07), X * Vector3d(0, half, 0.07), 0.10)};
@@ -73,7 +73,7 @@ walking::Obstacle obstacle_model(const datasets::SceneObstacle& o, double t,
       }
       break;
     case datasets::ShapeKind::kPrism: {
-      // The seed models its triangular obstacle by a triangle-SSV: the cross-section through the
+      // The paper models its triangular obstacle by a triangle-SSV: the cross-section through the
       // middle of the depth, swept by half the depth, encloses the prism exactly. A deep prism
       // is cut along its depth into layers, each its own cross-section's triangle-SSV.
       const double w = 0.5 * s.size.y(), h = s.size.z(), d = s.size.x();

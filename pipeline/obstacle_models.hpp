@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The SSV models of a scene's obstacles, as the walking module meets them: for the seed's two
+/// The SSV models of a scene's obstacles, as the walking module meets them: for the paper's two
 /// experiments the paper's own hand models, otherwise SSVs that enclose the true shape.
 
 #include <vector>
@@ -13,7 +13,7 @@ namespace hurdle::pipeline {
 
 /// How obstacles become SSVs.
 enum class ObstacleModelKind {
-  /// The seed's models where an obstacle is one of its experiments' (exp1's box: one line-SSV of
+  /// The paper's models where an obstacle is one of its experiments' (exp1's box: one line-SSV of
   /// radius 10 cm along the box, axis 7 cm above the floor; exp2's prism: one triangle-SSV over
   /// its mid cross-section, radius half its depth), else enclosing ones.
   kPaper,

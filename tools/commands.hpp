@@ -29,4 +29,8 @@ void add_walk_command(CLI::App& app);
 /// (pipeline/evaluation.hpp). Exit code 0, or 3 if a scene collided.
 void add_eval_command(CLI::App& app);
 
+/// `hurdle run`: the closed loop from the head camera to the feet (pipeline/closed_loop.hpp).
+/// Exit code 0, 2 if the controller stopped the walk, 3 on a ground-truth collision.
+void add_run_command(CLI::App& app);
+
 }  // namespace hurdle::tools

@@ -14,13 +14,14 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("hurdle ") + HURDLE_VERSION);
   app.require_subcommand(0, 1);
   app.footer(
-      "Subcommand run arrives with the pipeline.\n"
       "Benchmarks: build/tools/bench/hurdle_bench_<module>.");
 
   hurdle::tools::add_synth_command(app);
   hurdle::tools::add_perceive_command(app);
   hurdle::tools::add_walk_command(app);
   hurdle::tools::add_eval_command(app);
+
+  hurdle::tools::add_run_command(app);
 
   // A subcommand runs from its callback inside parse() and ends it with CLI::RuntimeError
   // carrying its exit code (tools/cli_util.hpp).

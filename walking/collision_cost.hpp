@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The collision cost of the reactive collision avoidance (seed paper, equation 13, after
+/// The collision cost of the reactive collision avoidance (the paper, equation 13, after
 /// Schwienbacher et al. 2011): zero beyond the activation distance d_a, cubic between d_a and
 /// t_c d_a, quadratic below t_c d_a (and through penetration), continuously differentiable twice.
 /// Derivation and the reading of the printed equation: walking/RCA.md.

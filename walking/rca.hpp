@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Reactive 3D collision avoidance (RCA, seed paper section III-C, equations 9-15): every control
+/// Reactive 3D collision avoidance (RCA, the paper, section III-C, equations 9-15): every control
 /// cycle, the gradient of H = H_coll + H_limit + H_att is projected into the swing foot's six task
 /// coordinates only,
 ///   xdot_F = S wdot_0 - (S J)^#T grad H,

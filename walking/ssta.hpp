@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Step sequence and heuristic trajectory adaption (SSTA, seed paper section III-B): once per
+/// Step sequence and heuristic trajectory adaption (SSTA, the paper, section III-B): once per
 /// step, from each obstacle's gravity-aligned box, decide whether one foot steps beside it, both
 /// feet overcome it (stance feet a safety margin in front of and behind it; each swing foot over
 /// it or around it, by the box's aspect ratio) or it is too large, in which case the robot stops
@@ -9,7 +9,7 @@
 /// the box's height for a foot going over, shifted sideways by the overlap for a foot going
 /// around. The result only approximately avoids the obstacles; RCA does the rest.
 ///
-/// Straight walks along +x of W from feet side by side at x = start_x (the seed's experiments).
+/// Straight walks along +x of W from feet side by side at x = start_x (the paper's experiments).
 
 #include <array>
 #include <optional>
@@ -97,6 +97,26 @@ struct SstaPlan {
 /// centres at y = +-nominal_step_width / 2) with steps of at most `step_length`, around and over
 /// `obstacles`. Throws std::invalid_argument on bad arguments (NaN, negative distance).
 SstaPlan plan_ssta(double start_x, double distance, double step_length,
+                   std::span<const Obstacle> obstacles, const StepLimits& limits,
+                   const SstaOptions& options = {});
+
+/// Where a plan starts: the soles standing side by side or staggered (as committed footsteps
+/// left them, e.g. when OnlineWalk re-plans the future) and the foot that swings next.
+struct SstaStart {
+  std::array<FootPose, 2> feet;  ///< index Side, in W
+  Side next = Side::kRight;
+  /// [m] an obstacle may come this much inside the safety margin of the lead foot before it is
+  /// too large to start from (a re-plan from committed feet placed for a model that has since
+  /// grown a little); 0 for a fresh start.
+  double margin_slack = 0.0;
+};
+
+/// The same plan from `start` to feet side by side at x = goal_x [m]: the walk continues from the
+/// lead foot (staggered feet: the trailing foot, which swings next, steps past it), and an
+/// obstacle within the safety margin of the lead foot (or between the feet) is too large.
+/// With feet side by side at x = s and the right foot next this is plan_ssta(s, goal_x - s, ...).
+/// Throws std::invalid_argument on bad arguments or when a footstep leaves the limits.
+SstaPlan plan_ssta(const SstaStart& start, double goal_x, double step_length,
                    std::span<const Obstacle> obstacles, const StepLimits& limits,
                    const SstaOptions& options = {});
 

@@ -27,7 +27,7 @@ struct StepLimits {
   double max_turn = 0.35;            ///< yaw per step [rad] (20 degrees)
   double step_height = 0.05;         ///< default apex of the swing sole above the floor [m]
   double max_step_height = 0.25;     ///< [m]
-  double step_time = 1.0;            ///< default (the seed's) [s]
+  double step_time = 1.0;            ///< default (the paper's) [s]
   double min_step_time = 0.5;        ///< [s]
   double max_step_time = 3.0;        ///< [s]
   double foot_length = 0.22;         ///< sole rectangle (estimate) [m]

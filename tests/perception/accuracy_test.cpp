@@ -101,7 +101,7 @@ std::vector<Vector3d> observable(const std::vector<Vector3d>& visible,
 // 200 seeded random boxes, prisms and cylinders (the first 40 under the sanitizers, which look
 // for memory errors, not for statistics), one per frame of the head camera, noise off or the
 // Kinect sensor model; ours against the TUM heuristic on the same points and margin.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(HURDLE_SANITIZED)
 constexpr int kStudyObstacles = 40;
 #else
 constexpr int kStudyObstacles = 200;
@@ -247,7 +247,7 @@ TEST(Accuracy, NoiseOffOursAgainstTheTumHeuristicOn200RandomObstacles) {
   ASSERT_GT(st.fitted, 3 * kStudyObstacles / 4);
   EXPECT_GE(static_cast<double>(st.found) / st.truths, 0.95);
   EXPECT_GE(static_cast<double>(st.matched) / st.detections, 0.95);
-  // The issue: 100 % of the surface inside with noise off, and enclosing at least as well as the
+  // 100 % of the surface inside with noise off, and enclosing at least as well as the
   // heuristic while tighter.
   EXPECT_EQ(st.ours.observable.full, st.fitted);
   EXPECT_GE(st.ours.visible.sum, st.tum.visible.sum);

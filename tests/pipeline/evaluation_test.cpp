@@ -18,7 +18,7 @@
 namespace hurdle::pipeline {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(HURDLE_SANITIZED)
 constexpr int kSuiteScenes = 4;  // the sanitizer build checks memory, not the statistics
 #else
 constexpr int kSuiteScenes = 30;

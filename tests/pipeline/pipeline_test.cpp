@@ -1,4 +1,4 @@
-// The pipeline layer's scene -> obstacle SSV models (enclosing the true shapes), the seed's
+// The pipeline layer's scene -> obstacle SSV models (enclosing the true shapes), the paper's
 // figures as pictures a person can look at, and seeded random scenes walked end to end with SSTA
 // and RCA: no contact (SSV distances of the collision model) or a safe stop before an obstacle.
 

@@ -1,4 +1,4 @@
-// SSTA and RCA (the seed paper's sections III-B and III-C): the collision cost and the RCA
+// SSTA and RCA (the paper's sections III-B and III-C): the collision cost and the RCA
 // gradient against finite differences, the projection into the swing foot's coordinates only,
 // the overshoot-free return to the planned foothold, each SSTA decision, and whole walks among
 // the paper's obstacles (checked with the SSV distances of the collision model) and bad ones.

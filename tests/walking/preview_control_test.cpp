@@ -24,7 +24,7 @@ PreviewOptions reference_options() {
   return o;
 }
 
-// Published values of a public implementation's test at the reference settings (FACTS.md).
+// Published values of a public implementation's test at the reference settings.
 TEST(PreviewGains, ReproduceThePublishedReference) {
   const PreviewOptions o = reference_options();
   ASSERT_EQ(o.preview_samples(), 320);
@@ -67,7 +67,7 @@ TEST(PreviewGains, TwoMillisecondGainsDecayOverTheHorizon) {
 }
 
 // A ZMP reference of 1 s steps (0.3 m forward, +-0.09 m sideways) with 0.2 s double-support
-// ramps after 1.6 s of standing: the cart-table ZMP follows it within about 2 mm (FACTS.md).
+// ramps after 1.6 s of standing: the cart-table ZMP follows it within about 2 mm.
 TEST(PreviewController, CartTableZmpTracksTheReference) {
   PreviewOptions o;
   const PreviewGains g = preview_gains(o);

@@ -21,6 +21,12 @@ void count() {
 }
 }  // namespace
 
+// For the other tests of this binary (walk_util.hpp): the hooks above count for them too.
+namespace hurdle::walking::test {
+long allocation_count() { return g_allocations.load(); }
+void count_allocations(bool on) { g_counting = on; }
+}  // namespace hurdle::walking::test
+
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
@@ -32,7 +38,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 #pragma GCC diagnostic pop
 
-#if !defined(__SANITIZE_ADDRESS__)
+#if !defined(HURDLE_SANITIZED)
 // Eigen allocates through malloc directly: count that too (glibc's real allocator underneath).
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);

@@ -1,4 +1,4 @@
-// A whole walk of the kinematic Lola: ten steps on flat ground, judged by the measures;
+// A whole walk of the kinematic Lola: ten steps on flat ground, judged by its measures;
 // and commands the robot cannot follow, which must be refused before it moves.
 
 #include <gmock/gmock.h>

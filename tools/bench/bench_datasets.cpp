@@ -1,4 +1,4 @@
-// Datasets benchmarks: Embree depth renders (VGA, 16-ray packets, robust scenes) of the seed's
+// Datasets benchmarks: Embree depth renders (VGA, 16-ray packets, robust scenes) of the paper's
 // exp1 scene and of a 100k-triangle scene, with and without the sensor model, and ground-truth
 // closest-point queries.
 

@@ -60,7 +60,7 @@ void plan_step_two_passes(benchmark::State& state) { plan_step_with(state, 2); }
 BENCHMARK(plan_step)->Unit(benchmark::kMicrosecond);
 BENCHMARK(plan_step_two_passes)->Unit(benchmark::kMicrosecond);
 
-// The seed's experiment length: a command to 10 footsteps (9 steps of 0.3 m and the closing step)
+// The paper's experiment length: a command to 10 footsteps (9 steps of 0.3 m and the closing step)
 // and their whole walking pattern (start, steps, end: 7,350 samples).
 void plan_ten_steps(benchmark::State& state) {
   WalkingPatternGenerator g;

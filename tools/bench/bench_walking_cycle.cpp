@@ -107,7 +107,7 @@ void rca_cycle_10_obstacles(benchmark::State& state) {
 }
 BENCHMARK(rca_cycle_10_obstacles)->Unit(benchmark::kMicrosecond);
 
-// SSTA for a walk past the seed's exp1 obstacle: the decision, the footsteps and their checks.
+// SSTA for a walk past the paper's exp1 obstacle: the decision, the footsteps and their checks.
 void ssta_exp1(benchmark::State& state) {
   const Obstacle box{1, {geometry::Ssv::line({1.2, -0.392, 0.07}, {1.2, -0.042, 0.07}, 0.10)}};
   const StepLimits limits = lola_step_limits();
