@@ -187,6 +187,11 @@ struct ObstacleDetector::Impl {
       c0 = std::min(c0, column(i, cluster_depth[k]));
       c1 = std::max(c1, column(i, cluster_depth[k]));
     }
+    // A point almost at the camera shifts by f b / z without bound: keep the view within a
+    // grid width either side of the image (found by fuzzing: -inf converted to int).
+    const double span = static_cast<double>(gw) * o.stride;
+    c0 = std::clamp(c0, -span, 2.0 * span);
+    c1 = std::clamp(c1, -span, 2.0 * span);
     view.row0 = r0;
     view.rows = r1 - r0 + 1;
     view.col0 = static_cast<int>(std::floor(c0)) - 1;
