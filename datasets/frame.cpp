@@ -17,6 +17,23 @@ void Frame::validate(const std::string& who) const {
                                 std::to_string(depth.width) + "x" + std::to_string(depth.height) +
                                 " with " + std::to_string(depth.depth_m.size()) + " values");
   }
+  if (X_WC) {
+    const Eigen::Vector3d t = X_WC->translation();
+    if (!t.allFinite() || t.norm() > kMaxPoseDistance) {
+      std::ostringstream s;
+      s << who << ": expected a camera position within " << kMaxPoseDistance
+        << " m of the origin, got (" << t.transpose() << ")";
+      throw std::invalid_argument(s.str());
+    }
+    const Eigen::Matrix3d R = X_WC->linear();
+    const double error = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    if (!(error < 1e-4) || !(R.determinant() > 0.0)) {
+      std::ostringstream s;
+      s << who << ": expected the camera pose's rotation to be orthonormal with determinant +1, "
+        << "got |R^T R - I| = " << error << " and det R = " << R.determinant();
+      throw std::invalid_argument(s.str());
+    }
+  }
 }
 
 void Intrinsics::validate() const {

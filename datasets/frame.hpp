@@ -50,8 +50,13 @@ struct Frame {
   Intrinsics intrinsics;
   std::optional<Eigen::Isometry3d> X_WC;  ///< camera pose in W, where known
 
+  /// A pose farther from the origin of W than this [m] is taken for a corrupt one: the
+  /// perception's 1 cm cells stay within the range of their integer indices.
+  static constexpr double kMaxPoseDistance = 1e4;
+
   /// Throws std::invalid_argument, the message starting with `who`, if the intrinsics are
-  /// invalid or the depth image is not the size they give.
+  /// invalid, the depth image is not the size they give, or the pose is not a rigid motion
+  /// (finite translation within kMaxPoseDistance, rotation orthonormal with determinant +1).
   void validate(const std::string& who) const;
 };
 

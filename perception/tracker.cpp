@@ -16,6 +16,14 @@ namespace {
 
 using Eigen::Vector3d;
 
+// Points farther than this from the origin of W [m] are left out of the cell maps: their cell
+// indices (1 mm cells at the finest) would not fit an int. The detector never gives such points
+// (Frame::validate bounds the camera pose, DetectorOptions the range); other sources may.
+constexpr double kMaxCellCoordinate = 1e5;
+bool in_cell_range(const Vector3d& p) {
+  return p.allFinite() && p.cwiseAbs().maxCoeff() < kMaxCellCoordinate;
+}
+
 // Merges points into 1 cm cells (one point per cell), capped.
 void merge_cells(std::vector<Vector3d>& into, const std::vector<Vector3d>& more, int max_points) {
   std::unordered_set<long long> cells;
@@ -30,7 +38,7 @@ void merge_cells(std::vector<Vector3d>& into, const std::vector<Vector3d>& more,
   for (const std::vector<Vector3d>* set : sets) {
     for (const auto& p : *set) {
       if (static_cast<int>(out.size()) >= max_points) break;
-      if (cells.insert(key(p)).second) out.push_back(p);
+      if (in_cell_range(p) && cells.insert(key(p)).second) out.push_back(p);
     }
   }
   into = std::move(out);
@@ -165,7 +173,7 @@ void TrackerOptions::validate() const {
 // on both sides; the views' values are averaged with weights 1 / sigma(r)^2, the depth noise's
 // variance at that range (Khoshelham and Elberink 2012: sigma = 1.425e-3 z^2 for the Kinect).
 // The truncation mu is four sigma and at least three cells (3 cm, which also spans the Kinect's
-// disparity step at 2 m, 1.3 cm).
+// disparity step at 2 m, 1.3 cm) and at most 32 cells.
 void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>& points_W,
                                 const Vector3d& camera_W) {
   FusionGrid& grid = grids_[t.id];
@@ -174,12 +182,14 @@ void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>&
   for (const auto& p : points_W) {
     const Vector3d ray = p - camera_W;
     const double r = ray.norm();
-    if (!(r > 1e-6) || !p.allFinite()) continue;
+    if (!(r > 1e-6) || !in_cell_range(p) || !in_cell_range(camera_W)) continue;
     const Vector3d d = ray / r;
     // Without a noise model, the floor of 2 mm keeps the weights finite and alike.
     const double sigma = std::max(0.002, options_.fit.noise_sigma_per_z2 * r * r);
     const float w = static_cast<float>(1.0 / (sigma * sigma));
-    const double mu = std::max(3.0 * h, 4.0 * sigma);
+    // At most 32 cells: beyond about 7 m of Kinect range the band stops growing, which bounds
+    // the work per point (128 samples) whatever the range.
+    const double mu = std::min(std::max(3.0 * h, 4.0 * sigma), 32.0 * h);
     std::int64_t previous = -1;
     for (double s = -mu; s <= mu; s += 0.5 * h) {
       const Eigen::Vector3i c = ((p + s * d) / h).array().floor().cast<int>();

@@ -386,6 +386,26 @@ TEST(ObstacleDetector, BadInput) {
     EXPECT_TRUE(std::isfinite(s.radius()));
     for (int i = 0; i < s.vertex_count(); ++i) EXPECT_TRUE(s.vertex(i).allFinite());
   }
+  // A pose that is not a rigid motion, or farther than 10 km: a clear error naming it.
+  auto message = [&] {
+    try {
+      det.detect(f);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const Eigen::Isometry3d good = *f.X_WC;
+  f.X_WC->translation().x() = 1e8;
+  EXPECT_NE(message().find("camera position within 10000 m"), std::string::npos) << message();
+  f.X_WC->translation().x() = std::nan("");
+  EXPECT_NE(message().find("camera position"), std::string::npos) << message();
+  f.X_WC = good;
+  f.X_WC->linear() *= 1.5;  // a quaternion used without normalising
+  EXPECT_NE(message().find("orthonormal"), std::string::npos) << message();
+  f.X_WC->linear() = good.linear() * Eigen::Vector3d(1, 1, -1).asDiagonal();  // a reflection
+  EXPECT_NE(message().find("det R"), std::string::npos) << message();
+  f.X_WC = good;
   // Wrong sizes and intrinsics.
   f.depth = datasets::DepthImage(320, 240);
   EXPECT_THROW(det.detect(f), std::invalid_argument);

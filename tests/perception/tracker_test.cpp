@@ -388,6 +388,49 @@ TEST(ObstacleTracker, FusedViewsAverageTheDepthNoise) {
   EXPECT_GT(union_depth, 4.0 * raw_rms);
 }
 
+// Points far from the origin (a corrupt pose, a source other than the detector) stay out of the
+// cell maps: their cell indices would overflow an int. Far ranges bound the fusion band, so a
+// view at 500 m costs what one at 7 m does.
+TEST(ObstacleTracker, FarAndNonFinitePointsStayOutOfTheCells) {
+  for (const bool fuse : {true, false}) {
+    TrackerOptions options;
+    options.fuse = fuse;
+    options.fusion_min_views = 1;
+    ObstacleTracker tracker(options);
+    FrameObstacles f;
+    f.X_WC.translation() = Vector3d(0.0, 0.0, 1.0);
+    DetectedObstacle ob;
+    for (int i = 0; i < 16; ++i) {  // 1.3 cm apart: one point per 1 cm cell
+      for (int j = 0; j < 16; ++j) ob.cloud.push_back({2.0, -0.1 + 0.013 * i, 0.013 * j});
+    }
+    const std::size_t near = ob.cloud.size();
+    ob.cloud.push_back({1e12, 0.0, 0.1});
+    ob.cloud.push_back({-3e9, 1e10, 0.1});
+    ob.cloud.push_back({std::nan(""), 0.0, 0.1});
+    ob.cloud.push_back({500.0, 0.0, 0.1});  // in range: kept, with a band of 32 cells
+    ob.points = static_cast<int>(ob.cloud.size());
+    ob.ssvs = {geometry::Ssv::point({2.0, 0.0, 0.1}, 0.2)};
+    ob.box = geometry::gravity_aligned_box(ob.ssvs);
+    ob.range = 2.3;
+    f.obstacles = {ob};
+    tracker.update(f);
+    ASSERT_EQ(tracker.tracks().size(), 1u) << "fuse " << fuse;
+    const TrackedObstacle& t = tracker.tracks()[0];
+    for (const auto& p : t.cloud) {
+      EXPECT_TRUE(p.allFinite());
+      EXPECT_LT(p.cwiseAbs().maxCoeff(), 1e3) << "fuse " << fuse;
+    }
+    if (!fuse) EXPECT_EQ(t.cloud.size(), near + 1);
+    // A camera 1e8 m away: every point out of range of the camera's cells, nothing fused.
+    FrameObstacles far = f;
+    far.timestamp = 0.1;
+    far.X_WC.translation() = Vector3d(1e8, 0.0, 1.0);
+    ObstacleTracker other(options);
+    other.update(far);
+    ASSERT_EQ(other.tracks().size(), 1u);
+  }
+}
+
 TEST(ObstacleTracker, HysteresisBeforeAddingAndRemoving) {
   ObstacleTracker tracker;
   FrameObstacles with, without;
