@@ -1,5 +1,6 @@
 #include "tools/cli_util.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -9,13 +10,25 @@
 
 namespace hurdle::tools {
 
-void progress_bar_of(int done, int total, const char* unit) {
+namespace {
+bool bar_open = false;  // a progress bar's line waits for its end
+}  // namespace
+
+void progress_bar_of(double done, double total, const char* unit, int decimals) {
   const int width = 40;
-  const int filled = total > 0 ? done * width / total : width;
-  std::fprintf(stderr, "\r[%.*s%*s] %d/%d %s", filled,
-               "========================================", width - filled, "", done, total, unit);
-  if (done == total) std::fprintf(stderr, "\n");
+  const double fraction = total > 0.0 ? std::clamp(done / total, 0.0, 1.0) : 1.0;
+  const int filled = static_cast<int>(width * fraction);
+  std::fprintf(stderr, "\r[%.*s%*s] %.*f/%.*f %s", filled,
+               "========================================", width - filled, "", decimals, done,
+               decimals, total, unit);
+  bar_open = !(done >= total);
+  if (!bar_open) std::fprintf(stderr, "\n");
   std::fflush(stderr);
+}
+
+void progress_bar_end() {
+  if (bar_open) std::fprintf(stderr, "\n");
+  bar_open = false;
 }
 
 void progress_bar(int done, int total) { progress_bar_of(done, total, "frames"); }

@@ -8,8 +8,12 @@
 
 namespace hurdle::tools {
 
-/// A one-line progress bar on stderr: `done` of `total` `unit`s; ends the line at done == total.
-void progress_bar_of(int done, int total, const char* unit);
+/// A one-line progress bar on stderr: `done` of `total` `unit`s, shown with `decimals`
+/// decimals; ends the line once done reaches total.
+void progress_bar_of(double done, double total, const char* unit, int decimals = 0);
+
+/// Ends a progress bar's line that has not reached its total (a run that stopped early).
+void progress_bar_end();
 
 /// progress_bar_of(done, total, "frames").
 void progress_bar(int done, int total);

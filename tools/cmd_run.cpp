@@ -14,6 +14,7 @@
 #include "pipeline/closed_loop.hpp"
 #include "pipeline/figures.hpp"
 #include "pipeline/report_html.hpp"
+#include "tools/cli_util.hpp"
 #include "tools/commands.hpp"
 #include "walking/walk.hpp"
 
@@ -36,14 +37,6 @@ struct RunArgs {
   double max_time_s = 0.0;
   double drop = 0.0;
 };
-
-void progress_line(double done, double total, const char* unit) {
-  const int width = 40;
-  const int filled = total > 0.0 ? static_cast<int>(width * std::min(1.0, done / total)) : width;
-  std::fprintf(stderr, "\r[%.*s%*s] %.1f/%.1f %s", filled,
-               "========================================", width - filled, "", done, total, unit);
-  std::fflush(stderr);
-}
 
 void print_stage(const char* name, const pipeline::StageTiming& s) {
   std::printf("  %-22s %8.3f ms median, %8.3f ms worst (%d)\n", name, s.median_ms, s.max_ms,
@@ -76,15 +69,15 @@ int run(const RunArgs& a) {
     const std::filesystem::path scene_json = std::filesystem::path(a.dataset) / "scene.json";
     if (std::filesystem::exists(scene_json)) scene = datasets::load_scene(scene_json.string());
     r = pipeline::run_dataset_walk(a.dataset, model, collision, options,
-                                   [](int d, int t) { progress_line(d, t, "frames"); });
+                                   [](int d, int t) { progress_bar_of(d, t, "frames"); });
   } else {
     scene = datasets::load_scene(a.scene);
     r = pipeline::run_closed_loop(scene, model, collision, options, [](double t, double total) {
-      progress_line(t, total, "s walked");
+      progress_bar_of(t, total, "s walked", 1);
     });
   }
 
-  std::fprintf(stderr, "\n");
+  progress_bar_end();
   // Outputs: the walk's files, its figures, and the report with the closed loop's figures.
   walking::write_walk(r.log, model, a.out);
   pipeline::write_walk_figures(r.log, a.out);
@@ -108,7 +101,8 @@ int run(const RunArgs& a) {
       ro.perceived_obstacles.push_back({static_cast<geometry::ObstacleId>(o.id), o.ssvs_W});
     }
     ro.perceived_points_W.reserve(r.perceived.cloud_W.size());
-    for (const Eigen::Vector3f& p : r.perceived.cloud_W) ro.perceived_points_W.push_back(p.cast<double>());
+    for (const Eigen::Vector3f& p : r.perceived.cloud_W)
+      ro.perceived_points_W.push_back(p.cast<double>());
     ro.title = "hurdle run: " + r.scene;
     ro.subtitle = r.mode + "; camera " + std::to_string(static_cast<int>(a.camera_rate_hz)) +
                   " Hz" + (a.vga ? " at 640x480" : " at 320x240") + ", avoidance " + a.avoidance +
@@ -191,16 +185,7 @@ void add_run_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--model", args->model, "Folder with lola.urdf and lola_collision.json")
       ->capture_default_str();
-  cmd->callback([args] {
-    int code = 1;
-    try {
-      code = run(*args);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "hurdle run: %s\n", e.what());
-      code = 1;
-    }
-    throw CLI::RuntimeError(code);
-  });
+  cmd->callback([args] { run_command([&] { return run(*args); }); });
 }
 
 }  // namespace hurdle::tools
