@@ -73,3 +73,9 @@ hurdle_add_tests(pipeline
     pipeline/closed_loop_test.cpp
   LIBS opencv_core opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 add_subdirectory(fuzz)
+
+# The hurdle tool as a user runs it: exit codes and messages.
+foreach(case walk bad-input)
+  add_test(NAME tools.Cli.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh $<TARGET_FILE:hurdle> ${case})
+endforeach()

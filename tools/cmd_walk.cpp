@@ -137,6 +137,8 @@ int run(const WalkArgs& a) {
                 "clearance.png, report.html%s\n",
                 a.out.c_str(), pipeline::report_has_3d_view() ? "" : " (without 3D view: see cmake)");
   }
+  // A walk that touched the true geometry is a failure whatever the controller said.
+  if (r.contact_cycles > 0) return 3;
   return r.completed ? 0 : 2;
 }
 
