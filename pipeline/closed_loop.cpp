@@ -248,6 +248,14 @@ void ClosedLoopOptions::validate() const {
     throw std::invalid_argument("ClosedLoopOptions: model_window must be >= 1, got " +
                                 std::to_string(model_window));
   }
+  check_in_range(o, "noise_scale", noise_scale, 0.0, 100.0);
+  check_in_range(o, "burst_fraction", burst_fraction, 0.0, 1.0);
+  check_in_range(o, "late_probability", late_probability, 0.0, 1.0);
+  check_in_range(o, "late_s [s]", late_s, 0.0, 10.0);
+  if (burst_every < 0) {
+    throw std::invalid_argument("ClosedLoopOptions: burst_every must be >= 0, got " +
+                                std::to_string(burst_every));
+  }
   if (blank_every < 0) {
     throw std::invalid_argument("ClosedLoopOptions: blank_every must be >= 0, got " +
                                 std::to_string(blank_every));
@@ -308,10 +316,12 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
   detector_options.keep_clouds = true;
   perception::ObstacleDetector detector(detector_options);
   perception::ObstacleTracker tracker(options.tracker);
-  const datasets::SensorModel sensor =
+  datasets::SensorModel sensor =
       options.sensor_noise ? datasets::SensorModel::kinect() : datasets::SensorModel::off();
+  sensor.sigma_per_z2 *= options.noise_scale;
   std::mt19937 noise_rng(options.seed);
   std::mt19937 drop_rng(options.seed * 7919u + 17u);
+  std::mt19937 fault_rng(options.seed * 104729u + 31u);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
 
   struct Delivery {
@@ -345,6 +355,13 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
     if (moving) embree.emplace(scene, std::max(0.0, t));
     f.depth = embree->render(f.intrinsics, *f.X_WC, nullptr, sensor.grazing ? &incidence : nullptr);
     sensor.apply(f.depth, incidence, f.intrinsics, noise_rng);
+    if (options.burst_every > 0 && frame_count % options.burst_every == 0) {
+      std::uniform_real_distribution<float> depth(static_cast<float>(sensor.min_range),
+                                                  static_cast<float>(sensor.max_range));
+      for (float& z : f.depth.depth_m) {
+        if (z > 0.0f && uniform(fault_rng) < options.burst_fraction) z = depth(fault_rng);
+      }
+    }
     if (options.blank_every > 0 && frame_count % options.blank_every == 0) {
       std::fill(f.depth.depth_m.begin(), f.depth.depth_m.end(), 0.0f);
     }
@@ -358,7 +375,11 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
     if (!update.added.empty() || !update.changed.empty() || !update.removed.empty()) {
       std::vector<walking::Obstacle> env = steady.select(tracker.environment());
       if (!same_environment(env, delivered)) {
-        const double latency = options.measured_latency ? 1e-3 * perceive_ms : options.latency_s;
+        double latency = options.measured_latency ? 1e-3 * perceive_ms : options.latency_s;
+        if (options.late_probability > 0.0 && uniform(fault_rng) < options.late_probability) {
+          latency += options.late_s;
+          ++r.updates_late;
+        }
         // Updates arrive in the order the frames were taken.
         last_delivery = std::max(last_delivery, t + latency);
         delivered = env;
@@ -552,6 +573,7 @@ std::string closed_loop_json(const ClosedLoopResult& r, const std::string& walk_
                       {"perceived_obstacles", perceived},
                       {"frames", r.frames},
                       {"frames_dropped", r.frames_dropped},
+                      {"updates_late", r.updates_late},
                       {"sim_time_s", r.sim_time_s},
                       {"wall_time_s", r.wall_time_s},
                       {"real_time_factor", r.real_time_factor},

@@ -75,6 +75,16 @@ struct ClosedLoopOptions {
   /// blank_every-th frame (0: none) has no valid depth.
   double drop_probability = 0.0;
   int blank_every = 0;
+  /// Fault: the sensor model's depth noise (sigma per z^2) times this (1: the Kinect's).
+  double noise_scale = 1.0;
+  /// Fault: every burst_every-th frame (0: none), this fraction of its valid pixels are flying
+  /// pixels, at depths drawn uniformly from the sensor's range (seeded).
+  int burst_every = 0;
+  double burst_fraction = 0.05;
+  /// Fault: each frame's update arrives late_s later than its latency with this probability
+  /// (seeded; updates still arrive in the order their frames were taken).
+  double late_probability = 0.0;
+  double late_s = 0.3;
   /// Points kept of the last frames for the 3D report (PerceivedScene::cloud_W).
   int cloud_points = 20000;
   int cloud_frames = 3;
@@ -129,6 +139,7 @@ struct ClosedLoopResult {
   StageTiming render, perception, replan, control;
   int frames = 0;          ///< delivered to perception
   int frames_dropped = 0;  ///< by the fault injection
+  int updates_late = 0;    ///< environment updates delayed by the fault injection (late_s)
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;  ///< simulated time / wall time

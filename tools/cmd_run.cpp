@@ -36,6 +36,9 @@ struct RunArgs {
   unsigned seed = 1;
   double max_time_s = 0.0;
   double drop = 0.0;
+  double noise_scale = 1.0;
+  int burst_every = 0;
+  double late = 0.0;
 };
 
 void print_stage(const char* name, const pipeline::StageTiming& s) {
@@ -55,6 +58,9 @@ int run(const RunArgs& a) {
   options.seed = a.seed;
   options.max_time_s = a.max_time_s;
   options.drop_probability = a.drop;
+  options.noise_scale = a.noise_scale;
+  options.burst_every = a.burst_every;
+  options.late_probability = a.late;
   options.walk.avoidance = walking::avoidance_from_string(a.avoidance);
   if (!a.vga) {
     // The Kinect's 320x240 depth mode; the detector then samples every pixel (as every second
@@ -116,7 +122,8 @@ int run(const RunArgs& a) {
   std::printf("%s '%s': walked %d footsteps in %.2f s%s%s\n", r.mode.c_str(), r.scene.c_str(),
               w.steps, w.duration_s, w.completed ? "" : ": STOPPED, ", w.stop_reason.c_str());
   if (!w.reached_goal) std::printf("  stopped before the goal: %s\n", w.ssta_stop_reason.c_str());
-  std::printf("  frames                 %d perceived, %d dropped\n", r.frames, r.frames_dropped);
+  std::printf("  frames                 %d perceived, %d dropped; %d updates late\n", r.frames,
+              r.frames_dropped, r.updates_late);
   for (const pipeline::DecisionComparison& d : r.decisions) {
     std::printf(
         "  obstacle %-3d perceived %-3lld %s | true: %s%s\n", d.scene_id, d.perceived_id,
@@ -182,6 +189,15 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--max-time", args->max_time_s, "Stop after this walk time [s] (0: all)")
       ->capture_default_str();
   cmd->add_option("--drop", args->drop, "Fault: drop each frame with this probability")
+      ->capture_default_str();
+  cmd->add_option("--noise-scale", args->noise_scale,
+                  "Fault: the sensor model's depth noise times this")
+      ->capture_default_str();
+  cmd->add_option("--burst-every", args->burst_every,
+                  "Fault: every N-th frame has 5 % flying pixels at random depths (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--late", args->late,
+                  "Fault: each environment update arrives 0.3 s late with this probability")
       ->capture_default_str();
   cmd->add_option("--model", args->model, "Folder with lola.urdf and lola_collision.json")
       ->capture_default_str();

@@ -114,6 +114,40 @@ TEST(ClosedLoop, HalfTheFramesDroppedAndBlankFramesStillEndWithoutContact) {
   for (const walking::RobotState& s : r.log.states) ASSERT_TRUE(s.q.allFinite());
 }
 
+// The other faults, each alone (under the sanitizers all at once): three times the sensor's
+// depth noise, bursts of flying pixels, updates arriving 0.3 s late.
+TEST(ClosedLoop, NoisierFramesFlyingPixelBurstsAndLateUpdatesStillEndWithoutContact) {
+  std::vector<std::pair<const char*, ClosedLoopOptions>> faults;
+  ClosedLoopOptions noise = qvga(), burst = qvga(), late = qvga(), all = qvga();
+  noise.noise_scale = 3.0;
+  burst.burst_every = 3;
+  burst.burst_fraction = 0.05;
+  late.late_probability = 0.5;
+  late.late_s = 0.3;
+  all.noise_scale = 3.0;
+  all.burst_every = 3;
+  all.late_probability = 0.5;
+  if (kSanitized) {
+    faults = {{"all", all}};
+  } else {
+    faults = {{"noise x3", noise}, {"flying-pixel bursts", burst}, {"late updates", late}};
+  }
+  for (const auto& [name, o] : faults) {
+    const ClosedLoopResult r = walk("exp1", 15.0, o);
+    ASSERT_TRUE(r.truth_checked) << name;
+    const walking::WalkReport& w = r.log.report;
+    std::printf("  %s: %s, %d frames, %d updates late, true clearance %.4f m, %d contact cycles\n",
+                name, w.reached_goal ? "crossed" : ("stopped: " + w.ssta_stop_reason).c_str(),
+                r.frames, r.updates_late, r.truth.min_clearance_m, r.truth.contact_cycles);
+    EXPECT_EQ(r.truth.contact_cycles, 0) << name << ": " << r.truth.closest.link;
+    EXPECT_TRUE(w.reached_goal || !w.ssta_stop_reason.empty()) << name;
+    for (const walking::RobotState& s : r.log.states) ASSERT_TRUE(s.q.allFinite()) << name;
+    if (o.late_probability > 0.0) {
+      EXPECT_GT(r.updates_late, 0) << name;
+    }
+  }
+}
+
 TEST(ClosedLoop, ARecordedDatasetIsWalkedThroughWhatItSaw) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / "hurdle_closed_loop_dataset";
@@ -138,6 +172,15 @@ TEST(ClosedLoop, ARecordedDatasetIsWalkedThroughWhatItSaw) {
 TEST(ClosedLoop, RefusesBadOptions) {
   ClosedLoopOptions o = qvga();
   o.camera_rate_hz = 0.0;
+  EXPECT_THROW(walk("exp1", 0.0, o), std::invalid_argument);
+  o = qvga();
+  o.noise_scale = -1.0;
+  EXPECT_THROW(walk("exp1", 0.0, o), std::invalid_argument);
+  o = qvga();
+  o.burst_every = -2;
+  EXPECT_THROW(walk("exp1", 0.0, o), std::invalid_argument);
+  o = qvga();
+  o.late_probability = 1.5;
   EXPECT_THROW(walk("exp1", 0.0, o), std::invalid_argument);
   o = qvga();
   o.drop_probability = 2.0;
