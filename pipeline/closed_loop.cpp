@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <map>
 #include <optional>
@@ -414,11 +415,18 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
     }
   }
   last_delivery = -1e9;
+  // However the environment changes, the simulation ends: at most three times the planned walk
+  // and a minute (a safety net; the robot's walk is then reported as not completed).
+  const double time_limit = options.max_time_s > 0.0 ? options.max_time_s : 3.0 * total + 60.0;
+  bool timed_out = false;
   double next_frame = 0.0;
   int cycles = 0;
   while (true) {
     const double t = walk.time();
-    if (options.max_time_s > 0.0 && t >= options.max_time_s - 1e-12) break;
+    if (t >= time_limit - 1e-12) {
+      timed_out = options.max_time_s <= 0.0;
+      break;
+    }
     for (; next_frame <= t + 1e-9; next_frame += period) capture(next_frame, t_stand + next_frame);
     while (!deliveries.empty() && deliveries.front().t <= t + 1e-9) {
       walk.set_obstacles(std::move(deliveries.front().obstacles));
@@ -440,6 +448,15 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
   for (const auto& c : recent_clouds)
     r.perceived.cloud_W.insert(r.perceived.cloud_W.end(), c.begin(), c.end());
   conclude(walk, &scene, distance, options, model, collision, r);
+  if (timed_out) {
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "the walk had not ended after %.1f s of simulated time (three times the "
+                  "planned %.1f s and a minute)",
+                  time_limit, total);
+    r.log.report.completed = false;
+    r.log.report.stop_reason = text;
+  }
   r.wall_time_s = 1e-3 * ms_since(wall0);
   r.real_time_factor = r.wall_time_s > 0.0 ? r.sim_time_s / r.wall_time_s : 0.0;
   return r;

@@ -120,9 +120,8 @@ Scene evaluation_scene(unsigned seed) {
         size = {log_uniform(0.06, 0.35), log_uniform(0.06, 0.6), height};
         break;
     }
-    o.shape.mesh_O = o.shape.kind == ShapeKind::kMesh
-                         ? rock_mesh(size, rng)
-                         : datasets::shape_mesh(o.shape.kind, size);
+    o.shape.mesh_O = o.shape.kind == ShapeKind::kMesh ? rock_mesh(size, rng)
+                                                      : datasets::shape_mesh(o.shape.kind, size);
     const double yaw = u(rng) < 0.5 ? 0.0 : -0.6 + 1.2 * u(rng);
     const double y = -0.45 + 0.9 * u(rng);
     x += 0.3 + 0.9 * u(rng);
@@ -136,8 +135,8 @@ Scene evaluation_scene(unsigned seed) {
 }
 
 PassableLabel label_passable(const Scene& scene, double distance, double step_length,
-                             const walking::StepLimits& limits,
-                             const walking::SstaOptions& options, double margin) {
+                             const walking::StepLimits& limits, const walking::SstaOptions& options,
+                             double margin) {
   const auto plan = [&](double grow) {
     std::vector<walking::Obstacle> truth;
     for (const SceneObstacle& o : scene.obstacles) truth.push_back(true_obstacle(o, grow));
@@ -147,8 +146,8 @@ PassableLabel label_passable(const Scene& scene, double distance, double step_le
   if (exact.stops_early) return {Label::kImpassable, exact.stop_reason};
   const walking::SstaPlan grown = plan(margin);
   if (grown.stops_early) {
-    return {Label::kMarginal, "within " + std::to_string(margin) + " m of a limit: " +
-                                  grown.stop_reason};
+    return {Label::kMarginal,
+            "within " + std::to_string(margin) + " m of a limit: " + grown.stop_reason};
   }
   return {Label::kPassable, ""};
 }
@@ -182,8 +181,8 @@ const char* to_string(Outcome o) {
 namespace {
 
 Outcome outcome_from_string(const std::string& s, const std::string& source) {
-  for (Outcome o : {Outcome::kCrossed, Outcome::kStoppedSafely, Outcome::kCollided,
-                    Outcome::kFailed}) {
+  for (Outcome o :
+       {Outcome::kCrossed, Outcome::kStoppedSafely, Outcome::kCollided, Outcome::kFailed}) {
     if (s == to_string(o)) return o;
   }
   throw std::invalid_argument(source + ": outcome '" + s +
@@ -210,10 +209,18 @@ void EvalOptions::validate() const {
   }
 }
 
+ClosedLoopOptions EvalOptions::default_closed_loop() {
+  ClosedLoopOptions o;
+  o.camera_rate_hz = 15.0;
+  o.intrinsics = {262.5, 262.5, 159.75, 119.75, 320, 240};  // the Kinect's 320x240 depth mode
+  o.detector.stride = 1;
+  return o;
+}
+
 void EvalSummary::recount() {
   scenes = static_cast<int>(rows.size());
   passable = marginal = impassable = crossed = stopped_safely = collided = failed =
-      passable_crossed = impassable_stopped = marginal_crossed = 0;
+      passable_crossed = impassable_stopped = marginal_crossed = decisions_differ = 0;
   for (const SceneResult& r : rows) {
     passable += r.label == Label::kPassable;
     marginal += r.label == Label::kMarginal;
@@ -225,6 +232,7 @@ void EvalSummary::recount() {
     passable_crossed += r.label == Label::kPassable && r.outcome == Outcome::kCrossed;
     marginal_crossed += r.label == Label::kMarginal && r.outcome == Outcome::kCrossed;
     impassable_stopped += r.label == Label::kImpassable && r.outcome == Outcome::kStoppedSafely;
+    decisions_differ += !r.decisions_match;
   }
 }
 
@@ -256,10 +264,22 @@ SceneResult evaluate_scene(const Scene& scene, unsigned seed, const walking::Rob
     return r;
   }
   try {
-    walking::WalkLog log =
-        walking::run_obstacle_walk(model, collision, distance, options.step_length,
-                                   obstacle_models(scene, 0.0, options.models), wo);
-    use_ground_truth(check_ground_truth(scene, model, collision, log), log.report);
+    walking::WalkLog log;
+    if (options.perception) {
+      ClosedLoopOptions co = options.closed_loop;
+      co.walk.avoidance = options.avoidance;
+      co.step_length = options.step_length;
+      co.distance = distance;
+      co.seed = seed;
+      ClosedLoopResult closed = run_closed_loop(scene, model, collision, co);
+      r.frames = closed.frames;
+      r.decisions_match = closed.decisions_match;
+      log = std::move(closed.log);  // its report carries the ground truth's clearance
+    } else {
+      log = walking::run_obstacle_walk(model, collision, distance, options.step_length,
+                                       obstacle_models(scene, 0.0, options.models), wo);
+      use_ground_truth(check_ground_truth(scene, model, collision, log), log.report);
+    }
     const walking::WalkReport& w = log.report;
     r.steps = w.steps;
     r.min_clearance_m = w.min_clearance_m;
@@ -270,9 +290,8 @@ SceneResult evaluate_scene(const Scene& scene, unsigned seed, const walking::Rob
       r.outcome = Outcome::kCollided;
       r.failing_obstacle = static_cast<long long>(w.closest_obstacle);
       r.reason = w.min_clearance_m <= 0.0
-                     ? w.closest_link + " touched obstacle " +
-                           std::to_string(w.closest_obstacle) + " at t = " +
-                           std::to_string(w.closest_t) + " s"
+                     ? w.closest_link + " touched obstacle " + std::to_string(w.closest_obstacle) +
+                           " at t = " + std::to_string(w.closest_t) + " s"
                      : "a swing solid went " + std::to_string(-w.min_floor_clearance_m) +
                            " m below the floor";
     } else if (!w.completed) {
@@ -294,8 +313,7 @@ SceneResult evaluate_scene(const Scene& scene, unsigned seed, const walking::Rob
     r.outcome = Outcome::kFailed;
     r.reason = std::string("the walk was rejected: ") + e.what();
   }
-  r.walk_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.walk_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 
@@ -345,7 +363,9 @@ std::string to_json(const EvalSummary& s) {
                     {"collisions", r.collisions},
                     {"steps", r.steps},
                     {"failing_obstacle", r.failing_obstacle},
-                    {"walk_time_s", r.walk_time_s}});
+                    {"walk_time_s", r.walk_time_s},
+                    {"frames", r.frames},
+                    {"decisions_match", r.decisions_match}});
   }
   const json j = {{"scenes", s.scenes},
                   {"passable", s.passable},
@@ -358,6 +378,7 @@ std::string to_json(const EvalSummary& s) {
                   {"passable_crossed", s.passable_crossed},
                   {"impassable_stopped", s.impassable_stopped},
                   {"marginal_crossed", s.marginal_crossed},
+                  {"decisions_differ", s.decisions_differ},
                   {"rows", rows}};
   return j.dump(1);
 }
@@ -405,6 +426,9 @@ EvalSummary summary_from_json(const std::string& text, const std::string& source
       r.steps = row.at("steps").get<int>();
       r.failing_obstacle = row.at("failing_obstacle").get<long long>();
       r.walk_time_s = row.at("walk_time_s").get<double>();
+      // Optional (summaries written before perception in the loop have neither).
+      r.frames = row.value("frames", 0);
+      r.decisions_match = row.value("decisions_match", true);
       s.rows.push_back(std::move(r));
     } catch (const json::exception& e) {
       throw std::invalid_argument(where + ": " + e.what());
@@ -445,8 +469,8 @@ void write_summary(const EvalSummary& summary, const std::string& dir) {
   }
   std::vector<OutcomePoint> points;
   for (const SceneResult& r : summary.rows) {
-    points.push_back({r.max_height_m, r.max_width_m, static_cast<int>(r.outcome),
-                      static_cast<int>(r.label)});
+    points.push_back(
+        {r.max_height_m, r.max_width_m, static_cast<int>(r.outcome), static_cast<int>(r.label)});
   }
   write_outcome_plot(points, (std::filesystem::path(dir) / "summary.png").string(),
                      "hurdle eval: " + std::to_string(summary.scenes) + " scenes, " +

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "datasets/scene.hpp"
+#include "pipeline/closed_loop.hpp"
 #include "pipeline/obstacle_models.hpp"
 #include "walking/collision_model.hpp"
 #include "walking/robot_model.hpp"
@@ -37,8 +38,8 @@ struct PassableLabel {
   std::string reason;
 };
 PassableLabel label_passable(const datasets::Scene& scene, double distance, double step_length,
-                             const walking::StepLimits& limits,
-                             const walking::SstaOptions& options, double margin);
+                             const walking::StepLimits& limits, const walking::SstaOptions& options,
+                             double margin);
 
 enum class Outcome {
   kCrossed,        ///< reached the goal without contact
@@ -50,10 +51,10 @@ enum class Outcome {
 const char* to_string(Outcome o);
 
 struct EvalOptions {
-  int count = 100;     ///< scenes in the suite
-  unsigned seed = 1;   ///< scene k of the suite has seed `seed + k`
-  int jobs = 0;        ///< parallel walks (TBB); 0: one per hardware thread
-  int shard = 0;       ///< run only the scenes k with k % shards == shard
+  int count = 100;    ///< scenes in the suite
+  unsigned seed = 1;  ///< scene k of the suite has seed `seed + k`
+  int jobs = 0;       ///< parallel walks (TBB); 0: one per hardware thread
+  int shard = 0;      ///< run only the scenes k with k % shards == shard
   int shards = 1;
   double step_length = 0.3;  ///< of the approach steps [m]
   /// The passable rule's margin [m] (label_passable): the enclosing models' inflation of the
@@ -61,6 +62,14 @@ struct EvalOptions {
   double label_margin = 0.02;
   walking::Avoidance avoidance = walking::Avoidance::kBoth;
   ObstacleModelKind models = ObstacleModelKind::kEnclosing;
+  /// true: each scene is walked with perception in the loop (run_closed_loop with
+  /// `closed_loop`; its avoidance and step length are the ones above) instead of among the
+  /// models of the true obstacles; the label and the ground truth stay the true geometry's.
+  bool perception = false;
+  /// The closed loop's options (default: the head camera at 320x240 and 15 Hz, Kinect noise,
+  /// the scene's seed for the sensor model).
+  ClosedLoopOptions closed_loop = default_closed_loop();
+  static ClosedLoopOptions default_closed_loop();
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -69,13 +78,13 @@ struct EvalOptions {
 struct SceneResult {
   unsigned seed = 0;
   int obstacles = 0;
-  std::string shapes;          ///< e.g. "box,cylinder"
-  double max_height_m = 0.0;   ///< the tallest obstacle's true height
-  double max_width_m = 0.0;    ///< the widest true extent across the walk (y) of any obstacle
+  std::string shapes;         ///< e.g. "box,cylinder"
+  double max_height_m = 0.0;  ///< the tallest obstacle's true height
+  double max_width_m = 0.0;   ///< the widest true extent across the walk (y) of any obstacle
   Label label = Label::kPassable;
-  std::string label_reason;    ///< why not passable
+  std::string label_reason;  ///< why not passable
   Outcome outcome = Outcome::kCrossed;
-  std::string reason;          ///< SSTA's stop reason, the controller's, or the contact
+  std::string reason;  ///< SSTA's stop reason, the controller's, or the contact
   double min_clearance_m = 0.0;
   std::string clearance_source;  ///< what min_clearance_m measures
   int contact_cycles = 0;
@@ -83,6 +92,10 @@ struct SceneResult {
   int steps = 0;
   long long failing_obstacle = -1;  ///< the obstacle stopped at or hit, else -1
   double walk_time_s = 0.0;         ///< wall time of the scene
+  /// With perception: frames perceived, and whether SSTA decided on each true obstacle as it
+  /// would have on the true geometry.
+  int frames = 0;
+  bool decisions_match = true;
 };
 
 struct EvalSummary {
@@ -94,9 +107,10 @@ struct EvalSummary {
   int stopped_safely = 0;
   int collided = 0;
   int failed = 0;
-  int passable_crossed = 0;     ///< passable scenes crossed
-  int impassable_stopped = 0;   ///< impassable scenes stopped safely
-  int marginal_crossed = 0;     ///< marginal scenes crossed
+  int passable_crossed = 0;       ///< passable scenes crossed
+  int impassable_stopped = 0;     ///< impassable scenes stopped safely
+  int marginal_crossed = 0;       ///< marginal scenes crossed
+  int decisions_differ = 0;       ///< scenes where perception changed an SSTA decision
   std::vector<SceneResult> rows;  ///< by seed
   /// Recounts the totals from `rows`.
   void recount();

@@ -14,14 +14,14 @@ namespace {
 bool bar_open = false;  // a progress bar's line waits for its end
 }  // namespace
 
-void progress_bar_of(double done, double total, const char* unit, int decimals) {
+void progress_bar_of(double done, double total, const char* unit, int decimals, bool end_at_total) {
   const int width = 40;
   const double fraction = total > 0.0 ? std::clamp(done / total, 0.0, 1.0) : 1.0;
   const int filled = static_cast<int>(width * fraction);
   std::fprintf(stderr, "\r[%.*s%*s] %.*f/%.*f %s", filled,
                "========================================", width - filled, "", decimals, done,
                decimals, total, unit);
-  bar_open = !(done >= total);
+  bar_open = !(end_at_total && done >= total);
   if (!bar_open) std::fprintf(stderr, "\n");
   std::fflush(stderr);
 }

@@ -9,8 +9,10 @@
 namespace hurdle::tools {
 
 /// A one-line progress bar on stderr: `done` of `total` `unit`s, shown with `decimals`
-/// decimals; ends the line once done reaches total.
-void progress_bar_of(double done, double total, const char* unit, int decimals = 0);
+/// decimals; ends the line once done reaches total if `end_at_total` (else progress_bar_end
+/// does: a total that is an estimate).
+void progress_bar_of(double done, double total, const char* unit, int decimals = 0,
+                     bool end_at_total = true);
 
 /// Ends a progress bar's line that has not reached its total (a run that stopped early).
 void progress_bar_end();

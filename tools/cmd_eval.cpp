@@ -63,6 +63,12 @@ int run(const EvalArgs& a) {
       summary.scenes, summary.passable, summary.marginal, summary.impassable, summary.crossed,
       summary.passable_crossed, summary.marginal_crossed, summary.stopped_safely,
       summary.impassable_stopped, summary.collided, summary.failed);
+  if (a.options.perception) {
+    std::printf(
+        "  with perception in the loop: %d scenes where an SSTA decision differed from "
+        "the one on the true geometry\n",
+        summary.decisions_differ);
+  }
   for (const p::SceneResult& r : summary.rows) {
     const bool expected =
         (r.label == p::Label::kPassable && r.outcome == p::Outcome::kCrossed) ||
@@ -97,6 +103,12 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--avoidance", args->avoidance, "none, ssta, rca or both")
       ->check(CLI::IsMember({"none", "ssta", "rca", "both"}))
+      ->capture_default_str();
+  cmd->add_flag("--perception", args->options.perception,
+                "Walk each scene with perception in the loop (head camera at 320x240 and 15 Hz, "
+                "as hurdle run) instead of among models of the true obstacles");
+  cmd->add_option("--camera-rate", args->options.closed_loop.camera_rate_hz,
+                  "With --perception: frames per second [Hz]")
       ->capture_default_str();
   cmd->add_option("--merge", args->merge,
                   "Join the summary.json of these folders (shards) instead of walking")

@@ -12,6 +12,7 @@
 
 #include "datasets/scene.hpp"
 #include "pipeline/closed_loop.hpp"
+#include "pipeline/evaluation.hpp"
 #include "pipeline/figures.hpp"
 #include "pipeline/report_html.hpp"
 #include "tools/cli_util.hpp"
@@ -77,9 +78,12 @@ int run(const RunArgs& a) {
     r = pipeline::run_dataset_walk(a.dataset, model, collision, options,
                                    [](int d, int t) { progress_bar_of(d, t, "frames"); });
   } else {
-    scene = datasets::load_scene(a.scene);
+    // eval:SEED is the evaluation suite's scene of that seed (hurdle eval's rows).
+    scene = a.scene.rfind("eval:", 0) == 0
+                ? pipeline::evaluation_scene(parse_seed(a.scene.substr(5), a.scene))
+                : datasets::load_scene(a.scene);
     r = pipeline::run_closed_loop(scene, model, collision, options, [](double t, double total) {
-      progress_bar_of(t, total, "s walked", 1);
+      progress_bar_of(t, total, "s walked", 1, false);
     });
   }
 
@@ -165,7 +169,8 @@ void add_run_command(CLI::App& app) {
       "Closed loop: the head camera's depth frames (Embree + Kinect model) through perception "
       "into the walk (SSTA re-plans, RCA reacts), checked against the ground truth");
   cmd->add_option("--scene", args->scene,
-                  "Scene: flat, exp1, exp2, course, random:SEED or a scene file")
+                  "Scene: flat, exp1, exp2, course, random:SEED, eval:SEED (hurdle eval's scene) "
+                  "or a scene file")
       ->capture_default_str();
   cmd->add_option("--dataset", args->dataset,
                   "Perceive this recorded TUM-layout dataset (with poses, e.g. from hurdle "

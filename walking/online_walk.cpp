@@ -279,6 +279,13 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
   return {};
 }
 
+std::array<FootPose, 2> OnlineWalk::start_feet() const {
+  const double half_w = 0.5 * options_.limits.nominal_step_width;
+  std::array<FootPose, 2> feet{FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
+  for (const Footstep& s : committed_) feet[index(s.swing)] = s.target;
+  return feet;
+}
+
 void OnlineWalk::replan(double t) {
   const auto t0 = std::chrono::steady_clock::now();
   ReplanRecord rec;
@@ -288,10 +295,8 @@ void OnlineWalk::replan(double t) {
   std::string conflict = check_committed(obstacles_, refreshed);
   SstaPlan plan;
   if (conflict.empty()) {
-    const double half_w = 0.5 * options_.limits.nominal_step_width;
     SstaStart start;
-    start.feet = {FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
-    for (const Footstep& s : committed_) start.feet[index(s.swing)] = s.target;
+    start.feet = start_feet();
     start.next = committed_.empty() ? Side::kRight : other(committed_.back().swing);
     start.margin_slack = committed_.empty() ? 0.0 : 0.5 * options_.ssta.safety_margin;
     const double goal = std::max({distance_, start.feet[0].x, start.feet[1].x});
@@ -312,6 +317,24 @@ void OnlineWalk::replan(double t) {
                                   adapt_swing(default_points_[i], a, options_.limits.foot_length));
     }
     committed_edits_ = std::move(refreshed);
+    if (plan.stops_early) {
+      // A plan that stops before an obstacle from where the robot already stands ends in steps
+      // in place: dropped, so that a model that keeps changing (every frame re-plans) does not
+      // make the robot mark time for ever; it waits its wait_steps and stops.
+      std::array<FootPose, 2> feet = start_feet();
+      std::vector<bool> moves(plan.footsteps.size());
+      for (std::size_t i = 0; i < plan.footsteps.size(); ++i) {
+        const Footstep& f = plan.footsteps[i];
+        const FootPose& was = feet[index(f.swing)];
+        moves[i] = std::hypot(f.target.x - was.x, f.target.y - was.y) > 0.005 ||
+                   std::abs(f.target.yaw - was.yaw) > 0.01;
+        feet[index(f.swing)] = f.target;
+      }
+      while (!plan.footsteps.empty() && !moves[plan.footsteps.size() - 1]) {
+        plan.footsteps.pop_back();
+        if (plan.edits.size() > plan.footsteps.size()) plan.edits.pop_back();
+      }
+    }
     rec.planned = static_cast<int>(plan.footsteps.size());
     rec.stop = plan.stop_reason;
     pending_ = std::move(plan.footsteps);
@@ -403,10 +426,7 @@ bool OnlineWalk::feed() {
       --waits_left_;
       Footstep s;
       s.swing = other(committed_.back().swing);
-      const double half_w = 0.5 * options_.limits.nominal_step_width;
-      std::array<FootPose, 2> feet{FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
-      for (const Footstep& c : committed_) feet[index(c.swing)] = c.target;
-      s.target = feet[index(s.swing)];
+      s.target = start_feet()[index(s.swing)];
       s.step_height = options_.limits.step_height;
       s.step_time = options_.limits.step_time;
       pending_.push_back(s);

@@ -108,6 +108,7 @@ class OnlineWalk {
   void queue(std::size_t pending_index);
   bool step_planned(int i) const { return planned_phases_ > i + 1; }
   void stop(const std::string& reason);
+  std::array<FootPose, 2> start_feet() const;  // left, right after the committed footsteps
   std::string check_committed(const std::vector<Obstacle>& obstacles,
                               std::vector<SwingEdit>& refreshed) const;
 

@@ -20,8 +20,10 @@ namespace {
 
 #if defined(HURDLE_SANITIZED)
 constexpr int kSuiteScenes = 4;  // the sanitizer build checks memory, not the statistics
+constexpr bool kSanitized = true;
 #else
 constexpr int kSuiteScenes = 30;
+constexpr bool kSanitized = false;
 #endif
 
 struct Robot {
@@ -111,13 +113,13 @@ TEST(Evaluation, SeededSuiteHasNoCollisionAndStopsBeforeEveryImpassableScene) {
   options.seed = 1;
   options.jobs = 2;
   int calls = 0, last = -1;
-  const EvalSummary s = run_evaluation(robot().model, robot().collision, options,
-                                       [&](int done, int total) {
-                                         ++calls;
-                                         EXPECT_EQ(total, kSuiteScenes);
-                                         EXPECT_GT(done, last);
-                                         last = done;
-                                       });
+  const EvalSummary s =
+      run_evaluation(robot().model, robot().collision, options, [&](int done, int total) {
+        ++calls;
+        EXPECT_EQ(total, kSuiteScenes);
+        EXPECT_GT(done, last);
+        last = done;
+      });
   EXPECT_EQ(calls, kSuiteScenes + 1);
   ASSERT_EQ(s.scenes, kSuiteScenes);
   EXPECT_EQ(s.collided, 0);
@@ -131,14 +133,47 @@ TEST(Evaluation, SeededSuiteHasNoCollisionAndStopsBeforeEveryImpassableScene) {
       EXPECT_GT(r.failing_obstacle, 0) << r.seed;
     }
   }
-  std::printf("suite of %d: %d passable (%d crossed), %d marginal (%d crossed), %d impassable "
-              "(%d stopped safely), %d collided\n",
-              s.scenes, s.passable, s.passable_crossed, s.marginal, s.marginal_crossed,
-              s.impassable, s.impassable_stopped, s.collided);
+  std::printf(
+      "suite of %d: %d passable (%d crossed), %d marginal (%d crossed), %d impassable "
+      "(%d stopped safely), %d collided\n",
+      s.scenes, s.passable, s.passable_crossed, s.marginal, s.marginal_crossed, s.impassable,
+      s.impassable_stopped, s.collided);
   if (kSuiteScenes >= 20) {
     EXPECT_GT(s.passable, 0);
     EXPECT_GT(s.impassable, 0);
   }
+}
+
+// The suite with perception in the loop (head camera at 320x240, 15 Hz, Kinect noise): the
+// same rules hold for what the robot saw as for the true obstacles.
+TEST(Evaluation, WithPerceptionInTheLoopNoCollisionAndImpassableScenesStopSafely) {
+  EvalOptions options;
+  options.count = kSanitized ? 2 : 10;
+  options.seed = 1;
+  options.jobs = 2;
+  options.perception = true;
+  const EvalSummary s = run_evaluation(robot().model, robot().collision, options);
+  ASSERT_EQ(s.scenes, options.count);
+  for (const SceneResult& r : s.rows) {
+    std::printf("  seed %u (%s, %s): %s, %d frames, decisions %s, true clearance %.4f m%s%s\n",
+                r.seed, r.shapes.c_str(), to_string(r.label), to_string(r.outcome), r.frames,
+                r.decisions_match ? "as on the truth" : "DIFFERENT", r.min_clearance_m,
+                r.reason.empty() ? "" : ": ", r.reason.c_str());
+    EXPECT_GT(r.frames, 0) << r.seed;
+    EXPECT_TRUE(std::isfinite(r.min_clearance_m)) << r.seed;
+  }
+  EXPECT_EQ(s.collided, 0);
+  EXPECT_EQ(s.failed, 0);
+  EXPECT_EQ(s.impassable_stopped, s.impassable);
+  // Safety holds; crossing does not yet: perceived models are deeper than the obstacles (their
+  // shadows and dropouts as seen from afar), so SSTA stops before some passable ones
+  // (docs/closed-loop.md has the measured rate). Printed, not asserted.
+  std::printf("with perception: %d of %d passable scenes crossed, %d scenes with another "
+              "decision than on the truth\n",
+              s.passable_crossed, s.passable, s.decisions_differ);
+  // The summary keeps what perception changed.
+  const EvalSummary back = summary_from_json(to_json(s), "perception suite");
+  EXPECT_EQ(back.decisions_differ, s.decisions_differ);
 }
 
 TEST(Evaluation, ShardsMergeIntoTheWholeSuiteAndTheSummaryIsWritten) {

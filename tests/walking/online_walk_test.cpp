@@ -124,6 +124,34 @@ TEST(OnlineWalk, AnObstacleSeenTooLateStopsTheRobotSafely) {
   expect_finite(log);
 }
 
+// A wall too large to pass whose model changes every 0.1 s (a tracker refitting it frame by
+// frame): every change re-plans, yet the robot stops in front of it after its wait steps
+// instead of marking time for as long as the model keeps changing.
+TEST(OnlineWalk, AModelThatKeepsChangingInFrontOfAStoppedRobotStillEndsTheWalk) {
+  OnlineWalkOptions online;
+  online.wait_steps = 2;
+  OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options(), online);
+  int changes = 0;
+  double next_change = 0.0;
+  while (walk.time() < 120.0) {
+    if (walk.time() >= next_change) {
+      const double jitter = 0.002 * (changes++ % 3);  // 0, 2 and 4 mm
+      walk.set_obstacles(
+          {{1, {Ssv::line({1.6 + jitter, -0.8, 0.3}, {1.6 + jitter, 0.8, 0.3}, 0.3 + jitter)}}});
+      next_change += 0.1;
+    }
+    if (!walk.step()) break;
+  }
+  const double ended = walk.time();
+  const WalkLog log = walk.finish();
+  EXPECT_LT(ended, 30.0) << "marked time through " << changes << " model changes";
+  EXPECT_GT(changes, 20);
+  EXPECT_FALSE(log.report.reached_goal);
+  EXPECT_THAT(log.report.ssta_stop_reason, ::testing::HasSubstr("obstacle 1"));
+  EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
+  expect_finite(log);
+}
+
 TEST(OnlineWalk, AnObstacleOnACommittedFootholdEndsTheWalkAfterTheCommittedSteps) {
   // At 2.1 s the right foot is committed to land at x = 1.5 m: an obstacle there came too late
   // for SSTA. The walk ends after the committed footsteps and says so.
