@@ -186,6 +186,16 @@ void compare_decisions(const datasets::Scene& scene, double distance, double ste
     d.perceived_id = static_cast<long long>(log.obstacles[k].ids.front());
     d.perceived = describe(log.obstacles[k]);
     d.truth = "no true obstacle here";
+    // A true obstacle there that SSTA on the true geometry leaves alone (off the path): the
+    // perceived model reached into the path.
+    for (const walking::Obstacle& o : truth_models) {
+      const Eigen::Vector3d c = geometry::gravity_aligned_box(o.ssvs_W).center;
+      if ((log.obstacles[k].box.center - c).head<2>().norm() < 0.5) {
+        d.scene_id = static_cast<int>(o.id);
+        d.truth = "not in the way";
+        break;
+      }
+    }
     d.same = false;
     r.decisions_match = false;
     r.decisions.push_back(d);
