@@ -236,16 +236,24 @@ perception::DetectorOptions ClosedLoopOptions::default_detector_options() {
   return perception::DetectorOptions{};
 }
 
+void ClosedLoopOptions::use_kinect_qvga() {
+  intrinsics = {262.5, 262.5, 159.75, 119.75, 320, 240};
+  detector.stride = 1;
+}
+
 void ClosedLoopOptions::validate() const {
   using geometry::check_in_range;
   const char* o = "ClosedLoopOptions";
+  const auto at_least = [](const char* name, int v, int lo) {
+    if (v < lo) {
+      throw std::invalid_argument(std::string("ClosedLoopOptions: ") + name + " must be >= " +
+                                  std::to_string(lo) + ", got " + std::to_string(v));
+    }
+  };
   check_in_range(o, "camera_rate_hz", camera_rate_hz, 0.1, 1000.0);
   check_in_range(o, "latency_s [s]", latency_s, 0.0, 10.0);
   check_in_range(o, "look_s [s]", look_s, 0.0, 60.0);
-  if (look_frames < 0) {
-    throw std::invalid_argument("ClosedLoopOptions: look_frames must be >= 0, got " +
-                                std::to_string(look_frames));
-  }
+  at_least("look_frames", look_frames, 0);
   check_in_range(o, "distance [m] (<= 0: automatic)", distance, -1e4, 1e4);
   check_in_range(o, "step_length [m]", step_length, 0.01, 1.0);
   check_in_range(o, "max_time_s [s] (<= 0: the whole walk)", max_time_s, -1e6, 1e6);
@@ -255,22 +263,13 @@ void ClosedLoopOptions::validate() const {
     throw std::invalid_argument("ClosedLoopOptions: wait_steps must be in [0, 100], got " +
                                 std::to_string(wait_steps));
   }
-  if (model_window < 1) {
-    throw std::invalid_argument("ClosedLoopOptions: model_window must be >= 1, got " +
-                                std::to_string(model_window));
-  }
+  at_least("model_window", model_window, 1);
   check_in_range(o, "noise_scale", noise_scale, 0.0, 100.0);
   check_in_range(o, "burst_fraction", burst_fraction, 0.0, 1.0);
   check_in_range(o, "late_probability", late_probability, 0.0, 1.0);
   check_in_range(o, "late_s [s]", late_s, 0.0, 10.0);
-  if (burst_every < 0) {
-    throw std::invalid_argument("ClosedLoopOptions: burst_every must be >= 0, got " +
-                                std::to_string(burst_every));
-  }
-  if (blank_every < 0) {
-    throw std::invalid_argument("ClosedLoopOptions: blank_every must be >= 0, got " +
-                                std::to_string(blank_every));
-  }
+  at_least("burst_every", burst_every, 0);
+  at_least("blank_every", blank_every, 0);
   if (cloud_points < 0 || cloud_frames < 1) {
     throw std::invalid_argument(
         "ClosedLoopOptions: cloud_points must be >= 0 and cloud_frames "

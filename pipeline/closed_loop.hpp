@@ -88,6 +88,9 @@ struct ClosedLoopOptions {
   /// Points kept of the last frames for the 3D report (PerceivedScene::cloud_W).
   int cloud_points = 20000;
   int cloud_frames = 3;
+  /// The Kinect's 320x240 depth mode (262.5 px focal length), the detector on every pixel (as
+  /// on every second one at 640x480).
+  void use_kinect_qvga();
   static walking::WalkOptions default_walk_options();
   static perception::DetectorOptions default_detector_options();
   /// Throws std::invalid_argument naming the bad field.

@@ -212,8 +212,7 @@ void EvalOptions::validate() const {
 ClosedLoopOptions EvalOptions::default_closed_loop() {
   ClosedLoopOptions o;
   o.camera_rate_hz = 15.0;
-  o.intrinsics = {262.5, 262.5, 159.75, 119.75, 320, 240};  // the Kinect's 320x240 depth mode
-  o.detector.stride = 1;
+  o.use_kinect_qvga();
   return o;
 }
 

@@ -63,12 +63,7 @@ int run(const RunArgs& a) {
   options.burst_every = a.burst_every;
   options.late_probability = a.late;
   options.walk.avoidance = walking::avoidance_from_string(a.avoidance);
-  if (!a.vga) {
-    // The Kinect's 320x240 depth mode; the detector then samples every pixel (as every second
-    // one at 640x480).
-    options.intrinsics = {262.5, 262.5, 159.75, 119.75, 320, 240};
-    options.detector.stride = 1;
-  }
+  if (!a.vga) options.use_kinect_qvga();  // the Kinect's lower depth mode
 
   pipeline::ClosedLoopResult r;
   datasets::Scene scene;  // the true scene, where known (a recording may have none)

@@ -30,8 +30,7 @@ constexpr bool kSanitized = false;
 // pixel: the same grid as every second pixel at 640x480.
 ClosedLoopOptions qvga() {
   ClosedLoopOptions o;
-  o.intrinsics = {262.5, 262.5, 159.75, 119.75, 320, 240};
-  o.detector.stride = 1;
+  o.use_kinect_qvga();
   return o;
 }
 

@@ -47,10 +47,7 @@ void closed_loop(benchmark::State& state, const std::string& name, double rate_h
   const Setup& s = setup();
   pipeline::ClosedLoopOptions o;
   o.camera_rate_hz = rate_hz;
-  if (qvga) {  // the Kinect's 320x240 mode, the detector on every pixel
-    o.intrinsics = {262.5, 262.5, 159.75, 119.75, 320, 240};
-    o.detector.stride = 1;
-  }
+  if (qvga) o.use_kinect_qvga();
   o.max_time_s = kSimulated;
   pipeline::ClosedLoopResult r;
   for (auto _ : state) {
