@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include <pcl/common/io.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -29,13 +30,38 @@ Frame read_pcd(const fs::path& path, double timestamp) {
                           data_index) != 0) {
       fail(path, "cannot be read as a PCD file (bad header)");
     }
-    bool x = false, y = false, z = false;
+    // PCL's conversion copies x, y and z as floats at their offsets, and runs of fields that
+    // follow each other as one block, trusting SIZE, TYPE and COUNT: a field declared smaller
+    // than its type, or reaching past the point, reads beyond the buffer (found by fuzzing:
+    // "SIZE 2 4 4" with "TYPE F F F").
+    int x = 0, y = 0, z = 0;
     for (const auto& f : header.fields) {
-      x = x || f.name == "x";
-      y = y || f.name == "y";
-      z = z || f.name == "z";
+      const int size = pcl::getFieldSize(f.datatype);
+      const std::string field = "field '" + f.name + "'";
+      if (size == 0 || f.count == 0) {
+        fail(path, "the PCD header's " + field + " has no valid TYPE and SIZE (expected e.g. " +
+                       "TYPE F with SIZE 4) or a COUNT of 0");
+      }
+      if (static_cast<std::uint64_t>(f.offset) + static_cast<std::uint64_t>(size) * f.count >
+          header.point_step) {
+        fail(path, "the PCD header's " + field + " reaches past the point's " +
+                       std::to_string(header.point_step) + " bytes");
+      }
+      if (f.name == "x" || f.name == "y" || f.name == "z") {
+        if (f.datatype != pcl::PCLPointField::FLOAT32 || f.count != 1) {
+          fail(path, "expected " + field + " as one 4-byte float (TYPE F, SIZE 4, COUNT 1), got " +
+                         "a " + std::to_string(size) + "-byte field of type " +
+                         std::to_string(static_cast<int>(f.datatype)) + " with COUNT " +
+                         std::to_string(f.count));
+        }
+        ++(f.name == "x" ? x : f.name == "y" ? y : z);
+      }
     }
-    if (!x || !y || !z) fail(path, "expected fields x, y and z in the PCD header");
+    if (x != 1 || y != 1 || z != 1) {
+      fail(path, "expected the fields x, y and z once each in the PCD header, got x " +
+                     std::to_string(x) + ", y " + std::to_string(y) + ", z " + std::to_string(z) +
+                     " times");
+    }
     if (static_cast<std::uint64_t>(header.width) * header.height == 0) {
       fail(path, "the PCD header announces no points (" + std::to_string(header.width) + "x" +
                      std::to_string(header.height) + ")");

@@ -240,6 +240,26 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
         return std::string();
       }(),
       HasSubstr("expected an organized cloud"));
+  // Fields whose SIZE does not fit their TYPE, or that repeat: PCL's conversion would copy
+  // floats past each point (a fuzzer's find, tests/fuzz/regressions/pcd).
+  auto message = [&](const std::string& name, const std::string& fields) {
+    std::ofstream(dir.path() / name)
+        << "# .PCD v0.7\nVERSION 0.7\n" << fields
+        << "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA binary\n"
+        << std::string(64, '\0');
+    try {
+      read_pcd(dir.path() / name);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_THAT(message("short_x.pcd", "FIELDS x y z\nSIZE 2 4 4\nTYPE F F F\nCOUNT 1 1 1\n"),
+              HasSubstr("no valid TYPE and SIZE"));
+  EXPECT_THAT(message("int_x.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE I F F\nCOUNT 1 1 1\n"),
+              HasSubstr("expected field 'x' as one 4-byte float"));
+  EXPECT_THAT(message("two_x.pcd", "FIELDS x y z x\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"),
+              HasSubstr("x 2, y 1, z 1 times"));
 }
 
 // The real recordings in ../shared/fixtures/real (read at run time, never copied here).
