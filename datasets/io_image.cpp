@@ -1,5 +1,7 @@
 // 16-bit depth images (PNG, TIFF) with the PCL grabber's intrinsics XML.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -97,6 +99,30 @@ Intrinsics read_intrinsics_xml(const fs::path& path, int width, int height, doub
   return K;
 }
 
+namespace io_internal {
+
+cv::Mat imread_png_or_tiff(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) fail(path, "cannot be opened");
+  unsigned char head[8] = {};
+  f.read(reinterpret_cast<char*>(head), sizeof head);
+  const std::streamsize n = f.gcount();
+  static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  const bool png = n == 8 && std::equal(head, head + 8, kPng);
+  const bool tiff = n >= 4 && ((head[0] == 'I' && head[1] == 'I' && head[2] == 42 && head[3] == 0) ||
+                               (head[0] == 'M' && head[1] == 'M' && head[2] == 0 && head[3] == 42));
+  if (!png && !tiff) {
+    char hex[40] = "";
+    for (std::streamsize i = 0; i < std::min<std::streamsize>(n, 4); ++i)
+      std::snprintf(hex + 3 * i, 4, "%02x ", head[i]);
+    fail(path, std::string("expected a PNG or TIFF image (by its signature), got a file of ") +
+                   (n == 0 ? "no bytes" : "bytes starting " + std::string(hex)));
+  }
+  return cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+}
+
+}  // namespace io_internal
+
 Frame read_depth_image(const fs::path& path, const Intrinsics& K, double metres_per_unit,
                        double timestamp) {
   K.validate();
@@ -104,7 +130,7 @@ Frame read_depth_image(const fs::path& path, const Intrinsics& K, double metres_
     fail(path, "metres per unit must be finite and > 0, got " + std::to_string(metres_per_unit));
   }
   if (!fs::exists(path)) fail(path, "no such file");
-  return depth_from_mat(cv::imread(path.string(), cv::IMREAD_UNCHANGED), path, K, metres_per_unit,
+  return depth_from_mat(imread_png_or_tiff(path), path, K, metres_per_unit,
                         timestamp);
 }
 

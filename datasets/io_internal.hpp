@@ -28,6 +28,12 @@ std::vector<std::pair<int, std::string>> data_lines(const fs::path& path);
 Frame depth_from_mat(const cv::Mat& m, const fs::path& path, const Intrinsics& K, double scale,
                      double timestamp);
 
+/// Decodes a PNG or TIFF file (by its signature) with OpenCV, unchanged. Other files throw
+/// naming what was expected: cv::imread tries every decoder it was built with, and some of
+/// them abort the process on malformed input (Debian's OpenCV 4.6 with GDCM asserts on a
+/// broken DICOM element; found by fuzzing). An empty Mat if the PNG or TIFF does not decode.
+cv::Mat imread_png_or_tiff(const fs::path& path);
+
 /// The frames of an input without their pixels (FrameReader decodes one at a time): a TUM
 /// dataset's listed PNGs with their poses, a folder's or a single PCD file, or one depth image.
 struct FrameIndex {

@@ -41,7 +41,7 @@ Frame read_entry(const FrameIndex& index, std::size_t i) {
   const FrameIndex::Entry& e = index.entries.at(i);
   switch (index.kind) {
     case FrameIndex::Kind::kTum: {
-      Frame f = depth_from_mat(cv::imread(e.file.string(), cv::IMREAD_UNCHANGED), e.file, index.K,
+      Frame f = depth_from_mat(imread_png_or_tiff(e.file), e.file, index.K,
                                index.scale, e.timestamp);
       f.X_WC = e.X_WC;
       return f;
@@ -87,7 +87,7 @@ FrameReader::FrameReader(const fs::path& input, const fs::path& intrinsics_xml)
   if (ext == ".png" || ext == ".tif" || ext == ".tiff") {
     if (intrinsics_xml.empty())
       fail(input, "a depth image needs an intrinsics file (--intrinsics FILE.xml)");
-    const cv::Mat probe = cv::imread(input.string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat probe = imread_png_or_tiff(input);
     if (probe.empty()) fail(input, "cannot be decoded as an image (missing, truncated or corrupt)");
     ix.kind = FrameIndex::Kind::kImage;
     ix.K = read_intrinsics_xml(intrinsics_xml, probe.cols, probe.rows, &ix.scale);

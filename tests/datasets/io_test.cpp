@@ -207,17 +207,27 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
       }(),
       HasSubstr("principal point must lie in the 640x480 image"));
   EXPECT_THROW(read_depth_image(dir.path() / "none.png", K, 0.001), std::runtime_error);
-  std::ofstream(dir.path() / "garbage.png") << "not a png";
-  EXPECT_THAT(
-      [&] {
-        try {
-          read_depth_image(dir.path() / "garbage.png", K, 0.001);
-        } catch (const std::runtime_error& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
-      HasSubstr("cannot be decoded"));
+  auto image_error = [&](const std::string& name, const std::string& bytes) {
+    std::ofstream(dir.path() / name, std::ios::binary) << bytes;
+    try {
+      read_depth_image(dir.path() / name, K, 0.001);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_THAT(image_error("garbage.png", "not a png"),
+              HasSubstr("expected a PNG or TIFF image (by its signature), got a file of bytes "
+                        "starting 6e 6f 74 20"));
+  EXPECT_THAT(image_error("empty.tiff", ""), HasSubstr("got a file of no bytes"));
+  // Only the PNG and TIFF decoders see our files: a DICOM preamble under a .tiff name went to
+  // OpenCV's GDCM decoder, which aborts on a malformed element (a fuzzer's find,
+  // tests/fuzz/regressions/depth_image).
+  EXPECT_THAT(image_error("dicom.tiff", std::string(128, '\0') + "DICM" + std::string(64, 'x')),
+              HasSubstr("expected a PNG or TIFF image"));
+  // A PNG signature followed by garbage (truncated or corrupt).
+  EXPECT_THAT(image_error("truncated.png", std::string("\x89PNG\r\n\x1a\n", 8) + "garbage"),
+              HasSubstr("cannot be decoded"));
   EXPECT_THROW(read_pcd(dir.path() / "none.pcd"), std::runtime_error);
   std::ofstream(dir.path() / "garbage.pcd") << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\n";
   EXPECT_THROW(read_pcd(dir.path() / "garbage.pcd"), std::runtime_error);
