@@ -1,7 +1,13 @@
 // Organized PCD files (points in the optical frame, NaN invalid) as depth frames.
 #include <algorithm>
 #include <cmath>
+#include <cerrno>
 #include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <pcl/common/io.h>
 #include <pcl/io/pcd_io.h>
@@ -15,8 +21,69 @@ namespace hurdle::datasets {
 namespace fs = std::filesystem;
 using namespace io_internal;
 
+namespace {
+
+// PCL's readHeader sizes its buffer from WIDTH x HEIGHT x the point's bytes before it reads a
+// point (found by fuzzing: a header announcing 13 TB). The header's counts are checked first,
+// on the text up to its DATA line: at most kMaxPoints points and kMaxBytes of point data.
+constexpr unsigned long long kMaxPoints = 1ull << 24;  // 4096 x 4096
+constexpr unsigned long long kMaxBytes = 1ull << 30;
+
+void check_header_counts(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) fail(path, "cannot be opened");
+  unsigned long long width = 1, height = 1, points = 0, step = 0;
+  std::vector<unsigned long long> sizes, counts;
+  std::string line;
+  auto number = [&](const std::string& key, const std::string& text) {
+    errno = 0;
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+    if (text.empty() || text[0] == '-' || text[0] == '+' || errno == ERANGE ||
+        end != text.c_str() + text.size()) {
+      fail(path, "the PCD header's " + key + " is not a count: '" + text.substr(0, 40) + "'");
+    }
+    return v;
+  };
+  std::size_t read = 0;
+  while (read < 65536 && std::getline(f, line)) {
+    read += line.size() + 1;
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    std::vector<std::string> values;
+    for (std::string w; words >> w;) values.push_back(w);
+    const std::string first = values.empty() ? std::string() : values[0];
+    if (key == "WIDTH") width = number(key, first);
+    if (key == "HEIGHT") height = number(key, first);
+    if (key == "POINTS") points = number(key, first);
+    if (key == "SIZE" || key == "COUNT") {
+      std::vector<unsigned long long>& into = key == "SIZE" ? sizes : counts;
+      into.clear();
+      for (const std::string& v : values) into.push_back(number(key, v));
+    }
+    if (key == "DATA") break;
+  }
+  for (std::size_t i = 0; i < sizes.size(); ++i) {
+    const unsigned long long c = i < counts.size() ? counts[i] : 1;
+    if (sizes[i] > 8 || c > kMaxPoints) fail(path, "the PCD header's SIZE or COUNT is too large");
+    step += sizes[i] * c;
+  }
+  const bool too_many = (height != 0 && width > kMaxPoints / height) || points > kMaxPoints;
+  if (too_many || (step != 0 && std::max(width * height, points) > kMaxBytes / step)) {
+    fail(path, "the PCD header announces " + std::to_string(width) + "x" +
+                   std::to_string(height) + " points (POINTS " + std::to_string(points) +
+                   ") of " + std::to_string(step) + " bytes: at most " +
+                   std::to_string(kMaxPoints) + " points and " + std::to_string(kMaxBytes) +
+                   " bytes are read");
+  }
+}
+
+}  // namespace
+
 Frame read_pcd(const fs::path& path, double timestamp) {
   if (!fs::exists(path)) fail(path, "no such file");
+  check_header_counts(path);
   pcl::PCDReader reader;
   // Check the header first: PCL's conversion indexes element 0 of an empty cloud (undefined
   // behaviour) when a malformed header announces no points.

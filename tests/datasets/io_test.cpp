@@ -270,6 +270,22 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
               HasSubstr("expected field 'x' as one 4-byte float"));
   EXPECT_THAT(message("two_x.pcd", "FIELDS x y z x\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"),
               HasSubstr("x 2, y 1, z 1 times"));
+  EXPECT_THAT(message("bad_count.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1-6.2 1\n"),
+              HasSubstr("the PCD header's COUNT is not a count: '1-6.2'"));
+  // Counts PCL would allocate for before reading a point (13 TB in the fuzzer's input).
+  std::ofstream(dir.path() / "huge.pcd")
+      << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+         "WIDTH 2000000\nHEIGHT 2000000\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n0 0 1\n";
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_pcd(dir.path() / "huge.pcd");
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("announces 2000000x2000000 points"));
 }
 
 // The real recordings in ../shared/fixtures/real (read at run time, never copied here).
