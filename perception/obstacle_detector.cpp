@@ -106,6 +106,7 @@ struct ObstacleDetector::Impl {
   double reduced_cell = 0.0;
 
   int sample_grid(const datasets::Frame& frame);
+  void keep_seen_depth(const datasets::Frame& frame, SeenDepth& seen) const;
   int drop_mixed_pixels();
   std::vector<std::uint8_t> mixed;  // grid points dropped as mixed pixels
   void place_in_world(const datasets::Frame& frame, FrameObstacles& out);
@@ -240,12 +241,12 @@ struct ObstacleDetector::Impl {
   // sensor returns nothing from faces seen at grazing angles), reached from the cluster through
   // other dropouts in at most o.dropout_reach grid steps. What such a pixel's ray meets is
   // unknown, but if it is this obstacle, it is at most `top` above the floor: the ray's stretch
-  // from where it descends below `top` (but no nearer than `z_near`) to where it meets the floor
-  // is added, as points at most `spacing` apart. Rays that do not descend, or whose stretch is
+  // from where it descends below `top` (but no nearer than `r_near` along the floor) to where
+  // it is min_height above the floor is added, as points at most `spacing` apart. Rays that do not descend, or whose stretch is
   // longer than o.unseen_max_length, are left out (they look over the obstacle into the
   // distance).
   void add_dropouts(const std::vector<int>& cluster, int stamp, int gw, int gh, double top,
-                    double z_near, double spacing, const FloorPlane& floor,
+                    double r_near, double spacing, const FloorPlane& floor,
                     const Eigen::Isometry3d& X_WC, const datasets::Intrinsics& K,
                     const DetectorOptions& o, std::vector<Vector3d>& out) {
     const int n = gw * gh;
@@ -269,6 +270,8 @@ struct ObstacleDetector::Impl {
         const double descent = -floor.normal.dot(d);  // height lost per metre of depth
         if (!(descent > 1e-6)) continue;
         const double z_floor = h_camera / descent;
+        const double along_floor = (d + descent * floor.normal).norm();  // per metre of depth
+        const double z_near = along_floor > 1e-9 ? r_near / along_floor : 0.0;
         const double z_top = std::max(z_near, (h_camera - top) / descent);
         const double length = (z_floor - z_top) * d.norm();
         if (!(length > 0.0) || length > o.unseen_max_length || z_floor > o.max_range) continue;
@@ -277,9 +280,15 @@ struct ObstacleDetector::Impl {
         // another viewpoint the sensor needs) by the cluster, the dropout is the cluster's
         // shadow and the ray is not filled.
         if (in_shadow(j, z_floor, gw, o.stride)) continue;
-        const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing)));
+        // Down to the floor cut: lower is floor to the detector, as for measured points (a
+        // view from afar otherwise leaves points on the floor far behind the obstacle, which
+        // no later view can see past).
+        const double z_low = (h_camera - o.min_height) / descent;
+        if (!(z_low > z_top)) continue;
+        const double low_length = (z_low - z_top) * d.norm();
+        const int pieces = std::max(1, static_cast<int>(std::ceil(low_length / spacing)));
         for (int k = 0; k <= pieces; ++k) {
-          out.push_back(camera + d * (z_top + (z_floor - z_top) * k / pieces));
+          out.push_back(camera + d * (z_top + (z_low - z_top) * k / pieces));
         }
       }
     }
@@ -422,6 +431,41 @@ ObstacleDetector::ObstacleDetector(const DetectorOptions& options)
 ObstacleDetector::~ObstacleDetector() = default;
 ObstacleDetector::ObstacleDetector(ObstacleDetector&&) noexcept = default;
 ObstacleDetector& ObstacleDetector::operator=(ObstacleDetector&&) noexcept = default;
+
+// The grid's measured depths (still in the camera frame) for carving free space.
+void ObstacleDetector::Impl::keep_seen_depth(const datasets::Frame& frame, SeenDepth& seen) const {
+  const datasets::Intrinsics& K = frame.intrinsics;
+  const double s = options.stride;
+  seen.X_CW = frame.X_WC->inverse();
+  seen.width = gw;
+  seen.height = gh;
+  seen.fx = K.fx / s;
+  seen.fy = K.fy / s;
+  seen.cx = K.cx / s;
+  seen.cy = K.cy / s;
+  seen.z.assign(points.size(), 0.0f);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (valid[i]) seen.z[i] = static_cast<float>(points[i].z());
+  }
+}
+
+bool SeenDepth::sees_past(const Vector3d& p_W, double min_margin,
+                          double noise_sigma_per_z2) const {
+  if (z.empty()) return false;
+  const Vector3d p = X_CW * p_W;
+  if (!(p.z() > 1e-3)) return false;
+  const double u = fx * p.x() / p.z() + cx, v = fy * p.y() / p.z() + cy;
+  if (!(u >= 0.0 && v >= 0.0 && u < width - 1.0 && v < height - 1.0)) return false;
+  const int gu = static_cast<int>(u), gv = static_cast<int>(v);
+  for (int dv = 0; dv <= 1; ++dv) {
+    for (int du = 0; du <= 1; ++du) {
+      const double zm = z[static_cast<std::size_t>(gv + dv) * width + (gu + du)];
+      const double margin = std::max(min_margin, 3.0 * noise_sigma_per_z2 * zm * zm);
+      if (!(zm > p.z() + margin)) return false;
+    }
+  }
+  return true;
+}
 
 // Stage 1: the strided grid in the camera frame; non-finite, non-positive and far depths are
 // invalid, and pixels without any depth are the sensor's dropouts.
@@ -597,13 +641,18 @@ bool ObstacleDetector::Impl::fit_cluster(const std::vector<int>& c, int stamp,
   if (have_floor) add_strip(c, stamp, gw, gh, o.min_height + o.floor_band, floor, camera, o, strip);
   unseen.clear();
   if (have_floor && o.dropout_reach > 0) {
-    // The stretch starts no nearer than the cluster's nearest point, less a slack.
-    const Eigen::Isometry3d X_CW = X_WC.inverse();
-    double z_near = std::numeric_limits<double>::infinity();
-    for (int i : c) z_near = std::min(z_near, (X_CW * points[static_cast<std::size_t>(i)]).z());
-    z_near = std::max(0.0, z_near - o.dropout_near_slack);
+    // The stretch starts no nearer to the camera along the floor than the cluster's nearest
+    // point, less a slack. (Along the floor, not in optical depth: for a camera looking down,
+    // the plane of equal optical depth through an obstacle's foot leans towards the camera, so
+    // at the obstacle's top it lies well in front of an upright front face.)
+    double r_near = std::numeric_limits<double>::infinity();
+    for (int i : c) {
+      const Vector3d v = points[static_cast<std::size_t>(i)] - camera;
+      r_near = std::min(r_near, (v - floor.normal.dot(v) * floor.normal).norm());
+    }
+    r_near = std::max(0.0, r_near - o.dropout_near_slack);
     build_shadow_views(c, stamp, gw, X_WC, K, o);
-    add_dropouts(c, stamp, gw, gh, top, z_near, spacing, floor, X_WC, K, o, unseen);
+    add_dropouts(c, stamp, gw, gh, top, r_near, spacing, floor, X_WC, K, o, unseen);
   }
   if (have_floor && o.shadow_side_contours) {
     add_side_shadows(c, gw, spacing, floor, camera, o, unseen);
@@ -676,6 +725,7 @@ FrameObstacles ObstacleDetector::detect(const datasets::Frame& frame) {
     return out;
   }
   if (im.options.dropout_reach > 0) im.keep_enclosed_dropouts(im.gw, im.gh);
+  if (im.options.keep_clouds && out.pose_known) im.keep_seen_depth(frame, out.seen);
   im.place_in_world(frame, out);
   const std::vector<std::vector<int>> clusters = im.cluster(out.floor, out.X_WC.translation());
   const std::size_t n = im.points.size();

@@ -43,6 +43,23 @@ struct DetectedObstacle {
   std::vector<Eigen::Vector3d> unseen;
 };
 
+/// What a frame saw through: per pixel of the detector's grid the optical depth it measured,
+/// 0 where it measured nothing usable (a dropout, an invalid or mixed pixel, beyond the range).
+/// The space between the camera and a measurement is empty, so later frames can carve what an
+/// earlier one could only guess (ObstacleTracker: the unseen points of static tracks).
+struct SeenDepth {
+  Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity();  ///< W to the camera frame
+  int width = 0, height = 0;                                ///< of the grid
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;            ///< the grid's intrinsics [px]
+  std::vector<float> z;                                     ///< width x height, row-major [m]
+  bool empty() const { return z.empty(); }
+  /// True if the frame saw past p: p projects inside the grid, and each of the 2 x 2 grid
+  /// pixels around its projection measured a depth beyond p's by more than max(min_margin,
+  /// 3 sigma), sigma = noise_sigma_per_z2 z^2 at that depth. Next to a silhouette or a dropout,
+  /// or behind what the frame measured, false.
+  bool sees_past(const Eigen::Vector3d& p_W, double min_margin, double noise_sigma_per_z2) const;
+};
+
 struct FrameObstacles {
   double timestamp = 0.0;
   FloorPlane floor;
@@ -54,6 +71,9 @@ struct FrameObstacles {
   bool pose_known = false;
   int valid_points = 0;  ///< valid pixels sampled
   std::string note;  ///< why a frame gave nothing, or what was degraded (max_fit_points)
+  /// The grid's depths, kept with the clouds (DetectorOptions::keep_clouds) when the pose is
+  /// known; empty otherwise.
+  SeenDepth seen;
 };
 
 struct DetectorOptions {
@@ -85,7 +105,7 @@ struct DetectorOptions {
   /// faces seen at grazing angles) up to this many grid steps away are filled: the stretch of
   /// their rays below the obstacle's top and above the floor is fitted too. 0: off.
   int dropout_reach = 16;
-  /// [m] a filled stretch starts no nearer to the camera (in optical depth) than the obstacle's
+  /// [m] a filled stretch starts no nearer to the camera along the floor than the obstacle's
   /// nearest measured point less this: a face that drops out is one the camera sees edge-on,
   /// running away from the faces it does measure.
   double dropout_near_slack = 0.02;

@@ -162,6 +162,7 @@ void TrackerOptions::validate() const {
   check("moving_speed", moving_speed, 0.0, 100.0);
   fit.validate();
   check("max_points", max_points, 10, 1e7);
+  check("carve_margin", carve_margin, 0.0, 10.0);
   check("fusion_cell", fusion_cell, 1e-3, 1.0);
   check("fusion_min_views", fusion_min_views, 1, 1000);
   check("fusion_min_view_fraction", fusion_min_view_fraction, 0.0, 1.0);
@@ -330,7 +331,14 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
         merge_cells(t.cloud, det.cloud, options_.max_points);
       }
       t.strip = det.strip;
-      t.unseen = det.unseen;
+      if (options_.carve_unseen) {
+        std::erase_if(t.unseen, [&](const Vector3d& p) {
+          return frame.seen.sees_past(p, options_.carve_margin, options_.fit.noise_sigma_per_z2);
+        });
+        merge_cells(t.unseen, det.unseen, options_.max_points);
+      } else {
+        t.unseen = det.unseen;
+      }
       // The union of cells keeps every view's noise: the margin of the farthest. The fused
       // surface is the weighted mean of the views, no noisier than the newest (nearest) view
       // alone: its margin.
@@ -363,6 +371,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     t.unseen = det.unseen;
     t.range = det.range;
     if (!t.cloud.empty()) merge_cells(t.cloud, {}, options_.max_points);
+    if (options_.carve_unseen) merge_cells(t.unseen, {}, options_.max_points);
     if (options_.fuse && !det.cloud.empty()) fuse_view(t, det.cloud, frame.X_WC.translation());
     t.hits = 1;
     t.last_seen = frame.timestamp;
@@ -399,6 +408,19 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
         continue;
       }
       if (moving && tr.confirmed) up.changed.push_back(tr);
+      // A static track out of sight (or not detected) still loses what this frame saw past:
+      // near an obstacle the head camera sees the floor behind it once the obstacle itself has
+      // left the view.
+      if (!moving && options_.carve_unseen && !tr.unseen.empty() && frame.floor.found) {
+        const std::size_t before = tr.unseen.size();
+        std::erase_if(tr.unseen, [&](const Vector3d& p) {
+          return frame.seen.sees_past(p, options_.carve_margin, options_.fit.noise_sigma_per_z2);
+        });
+        if (tr.unseen.size() != before) {
+          refit(tr, frame.floor, options_.fit);
+          if (tr.confirmed) up.changed.push_back(tr);
+        }
+      }
     }
     kept.push_back(std::move(tr));
   }

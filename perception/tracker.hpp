@@ -48,7 +48,9 @@ struct TrackedObstacle {
   int views = 0;       ///< views fused since the track last moved
   bool fused = false;  ///< `cloud` is the fused surface (not yet the union of the views' cells)
   std::vector<Eigen::Vector3d> strip;  ///< the newest view's strip at the foot, for refits
-  /// The newest view's unseen points (DetectedObstacle::unseen): in the SSVs, not in the box.
+  /// What the views could not see (DetectedObstacle::unseen): in the SSVs, not in the box. For a
+  /// static track with TrackerOptions::carve_unseen the views' unseen points in 1 cm cells, less
+  /// those a later view saw past (FrameObstacles::seen); else the newest view's.
   std::vector<Eigen::Vector3d> unseen;
 };
 
@@ -76,6 +78,19 @@ struct TrackerOptions {
   /// (DetectorOptions::fit_options()) so that both fit alike; the defaults are the same.
   FitOptions fit;
   int max_points = 20000;  ///< per track, after merging into 1 cm cells
+  /// Keep what a static track's views could not see until a view sees past it (space carving:
+  /// the space between the camera and what it measured is empty). A view from afar fills long
+  /// stretches behind an obstacle that nearer views carve away; a view near it whose dropouts
+  /// run into the image border fills nothing, yet the space it cannot see stays unknown.
+  /// false (the default): the newest view's unseen points only, so a near view shrinks the
+  /// model to the faces it measures (exp2's prism to its front face, 3 cm of its 9 cm depth).
+  /// Not the default yet: the kept space makes models that SSTA finds too deep to overcome in
+  /// one step (exp2's prism: the robot stops safely in front of it; the course at 10 Hz: also
+  /// exp1's box, whose far views' unseen points are not carved before the robot must decide).
+  bool carve_unseen = false;
+  /// [m] a view sees past a point if it measured beyond it by more than this (and three sigma
+  /// of the depth noise there; SeenDepth::sees_past)
+  double carve_margin = 0.02;
   /// Fuse the views of static tracks in a truncated signed distance grid (Curless and Levoy
   /// 1996, "A volumetric method for building complex models from range images"; KinectFusion's
   /// projective form): every view's points update the cells along their rays within the

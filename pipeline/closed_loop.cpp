@@ -300,6 +300,7 @@ std::string describe(const walking::ObstaclePlan& p) {
             walking::to_string(p.swing[f]);
   }
   if (!feet.empty()) s += " (" + feet + ")";
+  if (p.passage_steps > 1) s += " in " + std::to_string(p.passage_steps) + " steps";
   return s;
 }
 

@@ -262,8 +262,11 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
         }
       } else {
         const double mid_y = 0.5 * (from.y + to.y);
-        e.shift = e.shift > 0.0 ? std::max(0.0, b.max.y() + lm + 0.5 * fw - mid_y)
-                                : std::min(0.0, b.min.y() - lm - 0.5 * fw - mid_y);
+        // The side the swing passes on: its shift's, or for a swing already beside it (a
+        // passage's footholds stand shifted, the edit's shift is 0) the side its line is on.
+        const bool left = e.shift != 0.0 ? e.shift > 0.0 : mid_y > 0.5 * (b.min.y() + b.max.y());
+        e.shift = left ? std::max(0.0, b.max.y() + lm + 0.5 * fw - mid_y)
+                       : std::min(0.0, b.min.y() - lm - 0.5 * fw - mid_y);
         if (std::abs(e.shift) > options_.ssta.max_around_shift) {
           if (!late) {
             e.shift = std::clamp(e.shift, -options_.ssta.max_around_shift,
@@ -346,7 +349,9 @@ void OnlineWalk::replan(double t) {
       });
       if (it == decisions_.end()) {
         decisions_.push_back(op);
-      } else {
+      } else if (!(op.at_start && it->decision != ObstacleDecision::kTooLarge)) {
+        // A re-plan from feet already at or over an obstacle finds it "too large" to start
+        // from; what the robot does there is the decision it committed to.
         *it = op;
       }
     }

@@ -74,6 +74,7 @@ void SstaOptions::validate() const {
   check_in_range(o, "around_preferred_shift [m]", around_preferred_shift, 0.0, max_around_shift);
   check_in_range(o, "max_beside_shift [m]", max_beside_shift, 0.0, 0.5);
   check_in_range(o, "max_overcome_step [m]", max_overcome_step, 0.05, 2.0);
+  check_in_range(o, "max_straddle_height [m]", max_straddle_height, 0.0, 2.0);
   check_in_range(o, "overcome_step_time [s]", overcome_step_time, 0.3, 10.0);
   check_in_range(o, "over_pitch [rad]", over_pitch, 0.0, 0.6);
   check_in_range(o, "shank_lean", shank_lean, 0.0, 2.0);
@@ -186,6 +187,7 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     if (g.x0 < start_x + 0.5 * fl + m - start.margin_slack) {
       op.decision = ObstacleDecision::kTooLarge;
       op.reason = "within the safety margin of the starting feet";
+      op.at_start = true;
     } else if (overlapping == 1 && std::abs(op.shift[overlaps[0] ? 0 : 1]) <=
                                        options.max_beside_shift) {
       op.decision = ObstacleDecision::kStepBeside;
@@ -195,13 +197,24 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     } else {
       const double step = depth + fl + 2.0 * (m + lean_margin(g.top));
       op.decision = ObstacleDecision::kOvercome;
-      if (step > options.max_overcome_step) {
+      // Too deep for one step, but between the feet paths (each overlapped from the inside and
+      // cleared by an outward shift) and low enough for the legs to straddle: the feet walk past
+      // it in several steps, their footholds beside it shifted outward.
+      const double straddle_width = 2.0 * half_w + op.shift[0] - op.shift[1];
+      if (step > options.max_overcome_step && overlapping == 2 && op.shift[0] > 0.0 &&
+          op.shift[1] < 0.0 && op.shift[0] <= options.max_beside_shift &&
+          -op.shift[1] <= options.max_beside_shift && straddle_width <= limits.max_step_width &&
+          height <= options.max_straddle_height) {
+        op.passage_steps = static_cast<int>(std::ceil(step / options.max_overcome_step));
+        op.swing = {SwingMode::kAround, SwingMode::kAround};
+      } else if (step > options.max_overcome_step) {
         op.decision = ObstacleDecision::kTooLarge;
         op.reason = "too deep: the step from in front of it to behind it would be " +
                     metres(step) + ", the longest is " + metres(options.max_overcome_step);
       }
       const bool tall = height > width;
-      for (int f = 0; f < 2 && op.decision == ObstacleDecision::kOvercome; ++f) {
+      for (int f = 0; f < 2 && op.decision == ObstacleDecision::kOvercome && op.passage_steps == 1;
+           ++f) {
         if (!overlaps[f]) {
           op.shift[f] = 0.0;
           continue;
@@ -249,8 +262,11 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     if (op.decision != ObstacleDecision::kOvercome || op.swing[0] != SwingMode::kAround ||
         op.swing[1] != SwingMode::kAround || !(op.shift[0] > 0.0 && op.shift[1] < 0.0))
       continue;
-    straddle[i] = {std::min(op.shift[0], options.straddle_widening),
-                   std::max(op.shift[1], -options.straddle_widening)};
+    // Passed in several steps: every foothold beside it takes the whole shift.
+    straddle[i] = op.passage_steps > 1
+                      ? std::array<double, 2>{op.shift[0], op.shift[1]}
+                      : std::array<double, 2>{std::min(op.shift[0], options.straddle_widening),
+                                              std::max(op.shift[1], -options.straddle_widening)};
   }
   // Footsteps. Feet side by side at x_path; the next swing foot alternates, right first.
   double x_path = start_x;
@@ -347,6 +363,26 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     // flexion limit binds first.
     if (op.swing[index(other(next))] == SwingMode::kOver && op.swing[index(next)] != SwingMode::kOver) {
       next = other(next);
+    }
+    if (op.passage_steps > 1) {
+      // Side by side at each of passage_steps stops from x_before to x_after, the swings beside
+      // it on the widened footholds' line (RCA guards them).
+      for (int k = 1; k <= op.passage_steps; ++k) {
+        const double xk = x_before + (x_after - x_before) * k / op.passage_steps;
+        for (int j = 0; j < 2; ++j) {
+          const Side s = next;
+          const int f = index(s);
+          SwingEdit e;
+          e.mode = SwingMode::kAround;
+          e.shift = op.shift[f] - straddle[i][f];
+          e.x_begin = g.x0;
+          e.x_end = g.x1;
+          e.obstacle = static_cast<int>(i);
+          push(s, foothold(f, xk), limits.step_height, options.overcome_step_time, e);
+        }
+      }
+      x_path = x_after;
+      continue;
     }
     for (int k = 0; k < 2; ++k) {
       const Side s = next;

@@ -55,6 +55,15 @@ struct SstaOptions {
   /// A foot going over lands this much farther behind the box (room to come down), within
   /// max_overcome_step [m].
   double over_landing_margin = 0.05;
+  /// An obstacle between the feet paths that is too deep to overcome in one step (a perceived
+  /// model reaching far behind what the camera saw) and at most this high is passed in several
+  /// steps, both feet around it: their footholds beside it shifted outward, the legs straddling
+  /// it (within StepLimits::max_step_width) [m]. 0 (the default): never, such an obstacle is
+  /// too large. Measured on exp2 with perception in the loop (the prism's model 0.3 m deep, the
+  /// space behind it unseen): at 0.35 the feet pass it in two steps 0.35 m apart without
+  /// contact (4.3 cm true clearance), but with RCA on a swing ankle's adduction reaches its
+  /// hardware limit in the first passage step (with SSTA alone the walk completes).
+  double max_straddle_height = 0.0;
   void validate() const;              ///< throws std::invalid_argument naming the field
 };
 
@@ -72,6 +81,12 @@ struct ObstaclePlan {
   std::array<double, 2> shift{0.0, 0.0};  ///< lateral shift of each foot [m] (+ = left)
   double over_height = 0.0;               ///< swing sole height over the box [m]
   std::string reason;                     ///< why too large (empty otherwise)
+  /// kOvercome: the steps each foot takes past it: 1, or more when both feet go around an
+  /// obstacle too deep for one step (SstaOptions::max_straddle_height).
+  int passage_steps = 1;
+  /// kTooLarge because it lies within the safety margin of the feet the plan starts from (a
+  /// re-plan while the feet are at or over it).
+  bool at_start = false;
 };
 
 /// How SSTA changes one footstep's swing.

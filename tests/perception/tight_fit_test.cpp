@@ -182,8 +182,10 @@ TEST(TightFit, SyntheticExp1AndExp2OneFrame) {
 }
 
 // The course walked by the head camera, tracked: the merged views' SSVs, which reach the
-// collision environment.
-TEST(TightFit, SyntheticCourseTracked) {
+// collision environment (the tracker's default: the newest view's unseen points). The rows with
+// TrackerOptions::carve_unseen keep the unseen points of earlier views that no later view saw
+// past: space the camera never saw, legitimately inside, and larger than the targets allow.
+void course_tracked(bool carve_unseen) {
   const datasets::EmbreeScene es(datasets::builtin_scene("course"));
   const datasets::CameraPath path{Vector3d(-0.6, 0.0, 1.75)};
   DetectorOptions dopt;
@@ -191,6 +193,7 @@ TEST(TightFit, SyntheticCourseTracked) {
   ObstacleDetector detector(dopt);
   TrackerOptions topt;
   topt.fit = dopt.fit_options();
+  topt.carve_unseen = carve_unseen;
   ObstacleTracker tracker(topt);
   FloorPlane floor;
   for (int i = 0; i < 60; ++i) {
@@ -202,17 +205,25 @@ TEST(TightFit, SyntheticCourseTracked) {
   const auto env = tracker.environment();
   ASSERT_EQ(env.size(), 2u);
   for (const auto& tr : env) {
-    const char* name =
-        tr.box.center.x() < 2.0 ? "course exp1 box, tracked" : "course exp2 prism, tracked";
+    const char* name = tr.box.center.x() < 2.0
+                           ? (carve_unseen ? "course exp1 box, tracked, unseen kept"
+                                           : "course exp1 box, tracked")
+                           : (carve_unseen ? "course exp2 prism, tracked, unseen kept"
+                                           : "course exp2 prism, tracked");
     const Tightness t = tightness(tr.ssvs, tr.volume, tr.box, floor);
     print_row(name, tr.box, tr.kind, tr.ssvs.size(), t);
     expect_inside(tr.cloud, tr.ssvs, name);
     expect_inside(tr.strip, tr.ssvs, name);
     expect_inside(tr.unseen, tr.ssvs, name);
-    if (tr.box.center.x() < 2.0) {
+    if (tr.box.center.x() < 2.0 && !carve_unseen) {
       EXPECT_LE(t.volume_ratio, kVolumeTarget) << name;
     }
   }
+}
+
+TEST(TightFit, SyntheticCourseTracked) {
+  course_tracked(false);
+  course_tracked(true);
 }
 
 }  // namespace

@@ -467,7 +467,44 @@ TEST(ObstacleTracker, HysteresisBeforeAddingAndRemoving) {
 
 // The unseen points of a detection (what its dropouts may hide) go into the track's SSVs but not
 // its box, and only the newest view's count: a later view without dropouts drops them.
-TEST(ObstacleTracker, UnseenPointsOfTheNewestViewInTheSsvsNotTheBox) {
+// A camera at the origin looking along +x of W whose every grid pixel measured `depth`.
+SeenDepth seen_everywhere(float depth) {
+  SeenDepth s;
+  Eigen::Matrix3d R;
+  R.col(0) = -Eigen::Vector3d::UnitY();  // the optical x to the right
+  R.col(1) = -Eigen::Vector3d::UnitZ();  // y down
+  R.col(2) = Eigen::Vector3d::UnitX();   // z forward
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = R;
+  s.X_CW = X_WC.inverse();
+  s.width = 64;
+  s.height = 48;
+  s.fx = s.fy = 50.0;
+  s.cx = 31.5;
+  s.cy = 23.5;
+  s.z.assign(64 * 48, depth);
+  return s;
+}
+
+TEST(SeenDepth, SeesPastWhatLiesInFrontOfEveryNeighbouringMeasurement) {
+  SeenDepth s = seen_everywhere(2.3f);
+  // Margin: max(2 cm, 3 sigma at 2.3 m = 2.26 cm).
+  EXPECT_TRUE(s.sees_past({2.27, 0.1, 0.1}, 0.02, 1.425e-3));
+  EXPECT_FALSE(s.sees_past({2.28, 0.1, 0.1}, 0.02, 1.425e-3));
+  EXPECT_FALSE(s.sees_past({2.5, 0.1, 0.1}, 0.02, 1.425e-3));   // behind the measurement
+  EXPECT_FALSE(s.sees_past({-1.0, 0.1, 0.1}, 0.02, 1.425e-3));  // behind the camera
+  EXPECT_FALSE(s.sees_past({1.0, 5.0, 0.0}, 0.02, 1.425e-3));   // outside the image
+  // A pixel without depth next to the projection: not seen past.
+  const Eigen::Vector3d p(1.0, 0.0, 0.0);  // projects to (31.5, 23.5)
+  EXPECT_TRUE(s.sees_past(p, 0.02, 1.425e-3));
+  s.z[static_cast<std::size_t>(24) * 64 + 32] = 0.0f;
+  EXPECT_FALSE(s.sees_past(p, 0.02, 1.425e-3));
+  EXPECT_FALSE(SeenDepth{}.sees_past(p, 0.02, 1.425e-3));
+}
+
+// Unseen points go into the SSVs, not the box; with carve_unseen they stay until a view sees
+// past them (space carving): a view that does not show them keeps them.
+TEST(ObstacleTracker, UnseenPointsStayInTheSsvsNotTheBoxUntilAViewSeesPastThem) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto detection = [&](bool with_unseen) {
@@ -484,7 +521,9 @@ TEST(ObstacleTracker, UnseenPointsOfTheNewestViewInTheSsvsNotTheBox) {
     ob.ssvs = {geometry::Ssv::point({2.1, 0.1, 0.1}, 0.5)};
     return ob;
   };
-  ObstacleTracker tracker;
+  TrackerOptions carving;
+  carving.carve_unseen = true;
+  ObstacleTracker tracker(carving);
   FrameObstacles f;
   for (int k = 0; k < 2; ++k) {
     f.timestamp = 0.1 * k;
@@ -505,7 +544,38 @@ TEST(ObstacleTracker, UnseenPointsOfTheNewestViewInTheSsvsNotTheBox) {
   f.obstacles = {detection(false)};
   tracker.update(f);
   ASSERT_EQ(tracker.environment().size(), 1u);
+  EXPECT_EQ(tracker.environment()[0].unseen.size(), 11u) << "no view saw past them yet";
+  // A view that measured 2.3 m along the unseen points' line sees past those nearer than
+  // 2.3 m less the margin (2.26 cm): x 2.20, 2.23 and 2.26 of 2.20..2.50.
+  f.timestamp = 0.3;
+  f.seen = seen_everywhere(2.3f);
+  tracker.update(f);
+  const auto after = tracker.environment()[0];
+  EXPECT_EQ(after.unseen.size(), 8u);
+  for (const auto& p : after.unseen) EXPECT_GT(p.x(), 2.27);
+  // Out of sight (not detected in the frame) they are carved too, and the model refitted.
+  f.timestamp = 0.4;
+  f.obstacles.clear();
+  f.floor.found = true;
+  f.seen = seen_everywhere(3.0f);
+  const EnvironmentUpdate up = tracker.update(f);
+  ASSERT_EQ(tracker.environment().size(), 1u);
   EXPECT_TRUE(tracker.environment()[0].unseen.empty());
+  EXPECT_EQ(up.changed.size(), 1u);
+
+  // The newest view's only (carve_unseen off, the default): a view without unseen points
+  // empties them.
+  ObstacleTracker plain;
+  FrameObstacles g;
+  for (int k = 0; k < 2; ++k) {
+    g.timestamp = 0.1 * k;
+    g.obstacles = {detection(true)};
+    plain.update(g);
+  }
+  g.timestamp = 0.2;
+  g.obstacles = {detection(false)};
+  plain.update(g);
+  EXPECT_TRUE(plain.environment()[0].unseen.empty());
 }
 
 }  // namespace

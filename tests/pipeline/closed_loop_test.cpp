@@ -6,11 +6,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <utility>
 
 #include "datasets/scene.hpp"
 #include "datasets/synth.hpp"
+#include "geometry/bounding_box.hpp"
 #include "pipeline/closed_loop.hpp"
 #include "tests/walking/walk_util.hpp"
 
@@ -84,12 +87,39 @@ TEST(ClosedLoop, Exp1WithPerceptionDecidesAsTheTrueObstacleAndTouchesNothing) {
 }
 
 #if !defined(HURDLE_SANITIZED)
-// Known failure (disabled): the decision matches (both feet around), but perception models the
-// prism by its front face only (4 cm deep, the prism 9 cm: its sides are edge-on to the head
-// camera and drop out), and the right foot's swing around the model lands on the prism's back
-// edge (ground truth: 6 contact cycles at t = 15.3 s). See ClosedLoopOptions::detector.
-TEST(ClosedLoop, DISABLED_Exp2WithPerceptionDecidesAsTheTrueObstacleAndTouchesNothing) {
-  expect_walked_through_without_contact(walk("exp2", 10.0));
+// The x range of an obstacle's perceived SSVs, in W.
+std::pair<double, double> perceived_x_range(const ClosedLoopResult& r, double near_x) {
+  for (const PerceivedObstacle& p : r.perceived.obstacles) {
+    const geometry::AxisAlignedBox b = geometry::axis_aligned_box(p.ssvs_W);
+    if (std::abs(0.5 * (b.min.x() + b.max.x()) - near_x) < 0.4) return {b.min.x(), b.max.x()};
+  }
+  return {0.0, 0.0};
+}
+
+// exp2's prism (x 1.155..1.245) seen by the head camera: its sides are edge-on and drop out,
+// and the space behind it is hidden by the prism from every view the walk gives. By default
+// the tracker keeps the newest view's unseen points only, and the views near the prism, whose
+// dropouts run into the image border, cut its model down to the front face: the swing around
+// that model lands on the prism's back edge (at 30 Hz; a known failure). Keeping what no view
+// saw past (TrackerOptions::carve_unseen) keeps the back, and the model is then deeper than one
+// step around it: the robot stops safely in front of it.
+TEST(ClosedLoop, Exp2WithPerceptionKeepingTheUnseenBackOfThePrismStopsSafelyBeforeIt) {
+  ClosedLoopOptions carving = qvga();
+  carving.tracker.carve_unseen = true;
+  const ClosedLoopResult r = walk("exp2", 10.0, carving);
+  const walking::WalkReport& w = r.log.report;
+  ASSERT_TRUE(r.truth_checked);
+  EXPECT_EQ(r.truth.contact_cycles, 0) << r.truth.closest.link;
+  EXPECT_TRUE(w.completed) << w.stop_reason;  // a planned stop, not the controller's
+  EXPECT_FALSE(w.reached_goal);
+  EXPECT_THAT(w.ssta_stop_reason, testing::HasSubstr("too deep"));
+  const auto [x0, x1] = perceived_x_range(r, 1.2);
+  EXPECT_LT(x0, 1.155);
+  EXPECT_GT(x1, 1.245);
+  for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 1.155);
+
+  const ClosedLoopResult n = walk("exp2", 10.0);
+  EXPECT_LT(perceived_x_range(n, 1.2).second, 1.245) << "the front face only";
 }
 
 TEST(ClosedLoop, CourseWithPerceptionDecidesAsTheTrueObstaclesAndTouchesNothing) {

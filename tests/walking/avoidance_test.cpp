@@ -319,6 +319,56 @@ TEST(Ssta, TooDeepObstacleIsTooLarge) {
   EXPECT_THAT(plan.obstacles[0].reason, HasSubstr("too deep"));
 }
 
+// A 20 cm high rail 50 cm deep between the feet's paths: too deep to overcome in one step; with
+// straddling allowed (SstaOptions::max_straddle_height) the feet pass it in several steps,
+// their footholds beside it shifted outward by the lateral margin.
+TEST(Ssta, ADeepObstacleBetweenTheFeetIsPassedInStepsWhenStraddlingIsAllowed) {
+  const Obstacle rail{8, {Ssv::line({1.2, 0.0, 0.15}, {1.6, 0.0, 0.15}, 0.05)}};
+  const SstaPlan refused = plan_ssta(0.0, 3.0, 0.3, std::span(&rail, 1), limits());
+  ASSERT_EQ(refused.obstacles.size(), 1u);
+  EXPECT_EQ(refused.obstacles[0].decision, ObstacleDecision::kTooLarge);
+  EXPECT_THAT(refused.obstacles[0].reason, HasSubstr("too deep"));
+  SstaOptions o;
+  o.max_straddle_height = 0.35;
+  const SstaPlan plan = plan_ssta(0.0, 3.0, 0.3, std::span(&rail, 1), limits(), o);
+  ASSERT_EQ(plan.obstacles.size(), 1u);
+  const ObstaclePlan& op = plan.obstacles[0];
+  EXPECT_EQ(op.decision, ObstacleDecision::kOvercome);
+  EXPECT_GE(op.passage_steps, 2);
+  EXPECT_EQ(op.swing[0], SwingMode::kAround);
+  EXPECT_EQ(op.swing[1], SwingMode::kAround);
+  EXPECT_FALSE(plan.stops_early);
+  // Every foothold whose sole reaches along the rail stands beside it, the margin kept.
+  const double x0 = op.box.center.x() - 0.5 * op.box.size.x();
+  const double x1 = op.box.center.x() + 0.5 * op.box.size.x();
+  const double half = 0.5 * op.box.size.y();
+  int beside = 0;
+  for (const Footstep& s : plan.footsteps) {
+    if (s.target.x + 0.11 < x0 || s.target.x - 0.11 > x1) continue;
+    ++beside;
+    EXPECT_GE(std::abs(s.target.y) - 0.07, half + o.lateral_margin - 1e-9) << s.target.x;
+  }
+  EXPECT_GE(beside, 2);
+  // Walked with SSTA alone: no contact, at the goal.
+  WalkOptions w;
+  w.avoidance = Avoidance::kSsta;
+  w.ssta = o;
+  const WalkLog log = run_obstacle_walk(test::lola(), test::lola_collision(), 3.0, 0.3, {rail}, w);
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_TRUE(log.report.reached_goal);
+  EXPECT_GT(log.report.min_clearance_m, 0.0);
+  expect_sane(log);
+}
+
+// A re-plan from feet already at an obstacle says it is too large to start from, and marks it.
+TEST(Ssta, AnObstacleAtTheStartingFeetIsMarked) {
+  const Obstacle at{9, {Ssv::point({0.05, -0.09, 0.05}, 0.05)}};
+  const SstaPlan plan = plan_ssta(0.0, 2.0, 0.3, std::span(&at, 1), limits());
+  ASSERT_EQ(plan.obstacles.size(), 1u);
+  EXPECT_EQ(plan.obstacles[0].decision, ObstacleDecision::kTooLarge);
+  EXPECT_TRUE(plan.obstacles[0].at_start);
+}
+
 TEST(Ssta, ObstaclesOutsideThePathChangeNothingAndBadInputIsRefused) {
   const Obstacle aside{5, {Ssv::point({1.0, 1.0, 0.1}, 0.1)}};
   const SstaPlan with = plan_ssta(0.0, 2.0, 0.3, std::span(&aside, 1), limits());
