@@ -1,5 +1,6 @@
 // Organized PCD files (points in the optical frame, NaN invalid) as depth frames.
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <cerrno>
 #include <cstdint>
@@ -45,29 +46,46 @@ void check_header_counts(const fs::path& path) {
     }
     return v;
   };
+  // As PCL reads it: line by line, past the DATA line too, while lines start with a header key
+  // (found by fuzzing: binary data holding a second header, "POINTS 768243299", made PCL ask
+  // for 9.2 GB); empty and comment lines are skipped.
+  static const char* const kKeys[] = {"VERSION", "FIELDS", "COLUMNS", "SIZE",   "TYPE", "COUNT",
+                                      "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  auto step_now = [&] {
+    unsigned long long st = 0;
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+      const unsigned long long c = i < counts.size() ? counts[i] : 1;
+      if (sizes[i] > 8 || c > kMaxPoints) fail(path, "the PCD header's SIZE or COUNT is too large");
+      st += sizes[i] * c;
+    }
+    return st;
+  };
   std::size_t read = 0;
-  while (read < 65536 && std::getline(f, line)) {
+  while (std::getline(f, line)) {
     read += line.size() + 1;
+    if (read > 65536) fail(path, "the PCD header is longer than 64 KiB");
+    if (line.empty()) continue;
+    if (line[0] == ' ' || line[0] == '\t' || line[0] == '\r') break;  // PCL's key is then ""
     std::istringstream words(line);
     std::string key;
     words >> key;
+    if (key[0] == '#') continue;
+    const char* const* known = std::find_if(std::begin(kKeys), std::end(kKeys),
+                                            [&](const char* k) { return key.rfind(k, 0) == 0; });
+    if (known == std::end(kKeys)) break;
+    const std::string name = *known;
     std::vector<std::string> values;
     for (std::string w; words >> w;) values.push_back(w);
     const std::string first = values.empty() ? std::string() : values[0];
-    if (key == "WIDTH") width = number(key, first);
-    if (key == "HEIGHT") height = number(key, first);
-    if (key == "POINTS") points = number(key, first);
-    if (key == "SIZE" || key == "COUNT") {
-      std::vector<unsigned long long>& into = key == "SIZE" ? sizes : counts;
+    if (name == "WIDTH") width = std::max(width, number(name, first));
+    if (name == "HEIGHT") height = std::max(height, number(name, first));
+    if (name == "POINTS") points = std::max(points, number(name, first));
+    if (name == "SIZE" || name == "COUNT") {
+      std::vector<unsigned long long>& into = name == "SIZE" ? sizes : counts;
       into.clear();
-      for (const std::string& v : values) into.push_back(number(key, v));
+      for (const std::string& v : values) into.push_back(number(name, v));
+      step = std::max(step, step_now());
     }
-    if (key == "DATA") break;
-  }
-  for (std::size_t i = 0; i < sizes.size(); ++i) {
-    const unsigned long long c = i < counts.size() ? counts[i] : 1;
-    if (sizes[i] > 8 || c > kMaxPoints) fail(path, "the PCD header's SIZE or COUNT is too large");
-    step += sizes[i] * c;
   }
   const bool too_many = (height != 0 && width > kMaxPoints / height) || points > kMaxPoints;
   if (too_many || (step != 0 && std::max(width * height, points) > kMaxBytes / step)) {

@@ -286,6 +286,23 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
         return std::string();
       }(),
       HasSubstr("announces 2000000x2000000 points"));
+  // PCL reads header keys past the DATA line while lines start with one: binary data holding
+  // "POINTS 768243299" made it ask for 9.2 GB (a fuzzer's find).
+  std::ofstream(dir.path() / "second_header.pcd", std::ios::binary)
+      << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+         "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA binary\n"
+         "POINTS 768243299\n"
+      << std::string(48, '\0');
+  EXPECT_THAT(
+      [&] {
+        try {
+          read_pcd(dir.path() / "second_header.pcd");
+        } catch (const std::runtime_error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("(POINTS 768243299)"));
 }
 
 // The real recordings in ../shared/fixtures/real (read at run time, never copied here).
