@@ -1,11 +1,11 @@
 // Organized PCD files (points in the optical frame, NaN invalid) as depth frames.
 #include <algorithm>
-#include <iterator>
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -25,8 +25,8 @@ using namespace io_internal;
 namespace {
 
 // PCL's readHeader sizes its buffer from WIDTH x HEIGHT x the point's bytes before it reads a
-// point (found by fuzzing: a header announcing 13 TB). The header's counts are checked first,
-// on the text up to its DATA line: at most kMaxPoints points and kMaxBytes of point data.
+// point (found by fuzzing: a header announcing 13 TB). The header's counts are checked first:
+// at most kMaxPoints points and kMaxBytes of point data.
 constexpr unsigned long long kMaxPoints = 1ull << 24;  // 4096 x 4096
 constexpr unsigned long long kMaxBytes = 1ull << 30;
 

@@ -242,9 +242,9 @@ struct ObstacleDetector::Impl {
   // other dropouts in at most o.dropout_reach grid steps. What such a pixel's ray meets is
   // unknown, but if it is this obstacle, it is at most `top` above the floor: the ray's stretch
   // from where it descends below `top` (but no nearer than `r_near` along the floor) to where
-  // it is min_height above the floor is added, as points at most `spacing` apart. Rays that do not descend, or whose stretch is
-  // longer than o.unseen_max_length, are left out (they look over the obstacle into the
-  // distance).
+  // it is min_height above the floor is added, as points at most `spacing` apart. Rays that do
+  // not descend, or whose stretch to the floor is longer than o.unseen_max_length, are left out
+  // (they look over the obstacle into the distance).
   void add_dropouts(const std::vector<int>& cluster, int stamp, int gw, int gh, double top,
                     double r_near, double spacing, const FloorPlane& floor,
                     const Eigen::Isometry3d& X_WC, const datasets::Intrinsics& K,

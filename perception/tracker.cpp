@@ -125,6 +125,14 @@ TrackedObstacle::Sighting sighting(double t, const DetectedObstacle& det) {
   return s;
 }
 
+// Drops the points the frame saw past (space carving); returns how many.
+std::size_t carve(std::vector<Vector3d>& unseen, const SeenDepth& seen,
+                  const TrackerOptions& o) {
+  return std::erase_if(unseen, [&](const Vector3d& p) {
+    return seen.sees_past(p, o.carve_margin, o.fit.noise_sigma_per_z2);
+  });
+}
+
 std::int64_t cell_key(const Eigen::Vector3i& c) {
   const std::int64_t x = static_cast<std::int64_t>(c.x()) & 0x1FFFFF;
   const std::int64_t y = static_cast<std::int64_t>(c.y()) & 0x1FFFFF;
@@ -332,9 +340,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       }
       t.strip = det.strip;
       if (options_.carve_unseen) {
-        std::erase_if(t.unseen, [&](const Vector3d& p) {
-          return frame.seen.sees_past(p, options_.carve_margin, options_.fit.noise_sigma_per_z2);
-        });
+        carve(t.unseen, frame.seen, options_);
         merge_cells(t.unseen, det.unseen, options_.max_points);
       } else {
         t.unseen = det.unseen;
@@ -412,11 +418,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       // near an obstacle the head camera sees the floor behind it once the obstacle itself has
       // left the view.
       if (!moving && options_.carve_unseen && !tr.unseen.empty() && frame.floor.found) {
-        const std::size_t before = tr.unseen.size();
-        std::erase_if(tr.unseen, [&](const Vector3d& p) {
-          return frame.seen.sees_past(p, options_.carve_margin, options_.fit.noise_sigma_per_z2);
-        });
-        if (tr.unseen.size() != before) {
+        if (carve(tr.unseen, frame.seen, options_) > 0) {
           refit(tr, frame.floor, options_.fit);
           if (tr.confirmed) up.changed.push_back(tr);
         }

@@ -364,39 +364,24 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     if (op.swing[index(other(next))] == SwingMode::kOver && op.swing[index(next)] != SwingMode::kOver) {
       next = other(next);
     }
-    if (op.passage_steps > 1) {
-      // Side by side at each of passage_steps stops from x_before to x_after, the swings beside
-      // it on the widened footholds' line (RCA guards them).
-      for (int k = 1; k <= op.passage_steps; ++k) {
-        const double xk = x_before + (x_after - x_before) * k / op.passage_steps;
-        for (int j = 0; j < 2; ++j) {
-          const Side s = next;
-          const int f = index(s);
-          SwingEdit e;
-          e.mode = SwingMode::kAround;
-          e.shift = op.shift[f] - straddle[i][f];
-          e.x_begin = g.x0;
-          e.x_end = g.x1;
-          e.obstacle = static_cast<int>(i);
-          push(s, foothold(f, xk), limits.step_height, options.overcome_step_time, e);
-        }
+    // Both feet to x_after; an obstacle passed in several steps: side by side at each of
+    // passage_steps stops on the way, the swings beside it on the widened footholds' line.
+    for (int k = 1; k <= op.passage_steps; ++k) {
+      const double xk = x_before + (x_after - x_before) * k / op.passage_steps;
+      for (int j = 0; j < 2; ++j) {
+        const Side s = next;
+        const int f = index(s);
+        SwingEdit e;
+        e.mode = op.swing[f];
+        e.height = op.over_height;
+        e.shift = op.shift[f] - straddle[i][f];  // beyond the (widened) footholds
+        e.x_begin = g.x0;
+        e.x_end = g.x1;
+        e.pitch = options.over_pitch;
+        e.obstacle = static_cast<int>(i);
+        const double h = e.mode == SwingMode::kOver ? op.over_height : limits.step_height;
+        push(s, foothold(f, xk), h, options.overcome_step_time, e);
       }
-      x_path = x_after;
-      continue;
-    }
-    for (int k = 0; k < 2; ++k) {
-      const Side s = next;
-      const int f = index(s);
-      SwingEdit e;
-      e.mode = op.swing[f];
-      e.height = op.over_height;
-      e.shift = op.shift[f] - straddle[i][f];  // beyond the (widened) footholds
-      e.x_begin = g.x0;
-      e.x_end = g.x1;
-      e.pitch = options.over_pitch;
-      e.obstacle = static_cast<int>(i);
-      const double h = e.mode == SwingMode::kOver ? op.over_height : limits.step_height;
-      push(s, foothold(f, x_after), h, options.overcome_step_time, e);
     }
     x_path = x_after;
   }

@@ -252,17 +252,20 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
       HasSubstr("expected an organized cloud"));
   // Fields whose SIZE does not fit their TYPE, or that repeat: PCL's conversion would copy
   // floats past each point (a fuzzer's find, tests/fuzz/regressions/pcd).
-  auto message = [&](const std::string& name, const std::string& fields) {
-    std::ofstream(dir.path() / name)
-        << "# .PCD v0.7\nVERSION 0.7\n" << fields
-        << "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA binary\n"
-        << std::string(64, '\0');
+  auto pcd_error = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir.path() / name, std::ios::binary) << text;
     try {
       read_pcd(dir.path() / name);
     } catch (const std::runtime_error& e) {
       return std::string(e.what());
     }
     return std::string();
+  };
+  const std::string head = "# .PCD v0.7\nVERSION 0.7\n";
+  const std::string xyz = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  const std::string tail = "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA binary\n";
+  auto message = [&](const std::string& name, const std::string& fields) {
+    return pcd_error(name, head + fields + "WIDTH 2\nHEIGHT 2\n" + tail + std::string(64, '\0'));
   };
   EXPECT_THAT(message("short_x.pcd", "FIELDS x y z\nSIZE 2 4 4\nTYPE F F F\nCOUNT 1 1 1\n"),
               HasSubstr("no valid TYPE and SIZE"));
@@ -273,36 +276,14 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
   EXPECT_THAT(message("bad_count.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1-6.2 1\n"),
               HasSubstr("the PCD header's COUNT is not a count: '1-6.2'"));
   // Counts PCL would allocate for before reading a point (13 TB in the fuzzer's input).
-  std::ofstream(dir.path() / "huge.pcd")
-      << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-         "WIDTH 2000000\nHEIGHT 2000000\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n0 0 1\n";
-  EXPECT_THAT(
-      [&] {
-        try {
-          read_pcd(dir.path() / "huge.pcd");
-        } catch (const std::runtime_error& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
-      HasSubstr("announces 2000000x2000000 points"));
+  EXPECT_THAT(pcd_error("huge.pcd", head + xyz + "WIDTH 2000000\nHEIGHT 2000000\n" + tail +
+                                        std::string(48, '\0')),
+              HasSubstr("announces 2000000x2000000 points"));
   // PCL reads header keys past the DATA line while lines start with one: binary data holding
   // "POINTS 768243299" made it ask for 9.2 GB (a fuzzer's find).
-  std::ofstream(dir.path() / "second_header.pcd", std::ios::binary)
-      << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-         "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA binary\n"
-         "POINTS 768243299\n"
-      << std::string(48, '\0');
-  EXPECT_THAT(
-      [&] {
-        try {
-          read_pcd(dir.path() / "second_header.pcd");
-        } catch (const std::runtime_error& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
-      HasSubstr("(POINTS 768243299)"));
+  EXPECT_THAT(pcd_error("second_header.pcd", head + xyz + "WIDTH 2\nHEIGHT 2\n" + tail +
+                                                 "POINTS 768243299\n" + std::string(48, '\0')),
+              HasSubstr("(POINTS 768243299)"));
 }
 
 // The real recordings in ../shared/fixtures/real (read at run time, never copied here).
