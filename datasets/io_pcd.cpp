@@ -151,6 +151,18 @@ Frame read_pcd(const fs::path& path, double timestamp) {
       fail(path, "the PCD header announces no points (" + std::to_string(header.width) + "x" +
                      std::to_string(header.height) + ")");
     }
+    // PCL sizes the data when it reaches DATA but reads header keys past that line while lines
+    // start with one: a second FIELDS line there widens the point beyond the data, and the
+    // conversion reads past it (found by fuzzing: 4 fields more after "DATA binary").
+    const std::uint64_t points = static_cast<std::uint64_t>(header.width) * header.height;
+    if (header.data.size() != points * header.point_step ||
+        header.row_step != static_cast<std::uint64_t>(header.width) * header.point_step) {
+      fail(path, "the PCD header is inconsistent: expected " + std::to_string(points) +
+                     " points of " + std::to_string(header.point_step) + " bytes (" +
+                     std::to_string(points * header.point_step) + "), the data has room for " +
+                     std::to_string(header.data.size()) +
+                     " bytes (header keys after the DATA line?)");
+    }
   }
   pcl::PointCloud<pcl::PointXYZ> cloud;
   if (reader.read(path.string(), cloud) != 0) fail(path, "cannot be read as a PCD file");

@@ -284,6 +284,10 @@ TEST(DepthImageIo, IntrinsicsXmlAndWrongImages) {
   EXPECT_THAT(pcd_error("second_header.pcd", head + xyz + "WIDTH 2\nHEIGHT 2\n" + tail +
                                                  "POINTS 768243299\n" + std::string(48, '\0')),
               HasSubstr("(POINTS 768243299)"));
+  // A second FIELDS line there widens the point past the data PCL sized at DATA (another).
+  EXPECT_THAT(pcd_error("second_fields.pcd", head + xyz + "WIDTH 2\nHEIGHT 2\n" + tail +
+                                                 "FIELDS a b c d x y z\n" + std::string(48, '\0')),
+              HasSubstr("expected 4 points of 28 bytes (112), the data has room for 48 bytes"));
 }
 
 // The real recordings in ../shared/fixtures/real (read at run time, never copied here).
