@@ -229,7 +229,17 @@ walking::WalkOptions ClosedLoopOptions::default_walk_options() {
   walking::WalkOptions w;
   w.avoidance = walking::Avoidance::kBoth;
   w.controller = walking::rca_controller_options();
+  // Perceived models keep what the camera could not see behind an obstacle (the tracker's
+  // carving): exp2's prism, 0.30 m high, is modelled 0.34 m deep and 0.345 m high, too deep to
+  // step past at once; between the feet paths it is passed in steps, the legs straddling it.
+  w.ssta.max_straddle_height = 0.40;
   return w;
+}
+
+perception::TrackerOptions ClosedLoopOptions::default_tracker_options() {
+  perception::TrackerOptions t;
+  t.carve_unseen = true;
+  return t;
 }
 
 perception::DetectorOptions ClosedLoopOptions::default_detector_options() {

@@ -67,7 +67,7 @@ struct ClosedLoopOptions {
   /// grows to 0.9 m deep and SSTA stops before it (too large). Neither is right yet: the
   /// default stays the detector's.
   perception::DetectorOptions detector = default_detector_options();
-  perception::TrackerOptions tracker;
+  perception::TrackerOptions tracker = default_tracker_options();
   /// Per tracked obstacle the walk gets the fit of median volume among its last this many
   /// frames (the tracker's refits flicker between candidate SSV sets; 1: every frame's own fit).
   int model_window = 5;
@@ -93,6 +93,11 @@ struct ClosedLoopOptions {
   void use_kinect_qvga();
   static walking::WalkOptions default_walk_options();
   static perception::DetectorOptions default_detector_options();
+  /// The tracker's defaults with carve_unseen on: a static obstacle keeps what no view saw past
+  /// (exp2's prism keeps the space behind its ridge, hidden from every view; without it the
+  /// views near the prism cut its model down to the front face, and the swing around that
+  /// model lands on the prism's back edge).
+  static perception::TrackerOptions default_tracker_options();
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };

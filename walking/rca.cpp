@@ -38,6 +38,7 @@ void RcaOptions::validate() const {
   self.validate("RcaOptions.self");
   check_in_range(o, "limit_buffer [rad]", limit_buffer, 1e-3, 1.0);
   check_in_range(o, "limit_weight", limit_weight, 0.0, 1e3);
+  check_in_range(o, "hard_limit_weight", hard_limit_weight, 0.0, 1e3);
   check_in_range(o, "attractor_gain [1/s]", attractor_gain, 0.0, 1e3);
   check_in_range(o, "filter_time [s]", filter_time, 0.0, 1.0);
   check_in_range(o, "max_speed", max_speed, 1e-3, 100.0);
@@ -160,6 +161,18 @@ double Rca::accumulate(const KinematicsData& kin, const geometry::CollisionResul
       if (over_lower > 0.0) {
         cost += 0.5 * options_.limit_weight * over_lower * over_lower / b;
         grad_q_[6 + j] -= options_.limit_weight * over_lower / b;
+      }
+      // Past the software limit, towards the hardware limit: the steeper part.
+      const double past_upper = q[j] - joint.soft_upper, past_lower = joint.soft_lower - q[j];
+      const double inset_upper = joint.upper - joint.soft_upper,
+                   inset_lower = joint.soft_lower - joint.lower;
+      if (past_upper > 0.0 && inset_upper > 0.0) {
+        cost += 0.5 * options_.hard_limit_weight * past_upper * past_upper / inset_upper;
+        grad_q_[6 + j] += options_.hard_limit_weight * past_upper / inset_upper;
+      }
+      if (past_lower > 0.0 && inset_lower > 0.0) {
+        cost += 0.5 * options_.hard_limit_weight * past_lower * past_lower / inset_lower;
+        grad_q_[6 + j] -= options_.hard_limit_weight * past_lower / inset_lower;
       }
     }
   }

@@ -43,6 +43,15 @@ struct RcaOptions {
   /// H_limit: quadratic in how far a joint of the chain is inside the last `limit_buffer` [rad]
   /// before its software limit; `limit_weight` [m/s per rad] scales its task-space push.
   double limit_buffer = 0.10, limit_weight = 0.5;
+  /// Past a joint's software limit, towards its hardware limit (kSoftwareLimitInset further), a
+  /// second quadratic with this weight [m/s per rad]: it keeps RCA's modification from driving
+  /// a joint into its hardware limit, where the controller stops. The paper asks for weights
+  /// that keep both collisions and joint limits away. Measured on `hurdle eval --count 1000`
+  /// (SSTA + RCA; walks stopped at a hardware limit / collided): 0 (no such part) 12 / 1,
+  /// 2: 5 / 2, 5: 4 / 2 (the 4 at the pelvis, outside the chain; the new collision a knee held
+  /// short of straight while its foot steps over a box), 20: 4 / 3. The same weight in the
+  /// buffer before the software limit (limit_weight 5): 2 / 18.
+  double hard_limit_weight = 5.0;
   double attractor_gain = 2.0;  ///< k of H_att [1/s]
   double filter_time = 0.02;    ///< time constant of the gradient's low-pass filter [s]
   double max_speed = 1.0;       ///< of the modification e_F, per coordinate [m/s, rad/s]

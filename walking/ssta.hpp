@@ -59,10 +59,9 @@ struct SstaOptions {
   /// model reaching far behind what the camera saw) and at most this high is passed in several
   /// steps, both feet around it: their footholds beside it shifted outward, the legs straddling
   /// it (within StepLimits::max_step_width) [m]. 0 (the default): never, such an obstacle is
-  /// too large. Measured on exp2 with perception in the loop (the prism's model 0.3 m deep, the
-  /// space behind it unseen): at 0.35 the feet pass it in two steps 0.35 m apart without
-  /// contact (4.3 cm true clearance), but with RCA on a swing ankle's adduction reaches its
-  /// hardware limit in the first passage step (with SSTA alone the walk completes).
+  /// too large. The closed loop sets 0.40: on exp2 with perception in the loop (the prism's
+  /// model 0.34 m deep and 0.345 m high, the space behind it unseen) the feet pass it in two
+  /// steps 0.356 m apart without contact (4.3 cm true clearance).
   double max_straddle_height = 0.0;
   void validate() const;              ///< throws std::invalid_argument naming the field
 };

@@ -96,36 +96,60 @@ std::pair<double, double> perceived_x_range(const ClosedLoopResult& r, double ne
   return {0.0, 0.0};
 }
 
-// exp2's prism (x 1.155..1.245) seen by the head camera: its sides are edge-on and drop out,
-// and the space behind it is hidden by the prism from every view the walk gives. By default
-// the tracker keeps the newest view's unseen points only, and the views near the prism, whose
-// dropouts run into the image border, cut its model down to the front face: the swing around
-// that model lands on the prism's back edge (at 30 Hz; a known failure). Keeping what no view
-// saw past (TrackerOptions::carve_unseen) keeps the back, and the model is then deeper than one
-// step around it: the robot stops safely in front of it.
-TEST(ClosedLoop, Exp2WithPerceptionKeepingTheUnseenBackOfThePrismStopsSafelyBeforeIt) {
-  ClosedLoopOptions carving = qvga();
-  carving.tracker.carve_unseen = true;
-  const ClosedLoopResult r = walk("exp2", 10.0, carving);
-  const walking::WalkReport& w = r.log.report;
-  ASSERT_TRUE(r.truth_checked);
-  EXPECT_EQ(r.truth.contact_cycles, 0) << r.truth.closest.link;
-  EXPECT_TRUE(w.completed) << w.stop_reason;  // a planned stop, not the controller's
-  EXPECT_FALSE(w.reached_goal);
-  EXPECT_THAT(w.ssta_stop_reason, testing::HasSubstr("too deep"));
+// exp2's prism (x 1.155..1.245, 0.30 m high) seen by the head camera: its sides are edge-on
+// and drop out, and the space behind its ridge is hidden from every view the walk gives. The
+// closed loop's tracker keeps what no view saw past (TrackerOptions::carve_unseen), so the model
+// reaches behind the prism, too deep to step past at once; between the feet paths the feet
+// pass it in steps, the legs straddling it (SstaOptions::max_straddle_height), without contact.
+TEST(ClosedLoop, Exp2WithPerceptionPassesThePrismInStepsBetweenTheFeetWithoutContact) {
+  const ClosedLoopResult r = walk("exp2", 10.0);
+  expect_walked_through_without_contact(r);
   const auto [x0, x1] = perceived_x_range(r, 1.2);
   EXPECT_LT(x0, 1.155);
   EXPECT_GT(x1, 1.245);
-  for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 1.155);
+  ASSERT_FALSE(r.log.obstacles.empty());
+  const walking::ObstaclePlan& plan = r.log.obstacles.back();
+  EXPECT_EQ(plan.decision, walking::ObstacleDecision::kOvercome);
+  EXPECT_GE(plan.passage_steps, 2);
+  EXPECT_TRUE(r.log.report.completed) << r.log.report.stop_reason;  // no joint at its hardware limit
 
-  const ClosedLoopResult n = walk("exp2", 10.0);
+  // Without straddling the model is too deep for one step around it: a safe stop in front.
+  ClosedLoopOptions no_straddle = qvga();
+  no_straddle.walk.ssta.max_straddle_height = 0.0;
+  const ClosedLoopResult s = walk("exp2", 10.0, no_straddle);
+  ASSERT_TRUE(s.truth_checked);
+  EXPECT_EQ(s.truth.contact_cycles, 0) << s.truth.closest.link;
+  EXPECT_TRUE(s.log.report.completed) << s.log.report.stop_reason;
+  EXPECT_FALSE(s.log.report.reached_goal);
+  EXPECT_THAT(s.log.report.ssta_stop_reason, testing::HasSubstr("too deep"));
+  for (const walking::Footstep& f : s.log.footsteps) EXPECT_LT(f.target.x + 0.11, 1.155);
+
+  // Without carving the views near the prism, whose dropouts run into the image border, cut
+  // its model down to the front face (the swing around that lands on the prism's back edge).
+  ClosedLoopOptions newest_view = qvga();
+  newest_view.tracker.carve_unseen = false;
+  newest_view.max_time_s = 11.0;  // the model is made before the prism is reached
+  const ClosedLoopResult n = walk("exp2", 10.0, newest_view);
   EXPECT_LT(perceived_x_range(n, 1.2).second, 1.245) << "the front face only";
 }
 
-TEST(ClosedLoop, CourseWithPerceptionDecidesAsTheTrueObstaclesAndTouchesNothing) {
+// The course: exp1's box is stepped over as on the true geometry; the prism, seen from afar
+// for longer, is modelled wider than the legs can straddle and deeper than one step (the space
+// behind it unseen): the robot stops safely in front of it.
+TEST(ClosedLoop, CourseWithPerceptionCrossesTheBoxAndStopsSafelyBeforeThePrism) {
   const ClosedLoopResult r = walk("course", 10.0);
-  expect_walked_through_without_contact(r);
-  EXPECT_EQ(r.decisions.size(), 2u);
+  const walking::WalkReport& w = r.log.report;
+  ASSERT_TRUE(r.truth_checked);
+  EXPECT_EQ(r.truth.contact_cycles, 0) << r.truth.closest.link;
+  EXPECT_TRUE(w.completed) << w.stop_reason;
+  ASSERT_EQ(r.decisions.size(), 2u);
+  for (const DecisionComparison& d : r.decisions) {
+    if (d.scene_id == 1) EXPECT_TRUE(d.same) << "the box: " << d.perceived << " | " << d.truth;
+  }
+  EXPECT_THAT(w.ssta_stop_reason, testing::HasSubstr("too deep"));
+  EXPECT_FALSE(w.reached_goal);
+  for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 2.755);
+  EXPECT_GT(r.log.footsteps.back().target.x, 1.4);  // past the box
 }
 #endif
 

@@ -86,26 +86,62 @@ struct RcaFixture : ::testing::Test {
   }
 };
 
+// Central differences of the cost against its gradient, joint by joint; returns how many
+// joints had a gradient that is not zero.
+int expect_gradient_matches(RcaFixture& f, Rca& rca, const RobotState& state) {
+  Eigen::VectorXd g;
+  EXPECT_GT(f.cost(rca, state, &g), 0.0);
+  int checked = 0;
+  for (int j = 0; j < f.model.joint_count(); ++j) {
+    const double h = 1e-6;
+    RobotState p = state, m = state;
+    p.q[j] += h;
+    m.q[j] -= h;
+    const double fd = (f.cost(rca, p, nullptr) - f.cost(rca, m, nullptr)) / (2 * h);
+    EXPECT_NEAR(g[6 + j], fd, 1e-5 * std::max(1.0, std::abs(fd))) << f.model.joint(j).name;
+    checked += std::abs(fd) > 1e-6;
+  }
+  return checked;
+}
+
 TEST_F(RcaFixture, GradientMatchesFiniteDifferences) {
   RcaOptions o;
   o.enabled = true;
   o.obstacle.activation_distance = 0.3;  // every leg segment near the box contributes
   o.limit_buffer = 0.8;                  // and several joints' limit costs
   Rca rca(model, collision, o, Eigen::VectorXd::Ones(model.dof()));
-  Eigen::VectorXd g;
-  const double H = cost(rca, state, &g);
-  ASSERT_GT(H, 0.0);
-  int checked = 0;
-  for (int j = 0; j < model.joint_count(); ++j) {
-    const double h = 1e-6;
-    RobotState p = state, m = state;
-    p.q[j] += h;
-    m.q[j] -= h;
-    const double fd = (cost(rca, p, nullptr) - cost(rca, m, nullptr)) / (2 * h);
-    EXPECT_NEAR(g[6 + j], fd, 1e-5 * std::max(1.0, std::abs(fd))) << model.joint(j).name;
-    checked += std::abs(fd) > 1e-6;
-  }
-  EXPECT_GE(checked, 4);  // not a test of zeros
+  EXPECT_GE(expect_gradient_matches(*this, rca, state), 4);  // not a test of zeros
+}
+
+// Past the software limit the joint-limit part steepens (hard_limit_weight), its gradient still
+// the cost's derivative.
+TEST_F(RcaFixture, PastTheSoftwareLimitTheLimitGradientSteepensTowardsTheHardwareLimit) {
+  const int ankle = model.joint_index("left_ankle_adduction");
+  const Joint& joint = model.joint(ankle);
+  RobotState past = state;
+  past.q[ankle] = joint.soft_lower - 0.5 * (joint.soft_lower - joint.lower);
+  past.X_WB.translation().x() -= 2.0;  // far from the obstacle: the limits alone
+  RcaOptions o;
+  o.enabled = true;
+  Rca rca(model, collision, o, Eigen::VectorXd::Ones(model.dof()));
+  EXPECT_GE(expect_gradient_matches(*this, rca, past), 1);
+  RcaOptions soft_only = o;
+  soft_only.hard_limit_weight = 0.0;
+  Rca soft(model, collision, soft_only, Eigen::VectorXd::Ones(model.dof()));
+  Eigen::VectorXd g, g_soft;
+  cost(rca, past, &g);
+  cost(soft, past, &g_soft);
+  // Below its lower limits the cost grows as the joint goes further down (a negative
+  // derivative); the steeper part adds hard_limit_weight x (halfway past) to its size.
+  EXPECT_LT(g_soft[6 + ankle], 0.0);
+  EXPECT_NEAR(g[6 + ankle] - g_soft[6 + ankle], -0.5 * o.hard_limit_weight, 1e-9);
+  // Inside the software limits nothing changes.
+  Eigen::VectorXd g_in, g_in_soft;
+  RobotState inside = state;
+  inside.X_WB.translation().x() -= 2.0;
+  cost(rca, inside, &g_in);
+  cost(soft, inside, &g_in_soft);
+  EXPECT_EQ(g_in, g_in_soft);
 }
 
 TEST_F(RcaFixture, ProjectsIntoTheSwingFootOnlyAndPushesItAway) {
