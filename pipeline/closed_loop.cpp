@@ -379,12 +379,18 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
     if (options.burst_every > 0 && frame_count % options.burst_every == 0) {
       std::uniform_real_distribution<float> depth(static_cast<float>(sensor.min_range),
                                                   static_cast<float>(sensor.max_range));
+      bool changed = false;
       for (float& z : f.depth.depth_m) {
-        if (z > 0.0f && uniform(fault_rng) < options.burst_fraction) z = depth(fault_rng);
+        if (z > 0.0f && uniform(fault_rng) < options.burst_fraction) {
+          z = depth(fault_rng);
+          changed = true;
+        }
       }
+      r.frames_burst += changed;
     }
     if (options.blank_every > 0 && frame_count % options.blank_every == 0) {
       std::fill(f.depth.depth_m.begin(), f.depth.depth_m.end(), 0.0f);
+      ++r.frames_blank;
     }
     render_ms.push_back(ms_since(t_render));
     const auto t_perceive = Clock::now();
@@ -610,6 +616,8 @@ std::string closed_loop_json(const ClosedLoopResult& r, const std::string& walk_
                       {"perceived_obstacles", perceived},
                       {"frames", r.frames},
                       {"frames_dropped", r.frames_dropped},
+                      {"frames_burst", r.frames_burst},
+                      {"frames_blank", r.frames_blank},
                       {"updates_late", r.updates_late},
                       {"sim_time_s", r.sim_time_s},
                       {"wall_time_s", r.wall_time_s},

@@ -147,6 +147,9 @@ struct ClosedLoopResult {
   StageTiming render, perception, replan, control;
   int frames = 0;          ///< delivered to perception
   int frames_dropped = 0;  ///< by the fault injection
+  /// Frames delivered with a burst of flying pixels (burst_every; at least one pixel changed)
+  /// and blank (blank_every).
+  int frames_burst = 0, frames_blank = 0;
   int updates_late = 0;    ///< environment updates delayed by the fault injection (late_s)
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;

@@ -123,6 +123,10 @@ int run(const RunArgs& a) {
   if (!w.reached_goal) std::printf("  stopped before the goal: %s\n", w.ssta_stop_reason.c_str());
   std::printf("  frames                 %d perceived, %d dropped; %d updates late\n", r.frames,
               r.frames_dropped, r.updates_late);
+  if (r.frames_burst > 0 || r.frames_blank > 0) {
+    std::printf("  faults                 %d frames with flying-pixel bursts, %d blank\n",
+                r.frames_burst, r.frames_blank);
+  }
   for (const pipeline::DecisionComparison& d : r.decisions) {
     std::printf(
         "  obstacle %-3d perceived %-3lld %s | true: %s%s\n", d.scene_id, d.perceived_id,

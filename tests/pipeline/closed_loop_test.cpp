@@ -159,6 +159,7 @@ TEST(ClosedLoop, HalfTheFramesDroppedAndBlankFramesStillEndWithoutContact) {
   o.blank_every = 4;
   const ClosedLoopResult r = walk("exp1", 15.0, o);
   EXPECT_GT(r.frames_dropped, 0);
+  EXPECT_GT(r.frames_blank, 0);
   ASSERT_TRUE(r.truth_checked);
   EXPECT_EQ(r.truth.contact_cycles, 0) << r.truth.closest.link;
   const walking::WalkReport& w = r.log.report;
@@ -189,14 +190,22 @@ TEST(ClosedLoop, NoisierFramesFlyingPixelBurstsAndLateUpdatesStillEndWithoutCont
     const ClosedLoopResult r = walk("exp1", 15.0, o);
     ASSERT_TRUE(r.truth_checked) << name;
     const walking::WalkReport& w = r.log.report;
-    std::printf("  %s: %s, %d frames, %d updates late, true clearance %.4f m, %d contact cycles\n",
+    std::printf("  %s: %s, %d frames (%d with a burst), %d updates late, true clearance %.4f m, "
+                "%d contact cycles\n",
                 name, w.reached_goal ? "crossed" : ("stopped: " + w.ssta_stop_reason).c_str(),
-                r.frames, r.updates_late, r.truth.min_clearance_m, r.truth.contact_cycles);
+                r.frames, r.frames_burst, r.updates_late, r.truth.min_clearance_m,
+                r.truth.contact_cycles);
     EXPECT_EQ(r.truth.contact_cycles, 0) << name << ": " << r.truth.closest.link;
     EXPECT_TRUE(w.reached_goal || !w.ssta_stop_reason.empty()) << name;
     for (const walking::RobotState& s : r.log.states) ASSERT_TRUE(s.q.allFinite()) << name;
     if (o.late_probability > 0.0) {
       EXPECT_GT(r.updates_late, 0) << name;
+    }
+    if (o.burst_every > 0) {  // the bursts reached perception: about every third frame
+      EXPECT_GE(r.frames_burst, r.frames / o.burst_every - 1) << name;
+      EXPECT_LE(r.frames_burst, r.frames / o.burst_every + 1) << name;
+    } else {
+      EXPECT_EQ(r.frames_burst, 0) << name;
     }
   }
 }
