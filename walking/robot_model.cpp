@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 namespace hurdle::walking {
@@ -26,6 +29,60 @@ Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
 
 bool finite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
 
+// urdfdom 3.0 links a joint's parent and child with shared pointers before it looks for the
+// root, so a joint graph that is not a tree (a link its own child, a loop) is never freed when
+// parsing then fails. The joints' parent and child names are read here first (with TinyXML, the
+// parser urdfdom itself uses) and such a graph is refused before urdfdom sees it. Malformed XML
+// and joints without names are left to urdfdom's own errors.
+void require_tree(const std::string& xml, const std::string& source) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) return;
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return;
+  std::map<std::string, std::string> parent_of;  // child link -> parent link
+  for (const TiXmlElement* joint = robot->FirstChildElement("joint"); joint;
+       joint = joint->NextSiblingElement("joint")) {
+    const TiXmlElement* parent = joint->FirstChildElement("parent");
+    const TiXmlElement* child = joint->FirstChildElement("child");
+    const char* parent_link = parent ? parent->Attribute("link") : nullptr;
+    const char* child_link = child ? child->Attribute("link") : nullptr;
+    if (!parent_link || !child_link) continue;
+    const char* name = joint->Attribute("name");
+    const std::string joint_name = name ? name : "";
+    if (std::string_view(parent_link) == child_link) {
+      fail(source, "joint '" + joint_name + "' has link '" + child_link +
+                       "' as both parent and child, expected a tree of links");
+    }
+    const auto [it, inserted] = parent_of.emplace(child_link, parent_link);
+    if (!inserted) {
+      fail(source, "link '" + std::string(child_link) + "' is the child of two joints (parents '" +
+                       it->second + "' and '" + parent_link + "'), expected a tree of links");
+    }
+  }
+  // Each link has at most one parent now; a loop is a walk up the parents that meets itself.
+  // Every link is walked over once: a walk stops at a link an earlier walk has been through.
+  std::map<std::string_view, int> walk_of;
+  int walk = 0;
+  for (const auto& entry : parent_of) {
+    ++walk;
+    std::string_view link = entry.first;
+    while (true) {
+      const auto [seen, first_visit] = walk_of.emplace(link, walk);
+      if (!first_visit) {
+        if (seen->second == walk) {
+          fail(source, "the joints form a loop through link '" + std::string(link) +
+                           "', expected a tree of links");
+        }
+        break;
+      }
+      const auto up = parent_of.find(std::string(link));
+      if (up == parent_of.end()) break;
+      link = up->second;
+    }
+  }
+}
+
 }  // namespace
 
 RobotModel RobotModel::from_urdf_file(const std::string& path,
@@ -39,6 +96,7 @@ RobotModel RobotModel::from_urdf_file(const std::string& path,
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::string& source,
                                         std::span<const std::string_view> joint_order) {
+  require_tree(xml, source);
   const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(xml);
   if (!urdf_model) fail(source, "not a valid URDF document (urdfdom could not parse it)");
   if (!urdf_model->getRoot()) fail(source, "the model has no root link");

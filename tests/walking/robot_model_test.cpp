@@ -88,6 +88,21 @@ TEST(RobotModel, BrokenUrdfsAreRejectedWithTheReason) {
   EXPECT_THROW(RobotModel::from_urdf_file("/nonexistent/lola.urdf"), std::runtime_error);
 }
 
+// Joint graphs that are not trees: refused with the reason (urdfdom alone leaks them).
+TEST(RobotModel, JointGraphsThatAreNotTreesAreRejected) {
+  const std::string xml = lola_urdf();
+  const std::string knee_child = "<child link=\"left_shank\"/>";
+  expect_urdf_error(replace(xml, "<parent link=\"left_thigh\"/>" + knee_child,
+                            "<parent link=\"left_shank\"/>" + knee_child),
+                    "'left_shank' as both parent and child");
+  expect_urdf_error(replace(xml, "<child link=\"left_foot\"/>", knee_child),
+                    "link 'left_shank' is the child of two joints");
+  // The knee hangs the thigh below the shank: thigh -> shank -> thigh.
+  expect_urdf_error(replace(xml, "<parent link=\"left_hip_adduction_link\"/>",
+                            "<parent link=\"left_shank\"/>"),
+                    "the joints form a loop through link");
+}
+
 TEST(CollisionModel, SsvsEncloseTheTrueGeometry) {
   const CollisionModel& c = test::lola_collision();
   EXPECT_EQ(c.segments.size(), 15u);
