@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(HURDLE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HURDLE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 set(HURDLE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+option(HURDLE_PRECOMPILED_HEADERS "Precompile the tests' and the tool's common headers" ON)
 option(HURDLE_FUZZ "Build the libFuzzer targets hurdle_fuzz_* (clang; with HURDLE_SANITIZE)" OFF)
 
 add_compile_options(-Wall -Wextra)

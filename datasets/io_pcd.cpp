@@ -147,14 +147,14 @@ Frame read_pcd(const fs::path& path, double timestamp) {
                      std::to_string(x) + ", y " + std::to_string(y) + ", z " + std::to_string(z) +
                      " times");
     }
-    if (static_cast<std::uint64_t>(header.width) * header.height == 0) {
+    const std::uint64_t points = static_cast<std::uint64_t>(header.width) * header.height;
+    if (points == 0) {
       fail(path, "the PCD header announces no points (" + std::to_string(header.width) + "x" +
                      std::to_string(header.height) + ")");
     }
     // PCL sizes the data when it reaches DATA but reads header keys past that line while lines
     // start with one: a second FIELDS line there widens the point beyond the data, and the
     // conversion reads past it (found by fuzzing: 4 fields more after "DATA binary").
-    const std::uint64_t points = static_cast<std::uint64_t>(header.width) * header.height;
     if (header.data.size() != points * header.point_step ||
         header.row_step != static_cast<std::uint64_t>(header.width) * header.point_step) {
       fail(path, "the PCD header is inconsistent: expected " + std::to_string(points) +

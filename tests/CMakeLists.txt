@@ -12,6 +12,13 @@ function(hurdle_add_tests module)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE HURDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${target} PRIVATE hurdle::${module} GTest::gtest_main GTest::gmock ${ARG_LIBS})
+  # GoogleTest, Eigen and the standard headers every test file includes, parsed once per target
+  # (about a quarter of a test file's compile time).
+  if(HURDLE_PRECOMPILED_HEADERS)
+    target_precompile_headers(${target} PRIVATE
+      <gtest/gtest.h> <gmock/gmock.h> <Eigen/Core> <Eigen/Geometry>
+      <cmath> <filesystem> <fstream> <random> <string> <vector>)
+  endif()
   # Named <module>.<Suite>.<Test>, so that `ctest -R <module>` selects a module's tests.
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${module}.")
 endfunction()

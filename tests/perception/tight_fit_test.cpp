@@ -196,8 +196,15 @@ void course_tracked(bool carve_unseen) {
   topt.carve_unseen = carve_unseen;
   ObstacleTracker tracker(topt);
   FloorPlane floor;
-  for (int i = 0; i < 60; ++i) {
-    const double t = i / 30.0;
+  // Two seconds of the walk's path at 30 Hz; under the sanitizers (about ten times slower) at
+  // 10 Hz, which checks memory, not the tightness figures.
+#if defined(HURDLE_SANITIZED)
+  constexpr int kFrames = 20;
+#else
+  constexpr int kFrames = 60;
+#endif
+  for (int i = 0; i < kFrames; ++i) {
+    const double t = i * 2.0 / kFrames;
     const FrameObstacles r = detector.detect(render(es, path.pose_at(t), t, 10 + i));
     floor = r.floor;
     tracker.update(r);

@@ -42,6 +42,21 @@ ClosedLoopResult walk(const std::string& scene, double rate_hz, ClosedLoopOption
   return run_closed_loop(datasets::builtin_scene(scene), test::lola(), test::lola_collision(), o);
 }
 
+TEST(ClosedLoop, HeadCameraLooksAheadAndDownInTheRenderOpticalFrame) {
+  walking::RobotState s;
+  s.q = walking::nominal_posture(test::lola());
+  walking::KinematicsData kin(test::lola());
+  walking::forward_kinematics(test::lola(), s, kin);
+  const Eigen::Isometry3d X_WC = head_camera_pose(test::lola(), kin);
+  const Eigen::Vector3d z = X_WC.linear().col(2), x = X_WC.linear().col(0);
+  // z forward (+x of W) and 33 degrees down, x to the right (-y of W), y down.
+  EXPECT_NEAR(std::atan2(-z.z(), z.x()) * 180.0 / M_PI, 33.0, 1.0);
+  EXPECT_NEAR(z.y(), 0.0, 1e-9);
+  EXPECT_NEAR(x.y(), -1.0, 1e-9);
+  EXPECT_LT(X_WC.linear().col(1).z(), 0.0);
+}
+
+#if !defined(HURDLE_SANITIZED)
 void expect_walked_through_without_contact(const ClosedLoopResult& r) {
   const walking::WalkReport& w = r.log.report;
   EXPECT_TRUE(w.completed) << w.stop_reason;
@@ -62,23 +77,10 @@ void expect_walked_through_without_contact(const ClosedLoopResult& r) {
   for (const walking::RobotState& s : r.log.states) ASSERT_TRUE(s.q.allFinite());
   // SSTA re-plans within the paper's budget of 10 control cycles (20 ms).
   EXPECT_GT(r.replan.count, 0);
-  EXPECT_LT(r.replan.max_ms, 20.0 * (kSanitized ? 10.0 : 1.0));
+  EXPECT_LT(r.replan.max_ms, 20.0);
 }
 
-TEST(ClosedLoop, HeadCameraLooksAheadAndDownInTheRenderOpticalFrame) {
-  walking::RobotState s;
-  s.q = walking::nominal_posture(test::lola());
-  walking::KinematicsData kin(test::lola());
-  walking::forward_kinematics(test::lola(), s, kin);
-  const Eigen::Isometry3d X_WC = head_camera_pose(test::lola(), kin);
-  const Eigen::Vector3d z = X_WC.linear().col(2), x = X_WC.linear().col(0);
-  // z forward (+x of W) and 33 degrees down, x to the right (-y of W), y down.
-  EXPECT_NEAR(std::atan2(-z.z(), z.x()) * 180.0 / M_PI, 33.0, 1.0);
-  EXPECT_NEAR(z.y(), 0.0, 1e-9);
-  EXPECT_NEAR(x.y(), -1.0, 1e-9);
-  EXPECT_LT(X_WC.linear().col(1).z(), 0.0);
-}
-
+// Under the sanitizers the faults test below walks exp1 through perception (all faults at once).
 TEST(ClosedLoop, Exp1WithPerceptionDecidesAsTheTrueObstacleAndTouchesNothing) {
   const ClosedLoopResult r = walk("exp1", 15.0);
   expect_walked_through_without_contact(r);
@@ -86,7 +88,6 @@ TEST(ClosedLoop, Exp1WithPerceptionDecidesAsTheTrueObstacleAndTouchesNothing) {
   EXPECT_FALSE(r.perceived.cloud_W.empty());
 }
 
-#if !defined(HURDLE_SANITIZED)
 // The x range of an obstacle's perceived SSVs, in W.
 std::pair<double, double> perceived_x_range(const ClosedLoopResult& r, double near_x) {
   for (const PerceivedObstacle& p : r.perceived.obstacles) {
