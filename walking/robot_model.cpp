@@ -96,8 +96,14 @@ RobotModel RobotModel::from_urdf_file(const std::string& path,
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::string& source,
                                         std::span<const std::string_view> joint_order) {
-  require_tree(xml, source);
-  const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(xml);
+  // TinyXML 2.6.2 (urdfdom 3.0's parser) steps over a UTF-8 lead byte's whole sequence, so a
+  // text ending inside one makes it read past the terminating NUL into whatever follows (found
+  // by fuzzing; shown with a guard page behind the text). Trailing NULs, at least as many as
+  // the longest sequence, stop it inside the buffer.
+  std::string padded = xml;
+  padded.append(8, '\0');
+  require_tree(padded, source);
+  const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(padded);
   if (!urdf_model) fail(source, "not a valid URDF document (urdfdom could not parse it)");
   if (!urdf_model->getRoot()) fail(source, "the model has no root link");
 
