@@ -75,6 +75,11 @@ void WalkingOptions::validate() const {
   check_in_range(o, "start_shift_time [s]", start_shift_time, 2 * sample_time, 60.0);
   check_in_range(o, "end_time [s]", end_time, 0.0, 60.0);
   check_in_range(o, "foot_length [m]", foot_length, 0.01, 1.0);
+  check_in_range(o, "long_step_zmp_shift [m] (at most a third of foot_length)",
+                 long_step_zmp_shift, 0.0, foot_length / 3.0);
+  check_in_range(o, "long_step_begin [m]", long_step_begin, 0.0, 2.0);
+  check_in_range(o, "long_step_full [m] (above long_step_begin)", long_step_full,
+                 long_step_begin + 1e-3, 3.0);
   check_in_range(o, "foot_width [m]", foot_width, 0.01, 1.0);
   check_in_range(o, "torso_mass [kg]", torso_mass, 1e-3, 1e4);
   check_in_range(o, "leg_mass [kg]", leg_mass, 0.0, 1e4);
@@ -218,6 +223,17 @@ bool WalkingPatternGenerator::append_phases() {
   auto midpoint = [&](const std::array<FootPose, 2>& f) {
     return Eigen::Vector2d(0.5 * (f[0].x + f[1].x), 0.5 * (f[0].y + f[1].y));
   };
+  // The ZMP reference's shift along the stance sole during the single support of a step from
+  // `stance` to `target` (WalkingOptions::long_step_zmp_shift): where it starts is the centre
+  // minus it, where it ends the centre plus it.
+  auto swing_shift = [&](const FootPose& stance, const FootPose& target) {
+    const Eigen::Vector2d u(std::cos(stance.yaw), std::sin(stance.yaw));
+    const double advance = (center(target) - center(stance)).dot(u);
+    const double s = std::clamp((advance - options_.long_step_begin) /
+                                    (options_.long_step_full - options_.long_step_begin),
+                                0.0, 1.0);
+    return Eigen::Vector2d(s * options_.long_step_zmp_shift * u);
+  };
   while (true) {
     const int np = static_cast<int>(phases_.size());
     Phase ph;
@@ -240,7 +256,8 @@ bool WalkingPatternGenerator::append_phases() {
       ph.zmp_from = midpoint(feet);
       if (n_steps > 0) {
         ph.stance = other(steps_[0].swing);
-        ph.zmp_to = center(feet[index(ph.stance)]);
+        ph.zmp_to = center(feet[index(ph.stance)]) -
+                    swing_shift(feet[index(ph.stance)], steps_[0].target);
       } else {
         ph.stance = Side::kLeft;
         ph.zmp_to = ph.zmp_from;
@@ -261,10 +278,15 @@ bool WalkingPatternGenerator::append_phases() {
       ph.stance = other(s.swing);
       std::array<FootPose, 2> after = ph.feet;
       after[index(s.swing)] = s.target;
-      ph.zmp_from = center(ph.feet[index(ph.stance)]);
+      const FootPose& stance = ph.feet[index(ph.stance)];
+      const Eigen::Vector2d shift = swing_shift(stance, s.target);
+      ph.zmp_swing_from = center(stance) - shift;
+      ph.zmp_swing_to = center(stance) + shift;
+      ph.zmp_from = ph.zmp_swing_to;
       if (i + 1 < n_steps) {
         ph.support_next = other(steps_[i + 1].swing);
-        ph.zmp_to = center(after[index(ph.support_next)]);
+        const FootPose& next = after[index(ph.support_next)];
+        ph.zmp_to = center(next) - swing_shift(next, steps_[i + 1].target);
       } else {
         ph.support_next = s.swing;  // the foot that landed last
         ph.zmp_to = midpoint(after);
@@ -302,10 +324,17 @@ bool WalkingPatternGenerator::append_phases() {
 void WalkingPatternGenerator::write_reference(const Phase& ph) {
   const int ramp_begin = ph.ramp_begin;
   const int n_ramp = ph.end - ramp_begin;
+  const int n_swing = ph.swing_end - ph.begin;
   for (int k = ph.begin; k < ph.end; ++k) {
-    const double s =
-        k < ramp_begin || n_ramp == 0 ? 0.0 : smooth(double(k - ramp_begin + 1) / n_ramp);
-    const Eigen::Vector2d z = ph.zmp_from + s * (ph.zmp_to - ph.zmp_from);
+    Eigen::Vector2d z;
+    if (k < ph.swing_end) {  // single support: along the stance sole (long steps only)
+      const double s = smooth(double(k - ph.begin + 1) / n_swing);
+      z = ph.zmp_swing_from + s * (ph.zmp_swing_to - ph.zmp_swing_from);
+    } else {
+      const double s =
+          k < ramp_begin || n_ramp == 0 ? 0.0 : smooth(double(k - ramp_begin + 1) / n_ramp);
+      z = ph.zmp_from + s * (ph.zmp_to - ph.zmp_from);
+    }
     ref_x_.push_back(z.x());
     ref_y_.push_back(z.y());
   }

@@ -55,6 +55,14 @@ struct WalkingOptions {
   double start_shift_time = 0.6;  ///< then the ZMP shifts onto the first stance foot [s]
   double end_time =
       2.5;  ///< after the last step, the ZMP held between the feet, the CoM settles [s]
+  /// Long steps (a step over an obstacle from feet side by side): during the single support the
+  /// ZMP reference moves from `long_step_zmp_shift` behind the stance sole's centre to as far in
+  /// front of it, which carries the CoM forward before the swing foot has to reach its target
+  /// (the leg's reach, not the ankle, bounds such a step). The shift grows linearly from 0 at a
+  /// forward advance of `long_step_begin` between the stance sole and the target to its full
+  /// value at `long_step_full`; ordinary steps are not changed. [m]
+  double long_step_zmp_shift = 0.04;
+  double long_step_begin = 0.30, long_step_full = 0.45;
   double foot_length = 0.22;  ///< sole rectangle (estimate) [m]
   double foot_width = 0.14;   ///< [m]
   double torso_mass = 46.0;   ///< three-mass model [kg]
@@ -134,6 +142,8 @@ class WalkingPatternGenerator {
     Side stance = Side::kLeft;
     Side support_next = Side::kLeft;   // TaskSample::stance in the double support
     Eigen::Vector2d zmp_from, zmp_to;  // the ramp in the double support
+    Eigen::Vector2d zmp_swing_from = Eigen::Vector2d::Zero();  // single support: from ...
+    Eigen::Vector2d zmp_swing_to = Eigen::Vector2d::Zero();    // ... to (then zmp_from)
     std::array<FootPose, 2> feet;      // at the beginning of the phase
   };
   struct FootState {

@@ -420,7 +420,9 @@ TEST(ObstacleTracker, FarAndNonFinitePointsStayOutOfTheCells) {
       EXPECT_TRUE(p.allFinite());
       EXPECT_LT(p.cwiseAbs().maxCoeff(), 1e3) << "fuse " << fuse;
     }
-    if (!fuse) EXPECT_EQ(t.cloud.size(), near + 1);
+    if (!fuse) {
+      EXPECT_EQ(t.cloud.size(), near + 1);
+    }
     // A camera 1e8 m away: every point out of range of the camera's cells, nothing fused.
     FrameObstacles far = f;
     far.timestamp = 0.1;

@@ -145,7 +145,9 @@ TEST(ClosedLoop, CourseWithPerceptionCrossesTheBoxAndStopsSafelyBeforeThePrism) 
   EXPECT_TRUE(w.completed) << w.stop_reason;
   ASSERT_EQ(r.decisions.size(), 2u);
   for (const DecisionComparison& d : r.decisions) {
-    if (d.scene_id == 1) EXPECT_TRUE(d.same) << "the box: " << d.perceived << " | " << d.truth;
+    if (d.scene_id == 1) {
+      EXPECT_TRUE(d.same) << "the box: " << d.perceived << " | " << d.truth;
+    }
   }
   EXPECT_THAT(w.ssta_stop_reason, testing::HasSubstr("too deep"));
   EXPECT_FALSE(w.reached_goal);

@@ -97,7 +97,9 @@ TEST(Figures, Fig3AndFig4ArePicturesOfTheWalk) {
     EXPECT_GT(white, n / 2) << name;
     EXPECT_GT(green, 500) << name;
     EXPECT_GT(black, 500) << name;
-    if (std::string(name) == "fig3.png") EXPECT_GT(red, 200) << "the obstacle's box";
+    if (std::string(name) == "fig3.png") {
+      EXPECT_GT(red, 200) << "the obstacle's box";
+    }
   }
   walking::WalkLog empty;
   EXPECT_THROW(write_walk_figures(empty, dir.string()), std::invalid_argument);

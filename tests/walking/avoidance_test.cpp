@@ -434,7 +434,9 @@ TEST(Ssta, SwingOverRisesToTheHeightAndKeepsTheEnds) {
     Vector6d w;
     t.evaluate(tau, &w, nullptr, nullptr);
     ASSERT_GE(w(2), -1e-12);
-    if (w(0) + 0.11 > e.x_begin + 0.02 && w(0) - 0.11 < e.x_end - 0.02) EXPECT_GT(w(2), 0.15) << tau;
+    if (w(0) + 0.11 > e.x_begin + 0.02 && w(0) - 0.11 < e.x_end - 0.02) {
+      EXPECT_GT(w(2), 0.15) << tau;
+    }
   }
 }
 

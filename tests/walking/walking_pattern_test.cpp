@@ -338,6 +338,55 @@ TEST(WalkingPattern, StandingStillStaysAtRest) {
   }
 }
 
+// A long step from feet side by side (the step over an obstacle): during its single support the
+// ZMP reference moves along the stance sole from long_step_zmp_shift behind its centre to as far
+// in front, and the CoM ends that support further forward than without the shift. The trailing
+// step (no advance between stance and target) keeps the reference at the sole's centre.
+TEST(WalkingPattern, ALongStepMovesTheZmpReferenceAlongTheStanceSole) {
+  Footstep over;
+  over.swing = Side::kRight;
+  over.target = {0.48, -0.09, 0.0};
+  Footstep trail = over;
+  trail.swing = Side::kLeft;
+  trail.target = {0.48, 0.09, 0.0};
+  WalkingOptions plain_options;
+  plain_options.long_step_zmp_shift = 0.0;
+  WalkingPatternGenerator shifted, plain(plain_options);
+  test::plan_all(shifted, {over, trail});
+  test::plan_all(plain, {over, trail});
+  const double d = WalkingOptions{}.long_step_zmp_shift;
+  ASSERT_GT(d, 0.0);
+  double first = 1e9, last = -1e9, com_at_touch_down = 0.0, plain_com_at_touch_down = 0.0;
+  for (std::size_t k = 0; k < shifted.samples().size(); ++k) {
+    const TaskSample& s = shifted.samples()[k];
+    if (s.double_support) continue;
+    if (s.step == 0) {  // stance: the left sole at (0, 0.09)
+      first = std::min(first, s.zmp_ref.x());
+      last = std::max(last, s.zmp_ref.x());
+      EXPECT_NEAR(s.zmp_ref.y(), 0.09, 1e-12);
+      com_at_touch_down = s.p_WCom.x();
+      plain_com_at_touch_down = plain.samples()[k].p_WCom.x();
+    } else if (s.step == 1) {  // stance: the right sole at (0.48, -0.09)
+      EXPECT_NEAR(s.zmp_ref.x(), 0.48, 1e-12);
+    }
+  }
+  EXPECT_NEAR(first, -d, 1e-3);
+  EXPECT_NEAR(last, d, 1e-3);
+  std::printf("CoM at the long step's touch-down: x %.4f m with the shift, %.4f m without\n",
+              com_at_touch_down, plain_com_at_touch_down);
+  EXPECT_GT(com_at_touch_down, plain_com_at_touch_down + 0.25 * d);  // measured: 1.3 cm of 4
+  // Ordinary steps (0.3 m) see no shift: the ten-step walk's references are unchanged.
+  WalkingPatternGenerator ten, ten_plain(plain_options);
+  test::plan_all(ten, test::ten_steps());
+  test::plan_all(ten_plain, test::ten_steps());
+  ASSERT_EQ(ten.samples().size(), ten_plain.samples().size());
+  for (std::size_t k = 0; k < ten.samples().size(); ++k) {
+    ASSERT_LT((ten.samples()[k].zmp_ref - ten_plain.samples()[k].zmp_ref).norm(), 1e-12) << k;
+  }
+  plain_options.long_step_zmp_shift = 0.1;  // more than a third of the 0.22 m sole
+  EXPECT_THROW(WalkingPatternGenerator{plain_options}, std::invalid_argument);
+}
+
 // A walk with turns and side steps: the support-polygon margin and the rest at the end hold too.
 TEST(WalkingPattern, TurnsAndSideStepsKeepTheZmpInside) {
   const std::vector<Footstep> steps =
