@@ -223,16 +223,21 @@ bool WalkingPatternGenerator::append_phases() {
   auto midpoint = [&](const std::array<FootPose, 2>& f) {
     return Eigen::Vector2d(0.5 * (f[0].x + f[1].x), 0.5 * (f[0].y + f[1].y));
   };
-  // The ZMP reference's shift along the stance sole during the single support of a step from
-  // `stance` to `target` (WalkingOptions::long_step_zmp_shift): where it starts is the centre
-  // minus it, where it ends the centre plus it.
-  auto swing_shift = [&](const FootPose& stance, const FootPose& target) {
+  // How far the ZMP reference moves along the stance sole during a single support
+  // (WalkingOptions::long_step_zmp_shift), as a vector along the sole: towards the toe by how
+  // far the target lies ahead of the stance sole, towards the heel by how far behind it the
+  // swing foot lifts off (the trailing leg of a step over an obstacle).
+  auto sole_shift = [&](const FootPose& stance, const FootPose& other, double ahead) {
     const Eigen::Vector2d u(std::cos(stance.yaw), std::sin(stance.yaw));
-    const double advance = (center(target) - center(stance)).dot(u);
+    const double advance = ahead * (center(other) - center(stance)).dot(u);
     const double s = std::clamp((advance - options_.long_step_begin) /
                                     (options_.long_step_full - options_.long_step_begin),
                                 0.0, 1.0);
     return Eigen::Vector2d(s * options_.long_step_zmp_shift * u);
+  };
+  // Where the single support of a step from `lift_off` over `stance` to `target` starts.
+  auto swing_start = [&](const FootPose& stance, const FootPose& lift_off) {
+    return Eigen::Vector2d(center(stance) - sole_shift(stance, lift_off, -1.0));
   };
   while (true) {
     const int np = static_cast<int>(phases_.size());
@@ -256,8 +261,7 @@ bool WalkingPatternGenerator::append_phases() {
       ph.zmp_from = midpoint(feet);
       if (n_steps > 0) {
         ph.stance = other(steps_[0].swing);
-        ph.zmp_to = center(feet[index(ph.stance)]) -
-                    swing_shift(feet[index(ph.stance)], steps_[0].target);
+        ph.zmp_to = swing_start(feet[index(ph.stance)], feet[index(steps_[0].swing)]);
       } else {
         ph.stance = Side::kLeft;
         ph.zmp_to = ph.zmp_from;
@@ -279,14 +283,12 @@ bool WalkingPatternGenerator::append_phases() {
       std::array<FootPose, 2> after = ph.feet;
       after[index(s.swing)] = s.target;
       const FootPose& stance = ph.feet[index(ph.stance)];
-      const Eigen::Vector2d shift = swing_shift(stance, s.target);
-      ph.zmp_swing_from = center(stance) - shift;
-      ph.zmp_swing_to = center(stance) + shift;
+      ph.zmp_swing_from = swing_start(stance, ph.feet[index(s.swing)]);
+      ph.zmp_swing_to = center(stance) + sole_shift(stance, s.target, 1.0);
       ph.zmp_from = ph.zmp_swing_to;
       if (i + 1 < n_steps) {
         ph.support_next = other(steps_[i + 1].swing);
-        const FootPose& next = after[index(ph.support_next)];
-        ph.zmp_to = center(next) - swing_shift(next, steps_[i + 1].target);
+        ph.zmp_to = swing_start(after[index(ph.support_next)], after[index(steps_[i + 1].swing)]);
       } else {
         ph.support_next = s.swing;  // the foot that landed last
         ph.zmp_to = midpoint(after);

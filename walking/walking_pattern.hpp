@@ -55,12 +55,13 @@ struct WalkingOptions {
   double start_shift_time = 0.6;  ///< then the ZMP shifts onto the first stance foot [s]
   double end_time =
       2.5;  ///< after the last step, the ZMP held between the feet, the CoM settles [s]
-  /// Long steps (a step over an obstacle from feet side by side): during the single support the
-  /// ZMP reference moves from `long_step_zmp_shift` behind the stance sole's centre to as far in
-  /// front of it, which carries the CoM forward before the swing foot has to reach its target
-  /// (the leg's reach, not the ankle, bounds such a step). The shift grows linearly from 0 at a
-  /// forward advance of `long_step_begin` between the stance sole and the target to its full
-  /// value at `long_step_full`; ordinary steps are not changed. [m]
+  /// Long steps (the steps over an obstacle from and to feet side by side): during the single
+  /// support the ZMP reference moves along the stance sole, ending up to `long_step_zmp_shift`
+  /// in front of its centre when the target lies far ahead of it (the CoM comes forward before
+  /// the swing leg has to reach the target) and starting up to as far behind it when the swing
+  /// foot lifts off far behind it (the CoM stays back while the trailing leg lifts off). Each
+  /// grows linearly from 0 at a distance of `long_step_begin` along the sole to its whole at
+  /// `long_step_full`; ordinary steps are not changed. [m]
   double long_step_zmp_shift = 0.04;
   double long_step_begin = 0.30, long_step_full = 0.45;
   double foot_length = 0.22;  ///< sole rectangle (estimate) [m]

@@ -339,9 +339,9 @@ TEST(WalkingPattern, StandingStillStaysAtRest) {
 }
 
 // A long step from feet side by side (the step over an obstacle): during its single support the
-// ZMP reference moves along the stance sole from long_step_zmp_shift behind its centre to as far
-// in front, and the CoM ends that support further forward than without the shift. The trailing
-// step (no advance between stance and target) keeps the reference at the sole's centre.
+// ZMP reference moves along the stance sole from its centre to long_step_zmp_shift in front, and
+// the CoM ends that support further forward than without the shift. The trailing step (lifting
+// off 0.48 m behind its stance sole) starts as far behind the centre and ends at it.
 TEST(WalkingPattern, ALongStepMovesTheZmpReferenceAlongTheStanceSole) {
   Footstep over;
   over.swing = Side::kRight;
@@ -356,25 +356,28 @@ TEST(WalkingPattern, ALongStepMovesTheZmpReferenceAlongTheStanceSole) {
   test::plan_all(plain, {over, trail});
   const double d = WalkingOptions{}.long_step_zmp_shift;
   ASSERT_GT(d, 0.0);
-  double first = 1e9, last = -1e9, com_at_touch_down = 0.0, plain_com_at_touch_down = 0.0;
+  std::array<double, 2> first{1e9, 1e9}, last{-1e9, -1e9};
+  double com_at_touch_down = 0.0, plain_com_at_touch_down = 0.0;
   for (std::size_t k = 0; k < shifted.samples().size(); ++k) {
     const TaskSample& s = shifted.samples()[k];
-    if (s.double_support) continue;
-    if (s.step == 0) {  // stance: the left sole at (0, 0.09)
-      first = std::min(first, s.zmp_ref.x());
-      last = std::max(last, s.zmp_ref.x());
-      EXPECT_NEAR(s.zmp_ref.y(), 0.09, 1e-12);
+    if (s.double_support || s.step < 0 || s.step > 1) continue;
+    // Stance: the left sole at (0, 0.09), then the right one at (0.48, -0.09).
+    const double centre = s.step == 0 ? 0.0 : 0.48;
+    first[s.step] = std::min(first[s.step], s.zmp_ref.x() - centre);
+    last[s.step] = std::max(last[s.step], s.zmp_ref.x() - centre);
+    EXPECT_NEAR(s.zmp_ref.y(), s.step == 0 ? 0.09 : -0.09, 1e-12);
+    if (s.step == 0) {
       com_at_touch_down = s.p_WCom.x();
       plain_com_at_touch_down = plain.samples()[k].p_WCom.x();
-    } else if (s.step == 1) {  // stance: the right sole at (0.48, -0.09)
-      EXPECT_NEAR(s.zmp_ref.x(), 0.48, 1e-12);
     }
   }
-  EXPECT_NEAR(first, -d, 1e-3);
-  EXPECT_NEAR(last, d, 1e-3);
+  EXPECT_NEAR(first[0], 0.0, 1e-3);
+  EXPECT_NEAR(last[0], d, 1e-3);
+  EXPECT_NEAR(first[1], -d, 1e-3);
+  EXPECT_NEAR(last[1], 0.0, 1e-3);
   std::printf("CoM at the long step's touch-down: x %.4f m with the shift, %.4f m without\n",
               com_at_touch_down, plain_com_at_touch_down);
-  EXPECT_GT(com_at_touch_down, plain_com_at_touch_down + 0.25 * d);  // measured: 1.3 cm of 4
+  EXPECT_GT(com_at_touch_down, plain_com_at_touch_down + 0.15 * d);  // measured: 7.6 mm of 40
   // Ordinary steps (0.3 m) see no shift: the ten-step walk's references are unchanged.
   WalkingPatternGenerator ten, ten_plain(plain_options);
   test::plan_all(ten, test::ten_steps());
