@@ -4,7 +4,8 @@ add_executable(hurdle hurdle_main.cpp cli_util.cpp cmd_synth.cpp cmd_perceive.cp
 target_include_directories(hurdle PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hurdle PRIVATE hurdle::datasets hurdle::perception hurdle::walking hurdle::pipeline CLI11::CLI11)
 target_compile_definitions(hurdle PRIVATE HURDLE_VERSION="${PROJECT_VERSION}")
-# CLI11 is header-only and its headers alone take about 10 s per file at -O3: parsed once.
+# CLI11 is header-only: a file that includes only it takes about 11 s at -O3; precompiled, each
+# command's file compiles about 4 s faster.
 if(HURDLE_PRECOMPILED_HEADERS)
   target_precompile_headers(hurdle PRIVATE <CLI/CLI.hpp> <Eigen/Core> <string> <vector>)
 endif()

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -40,7 +41,7 @@ void require_tree(const std::string& xml, const std::string& source) {
   if (doc.Error()) return;
   const TiXmlElement* robot = doc.FirstChildElement("robot");
   if (!robot) return;
-  std::map<std::string, std::string> parent_of;  // child link -> parent link
+  std::map<std::string, std::string, std::less<>> parent_of;  // child link -> parent link
   for (const TiXmlElement* joint = robot->FirstChildElement("joint"); joint;
        joint = joint->NextSiblingElement("joint")) {
     const TiXmlElement* parent = joint->FirstChildElement("parent");
@@ -76,7 +77,7 @@ void require_tree(const std::string& xml, const std::string& source) {
         }
         break;
       }
-      const auto up = parent_of.find(std::string(link));
+      const auto up = parent_of.find(link);
       if (up == parent_of.end()) break;
       link = up->second;
     }

@@ -284,8 +284,7 @@ bool WalkingPatternGenerator::append_phases() {
       after[index(s.swing)] = s.target;
       const FootPose& stance = ph.feet[index(ph.stance)];
       ph.zmp_swing_from = swing_start(stance, ph.feet[index(s.swing)]);
-      ph.zmp_swing_to = center(stance) + sole_shift(stance, s.target, 1.0);
-      ph.zmp_from = ph.zmp_swing_to;
+      ph.zmp_from = center(stance) + sole_shift(stance, s.target, 1.0);
       if (i + 1 < n_steps) {
         ph.support_next = other(steps_[i + 1].swing);
         ph.zmp_to = swing_start(after[index(ph.support_next)], after[index(steps_[i + 1].swing)]);
@@ -331,7 +330,7 @@ void WalkingPatternGenerator::write_reference(const Phase& ph) {
     Eigen::Vector2d z;
     if (k < ph.swing_end) {  // single support: along the stance sole (long steps only)
       const double s = smooth(double(k - ph.begin + 1) / n_swing);
-      z = ph.zmp_swing_from + s * (ph.zmp_swing_to - ph.zmp_swing_from);
+      z = ph.zmp_swing_from + s * (ph.zmp_from - ph.zmp_swing_from);
     } else {
       const double s =
           k < ramp_begin || n_ramp == 0 ? 0.0 : smooth(double(k - ramp_begin + 1) / n_ramp);

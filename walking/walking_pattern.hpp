@@ -143,8 +143,8 @@ class WalkingPatternGenerator {
     Side stance = Side::kLeft;
     Side support_next = Side::kLeft;   // TaskSample::stance in the double support
     Eigen::Vector2d zmp_from, zmp_to;  // the ramp in the double support
-    Eigen::Vector2d zmp_swing_from = Eigen::Vector2d::Zero();  // single support: from ...
-    Eigen::Vector2d zmp_swing_to = Eigen::Vector2d::Zero();    // ... to (then zmp_from)
+    // Single support: the reference moves from zmp_swing_from to zmp_from along the stance sole.
+    Eigen::Vector2d zmp_swing_from = Eigen::Vector2d::Zero();
     std::array<FootPose, 2> feet;      // at the beginning of the phase
   };
   struct FootState {
