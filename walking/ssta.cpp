@@ -81,6 +81,16 @@ void SstaOptions::validate() const {
   check_in_range(o, "lean_height [m]", lean_height, 0.0, 2.0);
   check_in_range(o, "straddle_widening [m]", straddle_widening, 0.0, 0.2);
   check_in_range(o, "over_landing_margin [m]", over_landing_margin, 0.0, 0.3);
+  check_in_range(o, "long_over_step [m]", long_over_step, 0.0, max_overcome_step);
+  check_in_range(o, "max_over_height_longest [m]", max_over_height_longest, 0.0,
+                 max_over_height);
+}
+
+double SstaOptions::over_height_limit(double step) const {
+  if (step <= long_over_step) return max_over_height;
+  const double span = max_overcome_step - long_over_step;
+  const double f = span > 0.0 ? std::min(1.0, (step - long_over_step) / span) : 1.0;
+  return max_over_height + f * (max_over_height_longest - max_over_height);
 }
 
 SstaPlan plan_ssta(double start_x, double distance, double step_length,
@@ -221,7 +231,11 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
         }
         const double shift = std::abs(op.shift[f]);
         const bool around_ok = shift <= options.max_around_shift;
-        const bool over_ok = height <= options.max_over_height;
+        // The swing over lands farther behind the box (over_landing_margin).
+        const double over_step =
+            step + std::clamp(options.max_overcome_step - step, 0.0, options.over_landing_margin);
+        const double over_limit = options.over_height_limit(over_step);
+        const bool over_ok = height <= over_limit;
         // The preference compares the overlap itself (the paper's dy), without the margin.
         const bool small = shift - lm <= options.around_preferred_shift;
         if (around_ok && (small || tall || !over_ok)) {
@@ -231,8 +245,9 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
           op.shift[f] = 0.0;
         } else {
           op.decision = ObstacleDecision::kTooLarge;
-          op.reason = "too high (" + metres(height) + ", the highest to step over is " +
-                      metres(options.max_over_height) + ") and too wide for the " +
+          op.reason = "too high (" + metres(height) + ", the highest to step over on a " +
+                      metres(over_step) + " step is " + metres(over_limit) +
+                      ") and too wide for the " +
                       name(static_cast<Side>(f)) + " foot to swing around (shift " +
                       metres(shift) + ", at most " + metres(options.max_around_shift) + ")";
         }
@@ -273,14 +288,19 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
   std::array<FootPose, 2> feet = start.feet;
   Side next = start.next;
   const auto staggered = [&] { return std::abs(feet[0].x - feet[1].x) > 1e-9; };
-  // The foothold of foot f at x: shifted beside a step-beside obstacle it would stand on.
+  // The foothold of foot f at x: shifted beside a step-beside obstacle it would stand on, or
+  // whose top its leg, leaning over the sole while it stands, would reach (the same lean as in
+  // front of a box that is overcome). Measured on seed 664 of the 1000-scene suite: a stance
+  // sole 7 cm short of a 0.39 m high cylinder's model (top 0.43 m), not shifted, had its shank
+  // touch the cylinder 20 cm ahead of the sole's centre, 0.39 m up, as the body passed over it.
   auto foothold = [&](int f, double x) {
     FootPose p{x, foot_y[f], 0.0};
     for (std::size_t i = 0; i < groups.size(); ++i) {
       const ObstaclePlan& op = plan.obstacles[i];
       if (op.decision != ObstacleDecision::kStepBeside || op.swing[f] != SwingMode::kAround)
         continue;
-      if (x + 0.5 * fl + m > groups[i].x0 && x - 0.5 * fl - m < groups[i].x1) p.y += op.shift[f];
+      const double reach = 0.5 * fl + m + lean_margin(groups[i].top);
+      if (x + reach > groups[i].x0 && x - reach < groups[i].x1) p.y += op.shift[f];
     }
     for (std::size_t i = 0; i < groups.size(); ++i) {
       const double w = straddle[i][f];

@@ -37,6 +37,15 @@ struct SstaOptions {
   double lateral_margin = 0.03;   ///< between a swing foot going around and the box, in y [m]
   double over_clearance = 0.03;   ///< swing sole above the box's top when going over [m]
   double max_over_height = 0.26;  ///< highest box top a swing foot goes over [m]
+  /// On the longest steps the swing foot, near the end of the leg's reach, no longer keeps its
+  /// clearance over the tallest boxes: the highest box top falls linearly from max_over_height
+  /// on steps of long_over_step to max_over_height_longest on steps of max_overcome_step [m].
+  /// Measured with `hurdle walk --scene eval:S` over the boxes of the 1000-scene suite: 0.52 m
+  /// steps over tops of 0.259 m left the swing sole 2.4-2.7 cm inside the obstacle's model (one
+  /// touched the true box); tops up to 0.246 m kept 1.6-2.0 cm; 0.483 m steps over 0.253 m kept
+  /// 2.4 cm.
+  double long_over_step = 0.48;
+  double max_over_height_longest = 0.25;
   double max_around_shift = 0.15;  ///< largest sideways shift of a swing foot going around [m]
   /// A foot goes around rather than over when its overlap with the box (the shift less the
   /// lateral margin) is at most this [m], whatever the box's aspect ratio (a small sideways
@@ -64,6 +73,8 @@ struct SstaOptions {
   /// steps 0.356 m apart without contact (4.3 cm true clearance).
   double max_straddle_height = 0.0;
   void validate() const;              ///< throws std::invalid_argument naming the field
+  /// The highest box top a swing foot goes over on a step of `step` [m].
+  double over_height_limit(double step) const;
 };
 
 enum class ObstacleDecision { kNotInPath, kStepBeside, kOvercome, kTooLarge };

@@ -397,6 +397,96 @@ TEST(Ssta, ADeepObstacleBetweenTheFeetIsPassedInStepsWhenStraddlingIsAllowed) {
 }
 
 // A re-plan from feet already at an obstacle says it is too large to start from, and marks it.
+// A box covering the right foot's path (exp1's place), `depth` deep along the walk and `top`
+// high: its eight corners as point-SSVs of 5 mm.
+Obstacle box_at_exp1(double depth, double top) {
+  Obstacle o{12, {}};
+  const double r = 0.005;
+  for (int i = 0; i < 8; ++i) {
+    const Vector3d c((i & 1) ? 1.2 + depth - r : 1.2 + r, (i & 2) ? -0.042 - r : -0.392 + r,
+                     (i & 4) ? top - r : r);
+    o.ssvs_W.push_back(Ssv::point(c, r));
+  }
+  return o;
+}
+
+TEST(Ssta, TheHighestBoxToStepOverIsLowerOnTheLongestSteps) {
+  const SstaOptions o;
+  EXPECT_DOUBLE_EQ(o.over_height_limit(0.30), o.max_over_height);
+  EXPECT_DOUBLE_EQ(o.over_height_limit(o.long_over_step), o.max_over_height);
+  EXPECT_DOUBLE_EQ(o.over_height_limit(o.max_overcome_step), o.max_over_height_longest);
+  EXPECT_NEAR(o.over_height_limit(0.5 * (o.long_over_step + o.max_overcome_step)),
+              0.5 * (o.max_over_height + o.max_over_height_longest), 1e-12);
+  EXPECT_LT(o.max_over_height_longest, o.max_over_height);
+  // A 25.5 cm box: stepped over when 8 cm deep (a 0.45 m step), too high when 18 cm deep (the
+  // longest step, 0.52 m); a 24.5 cm one of that depth is stepped over.
+  const auto right_swing = [&](double depth, double top) {
+    const Obstacle box = box_at_exp1(depth, top);
+    const SstaPlan plan = plan_ssta(0.0, 3.0, 0.3, std::span(&box, 1), limits(), o);
+    EXPECT_EQ(plan.obstacles.size(), 1u);
+    return plan;
+  };
+  const SstaPlan shallow = right_swing(0.08, 0.255);
+  EXPECT_EQ(shallow.obstacles[0].decision, ObstacleDecision::kOvercome);
+  EXPECT_EQ(shallow.obstacles[0].swing[index(Side::kRight)], SwingMode::kOver);
+  const SstaPlan deep = right_swing(0.18, 0.255);
+  EXPECT_EQ(deep.obstacles[0].decision, ObstacleDecision::kTooLarge);
+  EXPECT_THAT(deep.stop_reason, HasSubstr("the highest to step over on a 0.52 m step is 0.25 m"));
+  const SstaPlan lower = right_swing(0.18, 0.245);
+  EXPECT_EQ(lower.obstacles[0].decision, ObstacleDecision::kOvercome);
+  EXPECT_EQ(lower.obstacles[0].swing[index(Side::kRight)], SwingMode::kOver);
+  // The limit of the longest steps cannot exceed the general one, nor its step the longest.
+  SstaOptions bad;
+  bad.max_over_height_longest = bad.max_over_height + 0.01;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = SstaOptions{};
+  bad.long_over_step = bad.max_overcome_step + 0.01;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+// A column 0.43 m high between the feet's paths, reaching 7 cm into the left one's, its front
+// 4 cm beyond the safety margin of the left foothold at x = 1.2: the left foot steps beside it,
+// and that foothold too is shifted, since the stance leg leans forward over its sole into the
+// column's height (SstaOptions::shank_lean); a low column there leaves it where it was.
+TEST(Ssta, AStanceLegLeaningTowardsATallObstacleBesideThePathStandsBesideIt) {
+  const auto column = [](double top) {
+    return Obstacle{13, {Ssv::line({1.42, 0.05, 0.04}, {1.42, 0.05, top - 0.04}, 0.04)}};
+  };
+  const auto left_y_at = [](const SstaPlan& plan, double x) {
+    for (const Footstep& s : plan.footsteps) {
+      if (s.swing == Side::kLeft && std::abs(s.target.x - x) < 1e-9) return s.target.y;
+    }
+    ADD_FAILURE() << "no left foothold at x = " << x;
+    return 0.0;
+  };
+  const Obstacle tall = column(0.43), low = column(0.18);
+  const SstaPlan t = plan_ssta(0.0, 3.0, 0.3, std::span(&tall, 1), limits());
+  const SstaPlan l = plan_ssta(0.0, 3.0, 0.3, std::span(&low, 1), limits());
+  for (const SstaPlan* p : {&t, &l}) {
+    ASSERT_EQ(p->obstacles.size(), 1u);
+    EXPECT_EQ(p->obstacles[0].decision, ObstacleDecision::kStepBeside);
+    EXPECT_NEAR(p->obstacles[0].shift[index(Side::kLeft)], 0.10, 1e-9);
+  }
+  EXPECT_NEAR(left_y_at(t, 1.2), 0.19, 1e-9);
+  EXPECT_NEAR(left_y_at(l, 1.2), 0.09, 1e-9);
+  EXPECT_NEAR(left_y_at(t, 1.8), 0.09, 1e-9);  // behind it, beyond the lean
+  // Walked with RCA: no contact with the column's SSV.
+  WalkOptions o;
+  o.controller = rca_controller_options();
+  const WalkLog log = run_obstacle_walk(test::lola(), test::lola_collision(), 3.0, 0.3, {tall}, o);
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_TRUE(log.report.reached_goal);
+  EXPECT_GT(log.report.min_clearance_m, 0.0);
+  expect_sane(log);
+  // Without the lean the foothold at x = 1.2 stays on the path and the left shank runs into
+  // the column while the right foot swings past it.
+  o.ssta.shank_lean = 0.0;
+  const WalkLog straight =
+      run_obstacle_walk(test::lola(), test::lola_collision(), 3.0, 0.3, {tall}, o);
+  EXPECT_LT(straight.report.min_clearance_m, 0.0);
+  EXPECT_EQ(straight.report.closest_link, "left_shank");
+}
+
 TEST(Ssta, AnObstacleAtTheStartingFeetIsMarked) {
   const Obstacle at{9, {Ssv::point({0.05, -0.09, 0.05}, 0.05)}};
   const SstaPlan plan = plan_ssta(0.0, 2.0, 0.3, std::span(&at, 1), limits());
