@@ -107,6 +107,25 @@ TEST(Evaluation, PassableRuleAtItsEdges) {
   EXPECT_EQ(label_of(one_box({0.04, 0.80, 0.03}, {1.2, 0.0, 0.0})), Label::kImpassable);
 }
 
+// The two scenes of the 1000-scene suite (seed 1) that collided before SSTA kept the limits
+// measured on them, checked against the true geometry: seed 142's 24.5 cm box would need the
+// longest step (0.52 m), over which the highest top is 0.25 m, so the robot stops before it;
+// seed 664's stance foot in front of a 0.39 m cylinder stands beside it and the shank clears it.
+TEST(Evaluation, TheSuitesFormerCollisionsStopSafelyOrCross) {
+  const EvalOptions options;
+  const SceneResult box = evaluate_scene(evaluation_scene(142), 142, robot().model,
+                                         robot().collision, options);
+  EXPECT_EQ(box.outcome, Outcome::kStoppedSafely) << box.reason;
+  EXPECT_NE(box.reason.find("on a 0.52 m step is 0.25 m"), std::string::npos) << box.reason;
+  EXPECT_EQ(box.failing_obstacle, 1);
+  EXPECT_GT(box.min_clearance_m, 0.0);
+  const SceneResult column = evaluate_scene(evaluation_scene(664), 664, robot().model,
+                                            robot().collision, options);
+  EXPECT_EQ(column.outcome, Outcome::kCrossed) << column.reason;
+  EXPECT_EQ(column.contact_cycles, 0);
+  EXPECT_GT(column.min_clearance_m, 0.005);
+}
+
 TEST(Evaluation, SeededSuiteHasNoCollisionAndStopsBeforeEveryImpassableScene) {
   EvalOptions options;
   options.count = kSuiteScenes;
