@@ -152,6 +152,66 @@ TEST(OnlineWalk, AModelThatKeepsChangingInFrontOfAStoppedRobotStillEndsTheWalk) 
   expect_finite(log);
 }
 
+// exp1's box sliding sideways into the path, its model updated every 0.1 s (as a tracker would):
+// from 0.6 m left of exp1's place to it (x = 1.8 m) at 0.3 m/s it is in place at 2 s, early
+// enough for SSTA, and the robot crosses it as if it had stood there; at 0.1 m/s it is still
+// moving, across both feet's paths, when the robot reaches it, and the robot stops before it.
+// Neither touches its model.
+TEST(OnlineWalk, AnObstacleMovingIntoThePathIsCrossedOrStopsTheRobotWithoutContact) {
+  const auto walk_with = [](double speed) {
+    OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options());
+    double next = 0.0;
+    while (true) {
+      if (walk.time() >= next - 1e-9) {
+        const double dy = std::max(0.0, 0.6 - speed * walk.time());
+        Obstacle box = exp1_model(1.8);
+        box.ssvs_W[0] = box.ssvs_W[0].transformed(
+            Eigen::Isometry3d(Eigen::Translation3d(0.0, dy, 0.0)));
+        walk.set_obstacles({box});
+        next += 0.1;
+      }
+      if (!walk.step()) break;
+    }
+    EXPECT_GT(walk.replans().size(), 10u);
+    return walk.finish();
+  };
+  const WalkLog fast = walk_with(0.3);
+  EXPECT_TRUE(fast.report.completed) << fast.report.stop_reason;
+  EXPECT_TRUE(fast.report.reached_goal) << fast.report.ssta_stop_reason;
+  EXPECT_EQ(fast.report.ssv_contact_cycles, 0) << "min " << fast.report.ssv_min_clearance_m;
+  ASSERT_EQ(fast.obstacles.size(), 1u);
+  EXPECT_EQ(fast.obstacles[0].decision, ObstacleDecision::kOvercome);
+  expect_finite(fast);
+  const WalkLog slow = walk_with(0.1);
+  EXPECT_TRUE(slow.report.completed) << slow.report.stop_reason;
+  EXPECT_FALSE(slow.report.reached_goal);
+  EXPECT_THAT(slow.report.ssta_stop_reason, ::testing::HasSubstr("obstacle 1"));
+  EXPECT_EQ(slow.report.ssv_contact_cycles, 0) << "min " << slow.report.ssv_min_clearance_m;
+  expect_finite(slow);
+}
+
+// exp1's box known from the start and removed at 3 s: the footsteps not yet committed are planned
+// again without it and the robot walks on to the goal.
+TEST(OnlineWalk, AnObstacleThatVanishesLetsTheRobotWalkOn) {
+  OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options());
+  walk.set_obstacles({exp1_model(1.8)});
+  const std::size_t with_box = walk.pending().size();
+  while (walk.time() < 3.0) ASSERT_TRUE(walk.step());
+  walk.set_obstacles({});
+  ASSERT_EQ(walk.replans().size(), 2u);
+  EXPECT_TRUE(walk.replans()[1].adopted);
+  EXPECT_TRUE(walk.replans()[1].stop.empty());
+  EXPECT_NE(walk.committed().size() + walk.pending().size(), with_box);
+  while (walk.step()) {
+  }
+  const WalkLog log = walk.finish();
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_TRUE(log.report.reached_goal);
+  // No footstep is an overcome pair any more: every step is an ordinary one.
+  for (const Footstep& f : log.footsteps) EXPECT_LE(f.step_time, 1.0 + 1e-9);
+  expect_finite(log);
+}
+
 TEST(OnlineWalk, AnObstacleOnACommittedFootholdEndsTheWalkAfterTheCommittedSteps) {
   // At 2.1 s the right foot is committed to land at x = 1.5 m: an obstacle there came too late
   // for SSTA. The walk ends after the committed footsteps and says so.
