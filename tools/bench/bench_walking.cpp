@@ -133,6 +133,13 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
     std::printf("  one step's swing over a box (points + quintic)  %8.2f us   target < 1000 us: %s\n",
                 one / 1e3, one < 1e6 ? "met" : "MISSED");
   }
+  const double replan = reporter.ns("replan_after_change");
+  if (replan > 0) {
+    std::printf("  re-plan after an environment change (OnlineWalk) %7.2f us   target < 20 ms: %s",
+                replan / 1e3, replan < 2e7 ? "met" : "MISSED");
+    if (ssta > 0) std::printf("   (%.2fx SSTA for the exp1 walk)", replan / ssta);
+    std::printf("\n");
+  }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "walking/online_walk.hpp"
 #include "walking/walk.hpp"
 
 namespace hurdle::walking {
@@ -138,6 +139,27 @@ void ssta_one_step(benchmark::State& state) {
   }
 }
 BENCHMARK(ssta_one_step)->Unit(benchmark::kMicrosecond);
+
+// An environment change while walking: OnlineWalk one second into a 3 m walk towards exp1's
+// box, told the box moved by 1 cm (alternately there and back, so every call is a change):
+// the controller's environment updated and SSTA re-planning the footsteps not yet committed.
+void replan_after_change(benchmark::State& state) {
+  const Lola& l = lola();
+  WalkOptions options;
+  options.controller = rca_controller_options();
+  OnlineWalk walk(l.model, l.collision, 3.0, 0.3, options);
+  const auto box = [](double x) {
+    return Obstacle{1, {geometry::Ssv::line({x, -0.392, 0.07}, {x, -0.042, 0.07}, 0.10)}};
+  };
+  walk.set_obstacles({box(1.8)});
+  while (walk.time() < 1.0) walk.step();
+  int k = 0;
+  for (auto _ : state) {
+    walk.set_obstacles({box(1.8 + 0.01 * (++k % 2))});
+  }
+  state.counters["adopted"] = walk.replans().back().adopted ? 1.0 : 0.0;
+}
+BENCHMARK(replan_after_change)->Unit(benchmark::kMicrosecond);
 
 void forward_kinematics_only(benchmark::State& state) {
   const Lola& l = lola();
