@@ -154,6 +154,45 @@ TEST(ClosedLoop, CourseWithPerceptionCrossesTheBoxAndStopsSafelyBeforeThePrism) 
   for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 2.755);
   EXPECT_GT(r.log.footsteps.back().target.x, 1.4);  // past the box
 }
+
+// exp1's box (0.08 x 0.35 x 0.161 m) sliding across the path 1.8 m ahead, from 0.6 m left of
+// exp1's place, the camera (15 Hz) seeing it move: at 0.2 m/s it has crossed before the robot
+// gets there and the robot walks on behind it; at 0.1 m/s it lies across both feet's paths when
+// the robot arrives, its tracked model smeared along its motion, and the robot stops before it.
+// The true geometry is touched in neither.
+TEST(ClosedLoop, AnObstacleCrossingThePathIsWalkedBehindOrStoppedForWithoutContact) {
+  const auto crossing = [](double speed) {
+    datasets::Scene scene;
+    scene.name = "crossing";
+    datasets::SceneObstacle o;
+    o.id = 1;
+    o.shape.kind = datasets::ShapeKind::kBox;
+    o.shape.size = {0.08, 0.35, 0.161};
+    o.shape.mesh_O = datasets::shape_mesh(o.shape.kind, o.shape.size);
+    o.X_WO.translation() = Eigen::Vector3d(1.8, -0.217 + 0.6, 0.0);
+    o.v_W = Eigen::Vector3d(0.0, -speed, 0.0);
+    scene.obstacles.push_back(o);
+    ClosedLoopOptions options = qvga();
+    options.camera_rate_hz = 15.0;
+    options.distance = 2.7;
+    return run_closed_loop(scene, test::lola(), test::lola_collision(), options);
+  };
+  const ClosedLoopResult fast = crossing(0.2);
+  ASSERT_TRUE(fast.truth_checked);
+  EXPECT_EQ(fast.truth.contact_cycles, 0) << fast.truth.closest.link;
+  EXPECT_TRUE(fast.log.report.completed) << fast.log.report.stop_reason;
+  EXPECT_TRUE(fast.log.report.reached_goal) << fast.log.report.ssta_stop_reason;
+  const ClosedLoopResult slow = crossing(0.1);
+  ASSERT_TRUE(slow.truth_checked);
+  EXPECT_EQ(slow.truth.contact_cycles, 0) << slow.truth.closest.link;
+  EXPECT_GT(slow.truth.min_clearance_m, 0.05);
+  EXPECT_TRUE(slow.log.report.completed) << slow.log.report.stop_reason;
+  EXPECT_FALSE(slow.log.report.reached_goal);
+  EXPECT_THAT(slow.log.report.ssta_stop_reason, testing::HasSubstr("too large"));
+  for (const walking::WalkSample& w : slow.log.samples) {
+    ASSERT_TRUE(w.achieved.p_WCm.allFinite()) << w.t;
+  }
+}
 #endif
 
 TEST(ClosedLoop, HalfTheFramesDroppedAndBlankFramesStillEndWithoutContact) {
