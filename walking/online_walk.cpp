@@ -256,9 +256,11 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
       e.x_end = b.max.x();
       if (e.mode == SwingMode::kOver) {
         e.height = b.max.z() + options_.ssta.over_clearance;
-        if (late && b.max.z() > options_.ssta.max_over_height) {
+        const double step = std::abs(to.x - from.x);
+        const double limit = options_.ssta.over_height_limit(step);
+        if (late && b.max.z() > limit) {
           return what + " must now step over " + metres(b.max.z()) + ", higher than " +
-                 metres(options_.ssta.max_over_height);
+                 metres(limit) + " (the highest on a " + metres(step) + " step)";
         }
       } else {
         const double mid_y = 0.5 * (from.y + to.y);
