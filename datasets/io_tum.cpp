@@ -154,8 +154,20 @@ FrameIndex index_tum(const fs::path& dir) {
       K.fy = j.at("fy").get<double>();
       K.cx = j.at("cx").get<double>();
       K.cy = j.at("cy").get<double>();
-      K.width = j.at("width").get<int>();
-      K.height = j.at("height").get<int>();
+      // A whole number of pixels, checked before it becomes an int: nlohmann's get<int>()
+      // converts a float such as 3e108 to int, which is undefined behaviour.
+      const auto pixels = [&](const char* key) {
+        const json& v = j.at(key);
+        const double n = v.is_number() ? v.get<double>() : 0.0;
+        if (!v.is_number_integer() || !(n >= 1.0 && n <= 100000.0)) {
+          throw std::invalid_argument(std::string(key) +
+                                      " must be a whole number of pixels in [1, 100000], got " +
+                                      v.dump());
+        }
+        return static_cast<int>(n);
+      };
+      K.width = pixels("width");
+      K.height = pixels("height");
       if (j.contains("depth_scale")) scale = 1.0 / j["depth_scale"].get<double>();
     } catch (const std::exception& e) {
       fail(cam, std::string("expected fx, fy, cx, cy, width, height: ") + e.what());

@@ -132,6 +132,19 @@ TEST(TumIo, BadInputGetsAClearError) {
     std::ofstream(dir.path() / "camera.json") << text;
   }
   EXPECT_THAT(read_error(dir.path()), HasSubstr("expected 32x24 pixels, got 64x48"));
+  // A size that is not a whole number of pixels an int holds (the tum fuzzer's finding: a
+  // float converted to int), or not a number at all.
+  for (const char* width : {"3.3e108", "64.5", "-64", "\"64\""}) {
+    fresh();
+    std::ifstream in(dir.path() / "camera.json");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    in.close();
+    text.replace(text.find("\"width\": 64"), 11, std::string("\"width\": ") + width);
+    std::ofstream(dir.path() / "camera.json") << text;
+    EXPECT_THAT(read_error(dir.path()),
+                HasSubstr("width must be a whole number of pixels in [1, 100000]"))
+        << width;
+  }
   // A line listing a missing file; a file not listed; a malformed line; out of order.
   fresh();
   replace_line(dir.path() / "depth.txt", -1, "200.0 depth/200.000000.png");
