@@ -133,6 +133,11 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
   const auto lean_margin = [&](double top) {
     return options.shank_lean * std::max(0.0, top - options.lean_height);
   };
+  // A foot going over needs room to come down behind the box: it lands this much farther than
+  // a step of `step` would, as far as the longest step allows.
+  const auto over_landing = [&](double step) {
+    return std::clamp(options.max_overcome_step - step, 0.0, options.over_landing_margin);
+  };
   SstaPlan plan;
   // In-path obstacles, sorted along the walk, grouped where no foot fits between them.
   std::vector<Footprint> items;
@@ -223,6 +228,8 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
                     metres(step) + ", the longest is " + metres(options.max_overcome_step);
       }
       const bool tall = height > width;
+      const double over_step = step + over_landing(step);
+      const double over_limit = options.over_height_limit(over_step);
       for (int f = 0; f < 2 && op.decision == ObstacleDecision::kOvercome && op.passage_steps == 1;
            ++f) {
         if (!overlaps[f]) {
@@ -231,10 +238,6 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
         }
         const double shift = std::abs(op.shift[f]);
         const bool around_ok = shift <= options.max_around_shift;
-        // The swing over lands farther behind the box (over_landing_margin).
-        const double over_step =
-            step + std::clamp(options.max_overcome_step - step, 0.0, options.over_landing_margin);
-        const double over_limit = options.over_height_limit(over_step);
         const bool over_ok = height <= over_limit;
         // The preference compares the overlap itself (the paper's dy), without the margin.
         const bool small = shift - lm <= options.around_preferred_shift;
@@ -364,11 +367,8 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     const double mx = m + lean_margin(g.top);
     const double x_before = g.x0 - mx - 0.5 * fl;
     double x_after = g.x1 + mx + 0.5 * fl;
-    // A foot going over needs room to come down behind the box: land farther, as far as the
-    // longest step allows.
     if (op.swing[0] == SwingMode::kOver || op.swing[1] == SwingMode::kOver) {
-      x_after += std::clamp(options.max_overcome_step - (x_after - x_before), 0.0,
-                            options.over_landing_margin);
+      x_after += over_landing(x_after - x_before);
     }
     if (op.decision == ObstacleDecision::kTooLarge) {
       approach(std::min(x_before, goal));

@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "tests/walking/walk_util.hpp"
 #include "walking/collision_cost.hpp"
@@ -166,20 +168,22 @@ TEST_F(RcaFixture, ProjectsIntoTheSwingFootOnlyAndPushesItAway) {
   EXPECT_GT(d1, d0);
 }
 
+// A walk of `distance` [m] in 0.3 m steps among `obstacles`, SSTA and RCA on (RCA's controller).
+WalkLog walk_with_rca(double distance, std::vector<Obstacle> obstacles,
+                      const SstaOptions& ssta = {}) {
+  WalkOptions o;
+  o.controller = rca_controller_options();
+  o.ssta = ssta;
+  return run_obstacle_walk(test::lola(), test::lola_collision(), distance, 0.3,
+                           std::move(obstacles), o);
+}
+
 const WalkLog& exp1_walk() {
-  static const WalkLog log = [] {
-    WalkOptions o;
-    o.controller = rca_controller_options();
-    return run_obstacle_walk(test::lola(), test::lola_collision(), 2.4, 0.3, {exp1_model()}, o);
-  }();
+  static const WalkLog log = walk_with_rca(2.4, {exp1_model()});
   return log;
 }
 const WalkLog& exp2_walk() {
-  static const WalkLog log = [] {
-    WalkOptions o;
-    o.controller = rca_controller_options();
-    return run_obstacle_walk(test::lola(), test::lola_collision(), 2.4, 0.3, {exp2_model()}, o);
-  }();
+  static const WalkLog log = walk_with_rca(2.4, {exp2_model()});
   return log;
 }
 
@@ -285,10 +289,7 @@ Obstacle box_8cm(double h) {
 // The highest 8 cm deep box stepped over: 22 cm (its SSV top 26 cm, SstaOptions::max_over_height);
 // 24 cm is too large and the robot stops in front of it.
 TEST(Avoidance, StepsOverA22cmBoxAndStopsBeforeA24cmOne) {
-  WalkOptions o;
-  o.controller = rca_controller_options();
-  const WalkLog over =
-      run_obstacle_walk(test::lola(), test::lola_collision(), 2.4, 0.3, {box_8cm(0.22)}, o);
+  const WalkLog over = walk_with_rca(2.4, {box_8cm(0.22)});
   ASSERT_TRUE(over.report.completed) << over.report.stop_reason;
   ASSERT_EQ(over.obstacles.size(), 1u);
   EXPECT_EQ(over.obstacles[0].swing[index(Side::kRight)], SwingMode::kOver);
@@ -296,8 +297,7 @@ TEST(Avoidance, StepsOverA22cmBoxAndStopsBeforeA24cmOne) {
   EXPECT_GT(over.report.min_clearance_m, 0.0);
   EXPECT_GT(over.report.max_swing_height_m[index(Side::kRight)], 0.26);
   expect_sane(over);
-  const WalkLog stop =
-      run_obstacle_walk(test::lola(), test::lola_collision(), 2.4, 0.3, {box_8cm(0.24)}, o);
+  const WalkLog stop = walk_with_rca(2.4, {box_8cm(0.24)});
   EXPECT_TRUE(stop.report.completed) << stop.report.stop_reason;
   EXPECT_FALSE(stop.report.reached_goal);
   EXPECT_THAT(stop.report.ssta_stop_reason, HasSubstr("too high"));
@@ -338,9 +338,7 @@ TEST(Ssta, TooLargeObstacleStopsTheRobotInFrontOfItAndSaysWhy) {
   const double front = plan.obstacles[0].box.center.x() - 0.5 * plan.obstacles[0].box.size.x();
   for (const Footstep& s : plan.footsteps) EXPECT_LE(s.target.x + 0.11, front - 0.03 + 1e-9);
   // And walked: the robot stands in front of it, no contact.
-  WalkOptions o;
-  o.controller = rca_controller_options();
-  const WalkLog log = run_obstacle_walk(test::lola(), test::lola_collision(), 3.0, 0.3, {wall}, o);
+  const WalkLog log = walk_with_rca(3.0, {wall});
   EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
   EXPECT_FALSE(log.report.reached_goal);
   EXPECT_GT(log.report.min_clearance_m, 0.0);
@@ -396,7 +394,6 @@ TEST(Ssta, ADeepObstacleBetweenTheFeetIsPassedInStepsWhenStraddlingIsAllowed) {
   expect_sane(log);
 }
 
-// A re-plan from feet already at an obstacle says it is too large to start from, and marks it.
 // A box covering the right foot's path (exp1's place), `depth` deep along the walk and `top`
 // high: its eight corners as point-SSVs of 5 mm.
 Obstacle box_at_exp1(double depth, double top) {
@@ -471,22 +468,21 @@ TEST(Ssta, AStanceLegLeaningTowardsATallObstacleBesideThePathStandsBesideIt) {
   EXPECT_NEAR(left_y_at(l, 1.2), 0.09, 1e-9);
   EXPECT_NEAR(left_y_at(t, 1.8), 0.09, 1e-9);  // behind it, beyond the lean
   // Walked with RCA: no contact with the column's SSV.
-  WalkOptions o;
-  o.controller = rca_controller_options();
-  const WalkLog log = run_obstacle_walk(test::lola(), test::lola_collision(), 3.0, 0.3, {tall}, o);
+  const WalkLog log = walk_with_rca(3.0, {tall});
   EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
   EXPECT_TRUE(log.report.reached_goal);
   EXPECT_GT(log.report.min_clearance_m, 0.0);
   expect_sane(log);
   // Without the lean the foothold at x = 1.2 stays on the path and the left shank runs into
   // the column while the right foot swings past it.
-  o.ssta.shank_lean = 0.0;
-  const WalkLog straight =
-      run_obstacle_walk(test::lola(), test::lola_collision(), 3.0, 0.3, {tall}, o);
+  SstaOptions no_lean;
+  no_lean.shank_lean = 0.0;
+  const WalkLog straight = walk_with_rca(3.0, {tall}, no_lean);
   EXPECT_LT(straight.report.min_clearance_m, 0.0);
   EXPECT_EQ(straight.report.closest_link, "left_shank");
 }
 
+// A re-plan from feet already at an obstacle says it is too large to start from, and marks it.
 TEST(Ssta, AnObstacleAtTheStartingFeetIsMarked) {
   const Obstacle at{9, {Ssv::point({0.05, -0.09, 0.05}, 0.05)}};
   const SstaPlan plan = plan_ssta(0.0, 2.0, 0.3, std::span(&at, 1), limits());

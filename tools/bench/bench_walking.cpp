@@ -87,6 +87,16 @@ void preview_gains_2ms(benchmark::State& state) {
 }
 BENCHMARK(preview_gains_2ms)->Unit(benchmark::kMicrosecond);
 
+// One summary line: `label`, the median `ns` in us, whether it is under `target_us` (written
+// `target`), and its ratio to `peer_ns` (named `peer`) when that benchmark ran too.
+void print_against(const char* label, double ns, double target_us, const char* target,
+                   double peer_ns = 0.0, const char* peer = nullptr) {
+  std::printf("  %-48s%8.2f us   target < %s: %s", label, ns / 1e3, target,
+              ns < target_us * 1e3 ? "met" : "MISSED");
+  if (peer != nullptr && peer_ns > 0) std::printf("   (%.2fx %s)", ns / peer_ns, peer);
+  std::printf("\n");
+}
+
 void print_summary(const hurdle::bench::SummaryReporter& reporter) {
   const double step = reporter.ns("plan_step"), ten = reporter.ns("plan_ten_steps");
   const double gains = reporter.ns("preview_gains_2ms");
@@ -114,31 +124,23 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
   const double cycle = reporter.ns("control_cycle");
   if (cycle > 0) {
     std::printf("\nControl cycle (RMRC, bench_walking_cycle.cpp):\n");
-    std::printf("  one 2 ms cycle                                  %8.2f us   target < 20 us: %s\n",
-                cycle / 1e3, cycle < 2e4 ? "met" : "MISSED");
+    print_against("one 2 ms cycle", cycle, 20.0, "20 us");
   }
   const double rca = reporter.ns("rca_cycle_10_obstacles");
   if (rca > 0) {
-    std::printf("  one cycle with RCA, 10 obstacles near the foot  %8.2f us   target < 30 us: %s",
-                rca / 1e3, rca < 3e4 ? "met" : "MISSED");
-    if (cycle > 0) std::printf("   (%.2fx the plain cycle)", rca / cycle);
-    std::printf("\n");
+    print_against("one cycle with RCA, 10 obstacles near the foot", rca, 30.0, "30 us", cycle,
+                  "the plain cycle");
   }
   const double ssta = reporter.ns("ssta_exp1"), one = reporter.ns("ssta_one_step");
-  if (ssta > 0) {
-    std::printf("\nSSTA:\n  exp1 walk (decision, 11 footsteps, checks)      %8.2f us   target < 1000 us: %s\n",
-                ssta / 1e3, ssta < 1e6 ? "met" : "MISSED");
-  }
-  if (one > 0) {
-    std::printf("  one step's swing over a box (points + quintic)  %8.2f us   target < 1000 us: %s\n",
-                one / 1e3, one < 1e6 ? "met" : "MISSED");
-  }
   const double replan = reporter.ns("replan_after_change");
+  if (ssta > 0 || one > 0 || replan > 0) std::printf("\nSSTA:\n");
+  if (ssta > 0) print_against("exp1 walk (decision, 11 footsteps, checks)", ssta, 1000.0, "1000 us");
+  if (one > 0) {
+    print_against("one step's swing over a box (points + quintic)", one, 1000.0, "1000 us");
+  }
   if (replan > 0) {
-    std::printf("  re-plan after an environment change (OnlineWalk) %7.2f us   target < 20 ms: %s",
-                replan / 1e3, replan < 2e7 ? "met" : "MISSED");
-    if (ssta > 0) std::printf("   (%.2fx SSTA for the exp1 walk)", replan / ssta);
-    std::printf("\n");
+    print_against("re-plan after an environment change (OnlineWalk)", replan, 2e4, "20 ms", ssta,
+                  "SSTA for the exp1 walk");
   }
 }
 
