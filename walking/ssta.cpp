@@ -28,6 +28,39 @@ Footprint footprint(const geometry::GravityAlignedBox& b) {
           {}};
 }
 
+// The highest point of the SSVs over the lane y0 <= y <= y1 of W (the floor, 0, if none
+// reaches it). The cores are sampled, 32 pieces along each segment and triangle edge (so at
+// most a few millimetres low on the obstacles SSTA meets).
+double highest_over_lane(const std::vector<geometry::Ssv>& ssvs, double y0, double y1) {
+  constexpr int kPieces = 32;
+  double top = 0.0;
+  const auto at = [&](const Eigen::Vector3d& c, double r) {
+    const double dy = std::max({0.0, y0 - c.y(), c.y() - y1});
+    if (dy < r) top = std::max(top, c.z() + std::sqrt(r * r - dy * dy));
+  };
+  for (const geometry::Ssv& v : ssvs) {
+    const auto& p = v.vertices();
+    const double r = v.radius();
+    switch (v.type()) {
+      case geometry::SsvType::kPoint:
+        at(p[0], r);
+        break;
+      case geometry::SsvType::kLine:
+        for (int k = 0; k <= kPieces; ++k) at(p[0] + (p[1] - p[0]) * (double(k) / kPieces), r);
+        break;
+      case geometry::SsvType::kTriangle:
+        for (int a = 0; a <= kPieces; ++a) {
+          for (int b = 0; a + b <= kPieces; ++b) {
+            at(p[0] + (p[1] - p[0]) * (double(a) / kPieces) + (p[2] - p[0]) * (double(b) / kPieces),
+               r);
+          }
+        }
+        break;
+    }
+  }
+  return top;
+}
+
 std::string metres(double v) {
   std::ostringstream s;
   s.precision(3);
@@ -79,6 +112,8 @@ void SstaOptions::validate() const {
   check_in_range(o, "over_pitch [rad]", over_pitch, 0.0, 0.6);
   check_in_range(o, "shank_lean", shank_lean, 0.0, 2.0);
   check_in_range(o, "lean_height [m]", lean_height, 0.0, 2.0);
+  check_in_range(o, "lane_lean_height [m]", lane_lean_height, 0.0, 2.0);
+  check_in_range(o, "max_straddle_step [m]", max_straddle_step, 0.05, max_overcome_step);
   check_in_range(o, "straddle_widening [m]", straddle_widening, 0.0, 0.2);
   check_in_range(o, "over_landing_margin [m]", over_landing_margin, 0.0, 0.3);
   check_in_range(o, "long_over_step [m]", long_over_step, 0.0, max_overcome_step);
@@ -130,13 +165,19 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
   const double half_w = 0.5 * limits.nominal_step_width;
   const std::array<double, 2> foot_y{half_w, -half_w};  // Side order
 
-  const auto lean_margin = [&](double top) {
-    return options.shank_lean * std::max(0.0, top - options.lean_height);
+  const auto lean_margin = [&](double top, bool in_lane = false) {
+    const double from = in_lane ? options.lane_lean_height : options.lean_height;
+    return options.shank_lean * std::max(0.0, top - from);
   };
   // A foot going over needs room to come down behind the box: it lands this much farther than
   // a step of `step` would, as far as the longest step allows.
   const auto over_landing = [&](double step) {
     return std::clamp(options.max_overcome_step - step, 0.0, options.over_landing_margin);
+  };
+  // Both feet around a box between them, each shifted outward: the legs straddle it.
+  const auto straddles = [](const ObstaclePlan& op) {
+    return op.decision == ObstacleDecision::kOvercome && op.swing[0] == SwingMode::kAround &&
+           op.swing[1] == SwingMode::kAround && op.shift[0] > 0.0 && op.shift[1] < 0.0;
   };
   SstaPlan plan;
   // In-path obstacles, sorted along the walk, grouped where no foot fits between them.
@@ -172,7 +213,9 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     }
   }
 
-  // Decisions.
+  // Decisions. leans: the stance feet's margins for their legs' lean in front of and behind
+  // each obstacle overcome [m].
+  std::vector<std::array<double, 2>> leans;
   for (const Footprint& g : groups) {
     ObstaclePlan op;
     op.ids = g.ids;
@@ -197,6 +240,8 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
                         ? inward
                         : outward;
     }
+    const std::array<double, 2> clearing_shift = op.shift;
+    leans.push_back({lean_margin(g.top), lean_margin(g.top)});
     const double height = g.top, width = g.y1 - g.y0, depth = g.x1 - g.x0;
     op.over_height = height + options.over_clearance;
     if (g.x0 < start_x + 0.5 * fl + m - start.margin_slack) {
@@ -260,7 +305,55 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
         op.swing[1] == SwingMode::kOver) {
       // Measured with `hurdle walk` on planks across the path (4 cm deep, 2-8 cm high): the
       // second foot over rises from 0.35 m behind its stance foot and its ankle's flexion
-      // reaches the hardware limit, whatever the toe pitch. One foot over per obstacle.
+      // reaches the hardware limit, whatever the toe pitch. One foot over per obstacle: the
+      // foot with the smaller shift that clears the box goes around it if it can.
+      const int f = std::abs(clearing_shift[0]) <= std::abs(clearing_shift[1]) ? 0 : 1;
+      if (std::abs(clearing_shift[f]) <= options.max_around_shift) {
+        op.swing[f] = SwingMode::kAround;
+        op.shift[f] = clearing_shift[f];
+      }
+    }
+    if (op.decision == ObstacleDecision::kOvercome) {
+      // A stance foot in front of the obstacle while the other foot passes it (every foot but
+      // one going over, which leads) has its shank lean over the obstacle as the body moves
+      // onto the other foot: it stands back by the lean at the obstacle's height within its
+      // sole's lane (SstaOptions::lane_lean_height), where that exceeds the lean over the
+      // obstacle's top (SstaOptions::lean_height).
+      const bool straddled = straddles(op);
+      for (int f = 0; f < 2; ++f) {
+        if (op.swing[f] == SwingMode::kOver) continue;
+        double y = foot_y[f];
+        if (straddled) {
+          y += op.passage_steps > 1 ? op.shift[f]
+                                    : std::clamp(op.shift[f], -options.straddle_widening,
+                                                 options.straddle_widening);
+        }
+        const double lane_top = highest_over_lane(g.ssvs, y - 0.5 * fw, y + 0.5 * fw);
+        leans.back()[0] = std::max(leans.back()[0], lean_margin(lane_top, true));
+      }
+      const double limit = straddled ? options.max_straddle_step : options.max_overcome_step;
+      const double lean_step = depth + fl + 2.0 * m + leans.back()[0] + leans.back()[1];
+      const bool over = op.swing[0] == SwingMode::kOver || op.swing[1] == SwingMode::kOver;
+      const double over_step = lean_step + over_landing(lean_step);
+      if (op.passage_steps > 1) {
+        op.passage_steps =
+            std::max(op.passage_steps, static_cast<int>(std::ceil(lean_step / limit)));
+      } else if (lean_step > limit) {
+        op.decision = ObstacleDecision::kTooLarge;
+        op.reason = "too deep: the step from in front of it to behind it would be " +
+                    metres(lean_step) + " (a stance leg leaning over it), the longest " +
+                    (straddled ? std::string("past a straddled obstacle ") : std::string()) +
+                    "is " + metres(limit);
+      } else if (over && height > options.over_height_limit(over_step)) {
+        op.decision = ObstacleDecision::kTooLarge;
+        op.reason = "too high (" + metres(height) + ", the highest to step over on a " +
+                    metres(over_step) + " step is " +
+                    metres(options.over_height_limit(over_step)) +
+                    ") with a stance leg leaning over it";
+      }
+    }
+    if (op.decision == ObstacleDecision::kOvercome && op.swing[0] == SwingMode::kOver &&
+        op.swing[1] == SwingMode::kOver) {
       op.decision = ObstacleDecision::kTooLarge;
       op.reason = "too wide for either foot to swing around it, and only one foot steps over an "
                   "obstacle (the trailing foot would rise from behind its stance foot beyond the "
@@ -277,9 +370,7 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
   std::vector<std::array<double, 2>> straddle(groups.size(), {0.0, 0.0});
   for (std::size_t i = 0; i < groups.size(); ++i) {
     const ObstaclePlan& op = plan.obstacles[i];
-    if (op.decision != ObstacleDecision::kOvercome || op.swing[0] != SwingMode::kAround ||
-        op.swing[1] != SwingMode::kAround || !(op.shift[0] > 0.0 && op.shift[1] < 0.0))
-      continue;
+    if (!straddles(op)) continue;
     // Passed in several steps: every foothold beside it takes the whole shift.
     straddle[i] = op.passage_steps > 1
                       ? std::array<double, 2>{op.shift[0], op.shift[1]}
@@ -307,7 +398,7 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     }
     for (std::size_t i = 0; i < groups.size(); ++i) {
       const double w = straddle[i][f];
-      const double reach = 0.5 * fl + m + lean_margin(groups[i].top) + 0.01;
+      const double reach = 0.5 * fl + m + lean_margin(groups[i].top, true) + 0.01;
       if (w != 0.0 && x + reach > groups[i].x0 && x - reach < groups[i].x1) p.y += w;
     }
     return p;
@@ -364,9 +455,8 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     ObstaclePlan& op = plan.obstacles[i];
     const Footprint& g = groups[i];
     if (op.decision == ObstacleDecision::kStepBeside) continue;
-    const double mx = m + lean_margin(g.top);
-    const double x_before = g.x0 - mx - 0.5 * fl;
-    double x_after = g.x1 + mx + 0.5 * fl;
+    const double x_before = g.x0 - m - leans[i][0] - 0.5 * fl;
+    double x_after = g.x1 + m + leans[i][1] + 0.5 * fl;
     if (op.swing[0] == SwingMode::kOver || op.swing[1] == SwingMode::kOver) {
       x_after += over_landing(x_after - x_before);
     }

@@ -42,10 +42,12 @@ struct SstaOptions {
   /// on steps of long_over_step to max_over_height_longest on steps of max_overcome_step [m].
   /// Measured with `hurdle walk --scene eval:S` over the boxes of the 1000-scene suite: 0.52 m
   /// steps over tops of 0.259 m left the swing sole 2.4-2.7 cm inside the obstacle's model (one
-  /// touched the true box); tops up to 0.246 m kept 1.6-2.0 cm; 0.483 m steps over 0.253 m kept
-  /// 2.4 cm.
+  /// touched the true box); tops up to 0.246 m left it 1.6-2.0 cm inside; 0.483 m steps over
+  /// 0.253 m, 2.4 cm. On an untuned suite (seed 3001) a 0.52 m step over a prism's model top of
+  /// 0.248 m left the sole 1.65 cm inside the model, and its heel touched the true prism's far
+  /// edge (a prism's enclosing model lies closer to its faces than a box's): 0.24 m.
   double long_over_step = 0.48;
-  double max_over_height_longest = 0.25;
+  double max_over_height_longest = 0.24;
   double max_around_shift = 0.15;  ///< largest sideways shift of a swing foot going around [m]
   /// A foot goes around rather than over when its overlap with the box (the shift less the
   /// lateral margin) is at most this [m], whatever the box's aspect ratio (a small sideways
@@ -58,6 +60,22 @@ struct SstaOptions {
   /// Legs straddling a tall box in double support lean over it: the stance feet stand farther
   /// from it by shank_lean x (box top - lean_height) [-, m].
   double shank_lean = 0.35, lean_height = 0.20;
+  /// A stance leg in front of an obstacle that the other foot passes (around it, the legs
+  /// straddling it, or over it beside a foot going around) leans farther where the obstacle
+  /// stands in its own sole's lane: the body moves onto the other foot, landing behind the
+  /// obstacle, and the shank tilts over it. Such a stance foot stands back by
+  /// shank_lean x (the obstacle's highest point over its sole's lane - lane_lean_height),
+  /// where that exceeds the lean over the top. Measured with `hurdle walk --scene eval:S` on
+  /// untuned 1000-scene suites (seeds 2646, 2709, 2151): as the body moved onto the lead foot
+  /// 0.43-0.48 m ahead, the trailing shank's front reached 4.5 cm past the toe at 0.23 m and
+  /// 9.8 cm past it at 0.385 m, into the true obstacle [m].
+  double lane_lean_height = 0.10;
+  /// The longest step past a straddled box, from in front of it to behind it, the feet wide
+  /// apart [m]. Measured on the 1000-scene suite (seed 1): straddle steps of 0.495-0.52 m with
+  /// the feet 0.25-0.28 m apart took the pelvis or hip adduction to its hardware limit (seeds
+  /// 232, 233, 442, 606, 711, 725; the robot stopped without contact); exp2's prism, straddled
+  /// with a 0.484 m step, is passed with 5.3 cm.
+  double max_straddle_step = 0.49;
   /// Feet that both swing around a box between them stand this much wider in front of and behind
   /// it (at most their shift), so that the legs straddle it [m].
   double straddle_widening = 0.05;

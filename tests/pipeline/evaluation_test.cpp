@@ -116,7 +116,7 @@ TEST(Evaluation, TheSuitesFormerCollisionsStopSafelyOrCross) {
   const SceneResult box = evaluate_scene(evaluation_scene(142), 142, robot().model,
                                          robot().collision, options);
   EXPECT_EQ(box.outcome, Outcome::kStoppedSafely) << box.reason;
-  EXPECT_NE(box.reason.find("on a 0.52 m step is 0.25 m"), std::string::npos) << box.reason;
+  EXPECT_NE(box.reason.find("on a 0.52 m step is 0.24 m"), std::string::npos) << box.reason;
   EXPECT_EQ(box.failing_obstacle, 1);
   EXPECT_GT(box.min_clearance_m, 0.0);
   const SceneResult column = evaluate_scene(evaluation_scene(664), 664, robot().model,
@@ -124,6 +124,17 @@ TEST(Evaluation, TheSuitesFormerCollisionsStopSafelyOrCross) {
   EXPECT_EQ(column.outcome, Outcome::kCrossed) << column.reason;
   EXPECT_EQ(column.contact_cycles, 0);
   EXPECT_GT(column.min_clearance_m, 0.005);
+  // Untuned suites (seeds 2001 and 3001): stance shanks leaning over an obstacle in their
+  // lane while the other foot passes it (2646 and 2709 straddled, 2151 beside a foot going
+  // over), and a 0.52 m step over a prism's 0.248 m model (3989). Each touched before.
+  for (const unsigned seed : {2646u, 2709u, 2151u, 3989u}) {
+    const SceneResult r = evaluate_scene(evaluation_scene(seed), seed, robot().model,
+                                         robot().collision, options);
+    EXPECT_TRUE(r.outcome == Outcome::kCrossed || r.outcome == Outcome::kStoppedSafely)
+        << seed << ": " << r.reason;
+    EXPECT_EQ(r.contact_cycles, 0) << seed;
+    EXPECT_GT(r.min_clearance_m, 0.0) << seed;
+  }
 }
 
 TEST(Evaluation, SeededSuiteHasNoCollisionAndStopsBeforeEveryImpassableScene) {

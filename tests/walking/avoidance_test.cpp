@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <utility>
@@ -416,7 +417,7 @@ TEST(Ssta, TheHighestBoxToStepOverIsLowerOnTheLongestSteps) {
               0.5 * (o.max_over_height + o.max_over_height_longest), 1e-12);
   EXPECT_LT(o.max_over_height_longest, o.max_over_height);
   // A 25.5 cm box: stepped over when 8 cm deep (a 0.45 m step), too high when 18 cm deep (the
-  // longest step, 0.52 m); a 24.5 cm one of that depth is stepped over.
+  // longest step, 0.52 m); a 23.5 cm one of that depth is stepped over.
   const auto right_swing = [&](double depth, double top) {
     const Obstacle box = box_at_exp1(depth, top);
     const SstaPlan plan = plan_ssta(0.0, 3.0, 0.3, std::span(&box, 1), limits(), o);
@@ -428,8 +429,8 @@ TEST(Ssta, TheHighestBoxToStepOverIsLowerOnTheLongestSteps) {
   EXPECT_EQ(shallow.obstacles[0].swing[index(Side::kRight)], SwingMode::kOver);
   const SstaPlan deep = right_swing(0.18, 0.255);
   EXPECT_EQ(deep.obstacles[0].decision, ObstacleDecision::kTooLarge);
-  EXPECT_THAT(deep.stop_reason, HasSubstr("the highest to step over on a 0.52 m step is 0.25 m"));
-  const SstaPlan lower = right_swing(0.18, 0.245);
+  EXPECT_THAT(deep.stop_reason, HasSubstr("the highest to step over on a 0.52 m step is 0.24 m"));
+  const SstaPlan lower = right_swing(0.18, 0.235);
   EXPECT_EQ(lower.obstacles[0].decision, ObstacleDecision::kOvercome);
   EXPECT_EQ(lower.obstacles[0].swing[index(Side::kRight)], SwingMode::kOver);
   // The limit of the longest steps cannot exceed the general one, nor its step the longest.
@@ -480,6 +481,101 @@ TEST(Ssta, AStanceLegLeaningTowardsATallObstacleBesideThePathStandsBesideIt) {
   const WalkLog straight = walk_with_rca(3.0, {tall}, no_lean);
   EXPECT_LT(straight.report.min_clearance_m, 0.0);
   EXPECT_EQ(straight.report.closest_link, "left_shank");
+}
+
+namespace {
+
+// The x of the last footholds in front of and first behind an obstacle overcome: where both
+// feet stand side by side.
+std::array<double, 2> feet_around(const SstaPlan& plan, double x_obstacle) {
+  double before = -1e9, after = 1e9;
+  for (std::size_t i = 1; i < plan.footsteps.size(); ++i) {
+    const double a = plan.footsteps[i - 1].target.x, b = plan.footsteps[i].target.x;
+    if (std::abs(a - b) > 1e-9) continue;  // not side by side
+    if (b < x_obstacle) before = std::max(before, b);
+    if (b > x_obstacle) after = std::min(after, b);
+  }
+  return {before, after};
+}
+
+}  // namespace
+
+// A column 0.30 m high straddled by the feet (both around it, the footholds in front of and
+// behind it widened): the left sole's lane reaches the column, so as the right foot passes it
+// the left shank leans over it, and the feet in front stand back by the lean from
+// SstaOptions::lane_lean_height (0.35 x (0.30 - 0.10) = 0.07 m) instead of the lean over
+// a box's top (0.35 x (0.30 - 0.20)). The same column narrowed out of the left lane keeps the
+// shallower lean; the footholds behind keep it either way.
+TEST(Ssta, AStanceLegInAStraddledObstaclesLaneStandsBackByItsLean) {
+  const auto column = [](double y1, double x_back = 1.5) {
+    // Vertical capsules of radius 0.04 at x = 1.5 (and x_back), y from -0.04 to y1, 0.30 high.
+    std::vector<Ssv> ssvs;
+    for (const double x : {1.5, x_back}) {
+      ssvs.push_back(Ssv::line({x, 0.0, 0.04}, {x, 0.0, 0.26}, 0.04));
+      ssvs.push_back(Ssv::line({x, y1 - 0.04, 0.04}, {x, y1 - 0.04, 0.26}, 0.04));
+    }
+    return Obstacle{21, ssvs};
+  };
+  const SstaOptions o;
+  const Obstacle in_lane = column(0.12), out_of_lane = column(0.05);
+  const SstaPlan a = plan_ssta(0.0, 3.0, 0.3, std::span(&in_lane, 1), limits(), o);
+  const SstaPlan b = plan_ssta(0.0, 3.0, 0.3, std::span(&out_of_lane, 1), limits(), o);
+  for (const SstaPlan* p : {&a, &b}) {
+    ASSERT_EQ(p->obstacles.size(), 1u);
+    const ObstaclePlan& op = p->obstacles[0];
+    ASSERT_EQ(op.decision, ObstacleDecision::kOvercome) << op.reason;
+    EXPECT_EQ(op.swing[0], SwingMode::kAround);
+    EXPECT_EQ(op.swing[1], SwingMode::kAround);
+  }
+  const double x0 = 1.46, shallow = o.shank_lean * (0.30 - o.lean_height),
+               steep = o.shank_lean * (0.30 - o.lane_lean_height);
+  const double half_sole = 0.5 * limits().foot_length, m = o.safety_margin;
+  EXPECT_NEAR(feet_around(a, 1.5)[0], x0 - m - steep - half_sole, 1e-9);
+  EXPECT_NEAR(feet_around(b, 1.5)[0], x0 - m - shallow - half_sole, 1e-9);
+  EXPECT_NEAR(feet_around(a, 1.5)[1], 1.54 + m + shallow + half_sole, 1e-9);
+  EXPECT_NEAR(feet_around(b, 1.5)[1], 1.54 + m + shallow + half_sole, 1e-9);
+  // 3.5 cm deeper, the step past it (0.08 + 0.035 + sole + margins + both leans = 0.50 m)
+  // exceeds the longest past a straddled obstacle (0.49 m), though not the longest step over
+  // one (0.52 m).
+  const Obstacle deeper = column(0.12, 1.535);
+  const SstaPlan c = plan_ssta(0.0, 3.0, 0.3, std::span(&deeper, 1), limits(), o);
+  ASSERT_EQ(c.obstacles.size(), 1u);
+  EXPECT_EQ(c.obstacles[0].decision, ObstacleDecision::kTooLarge);
+  EXPECT_NE(c.obstacles[0].reason.find("past a straddled obstacle is 0.49 m"), std::string::npos)
+      << c.obstacles[0].reason;
+  SstaOptions longer = o;
+  longer.max_straddle_step = longer.max_overcome_step;
+  const SstaPlan d = plan_ssta(0.0, 3.0, 0.3, std::span(&deeper, 1), limits(), longer);
+  EXPECT_EQ(d.obstacles[0].decision, ObstacleDecision::kOvercome) << d.obstacles[0].reason;
+  SstaOptions bad = o;
+  bad.max_straddle_step = bad.max_overcome_step + 0.01;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = o;
+  bad.lane_lean_height = std::nan("");
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+// A low, wide box over both feet's paths: both feet would step over it, but only one may (the
+// trailing foot would rise from behind its stance foot beyond the ankle's range). The foot whose
+// shift clears the box the least (the right, 0.12 m, within max_around_shift) goes around it
+// instead; a plank across the whole path leaves neither a way around and is too large.
+TEST(Ssta, WhenBothFeetWouldStepOverTheOneThatCanGoesAround) {
+  // y from -0.11 to 0.325, 0.15 high: the right sole's lane (-0.16..-0.02) plus the 3 cm
+  // lateral margin is cleared by 0.12 m, the left's by 0.335 m.
+  const Obstacle wide{22, {Ssv::line({1.5, -0.035, 0.075}, {1.5, 0.25, 0.075}, 0.075)}};
+  const SstaPlan a = plan_ssta(0.0, 3.0, 0.3, std::span(&wide, 1), limits());
+  ASSERT_EQ(a.obstacles.size(), 1u);
+  const ObstaclePlan& op = a.obstacles[0];
+  ASSERT_EQ(op.decision, ObstacleDecision::kOvercome) << op.reason;
+  EXPECT_EQ(op.swing[index(Side::kLeft)], SwingMode::kOver);
+  EXPECT_EQ(op.swing[index(Side::kRight)], SwingMode::kAround);
+  EXPECT_NEAR(op.shift[index(Side::kRight)], -0.12, 1e-9);
+  const Obstacle plank{23, {Ssv::line({1.5, -0.5, 0.075}, {1.5, 0.5, 0.075}, 0.075)}};
+  const SstaPlan b = plan_ssta(0.0, 3.0, 0.3, std::span(&plank, 1), limits());
+  ASSERT_EQ(b.obstacles.size(), 1u);
+  EXPECT_EQ(b.obstacles[0].decision, ObstacleDecision::kTooLarge);
+  EXPECT_NE(b.obstacles[0].reason.find("only one foot steps over"), std::string::npos)
+      << b.obstacles[0].reason;
 }
 
 // A re-plan from feet already at an obstacle says it is too large to start from, and marks it.
