@@ -29,10 +29,13 @@ Footprint footprint(const geometry::GravityAlignedBox& b) {
 }
 
 // The highest point of the SSVs over the lane y0 <= y <= y1 of W (the floor, 0, if none
-// reaches it). The cores are sampled, 32 pieces along each segment and triangle edge (so at
-// most a few millimetres low on the obstacles SSTA meets).
+// reaches it). The cores are sampled at most 1 cm apart along each segment and on a grid over
+// each triangle (at most 100 pieces per edge), so the result is at most a few millimetres low.
 double highest_over_lane(const std::vector<geometry::Ssv>& ssvs, double y0, double y1) {
-  constexpr int kPieces = 32;
+  constexpr double kSpacing = 0.01;  // [m]
+  const auto pieces = [](double length) {
+    return std::clamp(static_cast<int>(std::ceil(length / kSpacing)), 1, 100);
+  };
   double top = 0.0;
   const auto at = [&](const Eigen::Vector3d& c, double r) {
     const double dy = std::max({0.0, y0 - c.y(), c.y() - y1});
@@ -45,17 +48,21 @@ double highest_over_lane(const std::vector<geometry::Ssv>& ssvs, double y0, doub
       case geometry::SsvType::kPoint:
         at(p[0], r);
         break;
-      case geometry::SsvType::kLine:
-        for (int k = 0; k <= kPieces; ++k) at(p[0] + (p[1] - p[0]) * (double(k) / kPieces), r);
+      case geometry::SsvType::kLine: {
+        const int n = pieces((p[1] - p[0]).norm());
+        for (int k = 0; k <= n; ++k) at(p[0] + (p[1] - p[0]) * (double(k) / n), r);
         break;
-      case geometry::SsvType::kTriangle:
-        for (int a = 0; a <= kPieces; ++a) {
-          for (int b = 0; a + b <= kPieces; ++b) {
-            at(p[0] + (p[1] - p[0]) * (double(a) / kPieces) + (p[2] - p[0]) * (double(b) / kPieces),
-               r);
-          }
+      }
+      case geometry::SsvType::kTriangle: {
+        const int n = pieces(std::max({(p[1] - p[0]).norm(), (p[2] - p[0]).norm(),
+                                       (p[2] - p[1]).norm()}));
+        const Eigen::Vector3d e1 = (p[1] - p[0]) / n, e2 = (p[2] - p[0]) / n;
+        for (int a = 0; a <= n; ++a) {
+          const Eigen::Vector3d row = p[0] + e1 * a;
+          for (int b = 0; b <= n - a; ++b) at(row + e2 * b, r);
         }
         break;
+      }
     }
   }
   return top;
@@ -112,7 +119,7 @@ void SstaOptions::validate() const {
   check_in_range(o, "over_pitch [rad]", over_pitch, 0.0, 0.6);
   check_in_range(o, "shank_lean", shank_lean, 0.0, 2.0);
   check_in_range(o, "lean_height [m]", lean_height, 0.0, 2.0);
-  check_in_range(o, "lane_lean_height [m]", lane_lean_height, 0.0, 2.0);
+  check_in_range(o, "lane_lean_height [m]", lane_lean_height, 0.0, lean_height);
   check_in_range(o, "max_straddle_step [m]", max_straddle_step, 0.05, max_overcome_step);
   check_in_range(o, "straddle_widening [m]", straddle_widening, 0.0, 0.2);
   check_in_range(o, "over_landing_margin [m]", over_landing_margin, 0.0, 0.3);
@@ -242,6 +249,7 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     }
     const std::array<double, 2> clearing_shift = op.shift;
     leans.push_back({lean_margin(g.top), lean_margin(g.top)});
+    bool in_steps = false;  // may be passed in several steps, the legs straddling it
     const double height = g.top, width = g.y1 - g.y0, depth = g.x1 - g.x0;
     op.over_height = height + options.over_clearance;
     if (g.x0 < start_x + 0.5 * fl + m - start.margin_slack) {
@@ -261,10 +269,11 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
       // cleared by an outward shift) and low enough for the legs to straddle: the feet walk past
       // it in several steps, their footholds beside it shifted outward.
       const double straddle_width = 2.0 * half_w + op.shift[0] - op.shift[1];
-      if (step > options.max_overcome_step && overlapping == 2 && op.shift[0] > 0.0 &&
-          op.shift[1] < 0.0 && op.shift[0] <= options.max_beside_shift &&
-          -op.shift[1] <= options.max_beside_shift && straddle_width <= limits.max_step_width &&
-          height <= options.max_straddle_height) {
+      in_steps = overlapping == 2 && op.shift[0] > 0.0 && op.shift[1] < 0.0 &&
+                 op.shift[0] <= options.max_beside_shift &&
+                 -op.shift[1] <= options.max_beside_shift &&
+                 straddle_width <= limits.max_step_width && height <= options.max_straddle_height;
+      if (step > options.max_overcome_step && in_steps) {
         op.passage_steps = static_cast<int>(std::ceil(step / options.max_overcome_step));
         op.swing = {SwingMode::kAround, SwingMode::kAround};
       } else if (step > options.max_overcome_step) {
@@ -335,7 +344,9 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
       const double lean_step = depth + fl + 2.0 * m + leans.back()[0] + leans.back()[1];
       const bool over = op.swing[0] == SwingMode::kOver || op.swing[1] == SwingMode::kOver;
       const double over_step = lean_step + over_landing(lean_step);
-      if (op.passage_steps > 1) {
+      if (op.passage_steps > 1 || (straddled && in_steps && lean_step > limit)) {
+        // Several steps past it (as for one too deep for the longest step): each foothold
+        // beside it takes the whole shift.
         op.passage_steps =
             std::max(op.passage_steps, static_cast<int>(std::ceil(lean_step / limit)));
       } else if (lean_step > limit) {
@@ -383,8 +394,8 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
   Side next = start.next;
   const auto staggered = [&] { return std::abs(feet[0].x - feet[1].x) > 1e-9; };
   // The foothold of foot f at x: shifted beside a step-beside obstacle it would stand on, or
-  // whose top its leg, leaning over the sole while it stands, would reach (the same lean as in
-  // front of a box that is overcome). Measured on seed 664 of the 1000-scene suite: a stance
+  // whose top its leg, leaning over the sole while it stands, would reach (the lean over an
+  // obstacle's top, SstaOptions::lean_height, as in front of a box that is overcome). Measured on seed 664 of the 1000-scene suite: a stance
   // sole 7 cm short of a 0.39 m high cylinder's model (top 0.43 m), not shifted, had its shank
   // touch the cylinder 20 cm ahead of the sole's centre, 0.39 m up, as the body passed over it.
   auto foothold = [&](int f, double x) {

@@ -68,7 +68,7 @@ struct SstaOptions {
   /// where that exceeds the lean over the top. Measured with `hurdle walk --scene eval:S` on
   /// untuned 1000-scene suites (seeds 2646, 2709, 2151): as the body moved onto the lead foot
   /// 0.43-0.48 m ahead, the trailing shank's front reached 4.5 cm past the toe at 0.23 m and
-  /// 9.8 cm past it at 0.385 m, into the true obstacle [m].
+  /// 9.8 cm past it at 0.385 m, into the true obstacle. At most lean_height [m].
   double lane_lean_height = 0.10;
   /// The longest step past a straddled box, from in front of it to behind it, the feet wide
   /// apart [m]. Measured on the 1000-scene suite (seed 1): straddle steps of 0.495-0.52 m with

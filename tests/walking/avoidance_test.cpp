@@ -553,6 +553,9 @@ TEST(Ssta, AStanceLegInAStraddledObstaclesLaneStandsBackByItsLean) {
   bad = o;
   bad.lane_lean_height = std::nan("");
   EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = o;
+  bad.lane_lean_height = bad.lean_height + 0.01;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
 // A low, wide box over both feet's paths: both feet would step over it, but only one may (the
@@ -570,6 +573,15 @@ TEST(Ssta, WhenBothFeetWouldStepOverTheOneThatCanGoesAround) {
   EXPECT_EQ(op.swing[index(Side::kLeft)], SwingMode::kOver);
   EXPECT_EQ(op.swing[index(Side::kRight)], SwingMode::kAround);
   EXPECT_NEAR(op.shift[index(Side::kRight)], -0.12, 1e-9);
+  // Both feet could go around (shifts 0.14 m left, 0.10 m right; neither small, the box not
+  // tall): the one with the smaller shift does.
+  const Obstacle both{24, {Ssv::line({1.5, -0.015, 0.075}, {1.5, 0.055, 0.075}, 0.075)}};
+  const SstaPlan c = plan_ssta(0.0, 3.0, 0.3, std::span(&both, 1), limits());
+  ASSERT_EQ(c.obstacles.size(), 1u);
+  ASSERT_EQ(c.obstacles[0].decision, ObstacleDecision::kOvercome) << c.obstacles[0].reason;
+  EXPECT_EQ(c.obstacles[0].swing[index(Side::kLeft)], SwingMode::kOver);
+  EXPECT_EQ(c.obstacles[0].swing[index(Side::kRight)], SwingMode::kAround);
+  EXPECT_NEAR(c.obstacles[0].shift[index(Side::kRight)], -0.10, 1e-9);
   const Obstacle plank{23, {Ssv::line({1.5, -0.5, 0.075}, {1.5, 0.5, 0.075}, 0.075)}};
   const SstaPlan b = plan_ssta(0.0, 3.0, 0.3, std::span(&plank, 1), limits());
   ASSERT_EQ(b.obstacles.size(), 1u);

@@ -155,8 +155,8 @@ TEST(OnlineWalk, AModelThatKeepsChangingInFrontOfAStoppedRobotStillEndsTheWalk) 
 // exp1's box sliding sideways into the path, its model updated every 0.1 s (as a tracker would):
 // from 0.6 m left of exp1's place to it (x = 1.8 m) at 0.3 m/s it is in place at 2 s, early
 // enough for SSTA, and the robot crosses it as if it had stood there; at 0.1 m/s it is still
-// moving, across both feet's paths, when the robot reaches it: crossed or stopped before.
-// Neither touches its model.
+// moving, across both feet's paths, when the robot reaches it, and the robot crosses it as the
+// model stands when the footsteps over it are committed. Neither touches its model.
 TEST(OnlineWalk, AnObstacleMovingIntoThePathIsCrossedOrStopsTheRobotWithoutContact) {
   const auto walk_with = [](double speed) {
     OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options());
@@ -184,9 +184,9 @@ TEST(OnlineWalk, AnObstacleMovingIntoThePathIsCrossedOrStopsTheRobotWithoutConta
   expect_finite(fast);
   const WalkLog slow = walk_with(0.1);
   EXPECT_TRUE(slow.report.completed) << slow.report.stop_reason;
-  if (!slow.report.reached_goal) {
-    EXPECT_THAT(slow.report.ssta_stop_reason, ::testing::HasSubstr("obstacle 1"));
-  }
+  EXPECT_TRUE(slow.report.reached_goal) << slow.report.ssta_stop_reason;
+  ASSERT_EQ(slow.obstacles.size(), 1u);
+  EXPECT_EQ(slow.obstacles[0].decision, ObstacleDecision::kOvercome);
   EXPECT_EQ(slow.report.ssv_contact_cycles, 0) << "min " << slow.report.ssv_min_clearance_m;
   expect_finite(slow);
 }
