@@ -186,6 +186,14 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     return op.decision == ObstacleDecision::kOvercome && op.swing[0] == SwingMode::kAround &&
            op.swing[1] == SwingMode::kAround && op.shift[0] > 0.0 && op.shift[1] < 0.0;
   };
+  // How far the footholds in front of, beside and behind a straddled box stand outward: the
+  // whole shift when it is passed in several steps, else at most straddle_widening.
+  const auto widening = [&](const ObstaclePlan& op) -> std::array<double, 2> {
+    if (!straddles(op)) return {0.0, 0.0};
+    if (op.passage_steps > 1) return op.shift;
+    return {std::min(op.shift[0], options.straddle_widening),
+            std::max(op.shift[1], -options.straddle_widening)};
+  };
   SstaPlan plan;
   // In-path obstacles, sorted along the walk, grouped where no foot fits between them.
   std::vector<Footprint> items;
@@ -329,14 +337,10 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
       // sole's lane (SstaOptions::lane_lean_height), where that exceeds the lean over the
       // obstacle's top (SstaOptions::lean_height).
       const bool straddled = straddles(op);
+      const std::array<double, 2> wider = widening(op);
       for (int f = 0; f < 2; ++f) {
         if (op.swing[f] == SwingMode::kOver) continue;
-        double y = foot_y[f];
-        if (straddled) {
-          y += op.passage_steps > 1 ? op.shift[f]
-                                    : std::clamp(op.shift[f], -options.straddle_widening,
-                                                 options.straddle_widening);
-        }
+        const double y = foot_y[f] + wider[f];
         const double lane_top = highest_over_lane(g.ssvs, y - 0.5 * fw, y + 0.5 * fw);
         leans.back()[0] = std::max(leans.back()[0], lean_margin(lane_top, true));
       }
@@ -344,6 +348,7 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
       const double lean_step = depth + fl + 2.0 * m + leans.back()[0] + leans.back()[1];
       const bool over = op.swing[0] == SwingMode::kOver || op.swing[1] == SwingMode::kOver;
       const double over_step = lean_step + over_landing(lean_step);
+      const double over_limit = options.over_height_limit(over_step);
       if (op.passage_steps > 1 || (straddled && in_steps && lean_step > limit)) {
         // Several steps past it (as for one too deep for the longest step): each foothold
         // beside it takes the whole shift.
@@ -355,11 +360,10 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
                     metres(lean_step) + " (a stance leg leaning over it), the longest " +
                     (straddled ? std::string("past a straddled obstacle ") : std::string()) +
                     "is " + metres(limit);
-      } else if (over && height > options.over_height_limit(over_step)) {
+      } else if (over && height > over_limit) {
         op.decision = ObstacleDecision::kTooLarge;
         op.reason = "too high (" + metres(height) + ", the highest to step over on a " +
-                    metres(over_step) + " step is " +
-                    metres(options.over_height_limit(over_step)) +
+                    metres(over_step) + " step is " + metres(over_limit) +
                     ") with a stance leg leaning over it";
       }
     }
@@ -380,13 +384,7 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
   // Straddled boxes (both feet around, on either side): the stance feet stand wider.
   std::vector<std::array<double, 2>> straddle(groups.size(), {0.0, 0.0});
   for (std::size_t i = 0; i < groups.size(); ++i) {
-    const ObstaclePlan& op = plan.obstacles[i];
-    if (!straddles(op)) continue;
-    // Passed in several steps: every foothold beside it takes the whole shift.
-    straddle[i] = op.passage_steps > 1
-                      ? std::array<double, 2>{op.shift[0], op.shift[1]}
-                      : std::array<double, 2>{std::min(op.shift[0], options.straddle_widening),
-                                              std::max(op.shift[1], -options.straddle_widening)};
+    straddle[i] = widening(plan.obstacles[i]);
   }
   // Footsteps. Feet side by side at x_path; the next swing foot alternates, right first.
   double x_path = start_x;
@@ -395,9 +393,10 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
   const auto staggered = [&] { return std::abs(feet[0].x - feet[1].x) > 1e-9; };
   // The foothold of foot f at x: shifted beside a step-beside obstacle it would stand on, or
   // whose top its leg, leaning over the sole while it stands, would reach (the lean over an
-  // obstacle's top, SstaOptions::lean_height, as in front of a box that is overcome). Measured on seed 664 of the 1000-scene suite: a stance
-  // sole 7 cm short of a 0.39 m high cylinder's model (top 0.43 m), not shifted, had its shank
-  // touch the cylinder 20 cm ahead of the sole's centre, 0.39 m up, as the body passed over it.
+  // obstacle's top, SstaOptions::lean_height, as in front of a box that is overcome). Measured
+  // on seed 664 of the 1000-scene suite: a stance sole 7 cm short of a 0.39 m high cylinder's
+  // model (top 0.43 m), not shifted, had its shank touch the cylinder 20 cm ahead of the sole's
+  // centre, 0.39 m up, as the body passed over it.
   auto foothold = [&](int f, double x) {
     FootPose p{x, foot_y[f], 0.0};
     for (std::size_t i = 0; i < groups.size(); ++i) {
