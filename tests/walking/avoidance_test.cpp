@@ -547,6 +547,17 @@ TEST(Ssta, AStanceLegInAStraddledObstaclesLaneStandsBackByItsLean) {
   longer.max_straddle_step = longer.max_overcome_step;
   const SstaPlan d = plan_ssta(0.0, 3.0, 0.3, std::span(&deeper, 1), limits(), longer);
   EXPECT_EQ(d.obstacles[0].decision, ObstacleDecision::kOvercome) << d.obstacles[0].reason;
+  // Where obstacles may be passed in several steps (the closed loop's max_straddle_height), a
+  // straddle too long for one step is passed in two, not refused: a column 0.10 m into the left
+  // path (shifts within max_beside_shift), its step 0.50 m.
+  const Obstacle narrower = column(0.10, 1.535);
+  SstaOptions in_steps = o;
+  in_steps.max_straddle_height = 0.40;
+  const SstaPlan e = plan_ssta(0.0, 3.0, 0.3, std::span(&narrower, 1), limits(), o);
+  const SstaPlan f = plan_ssta(0.0, 3.0, 0.3, std::span(&narrower, 1), limits(), in_steps);
+  EXPECT_EQ(e.obstacles[0].decision, ObstacleDecision::kTooLarge);
+  EXPECT_EQ(f.obstacles[0].decision, ObstacleDecision::kOvercome) << f.obstacles[0].reason;
+  EXPECT_EQ(f.obstacles[0].passage_steps, 2);
   SstaOptions bad = o;
   bad.max_straddle_step = bad.max_overcome_step + 0.01;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
