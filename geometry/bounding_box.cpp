@@ -1,6 +1,7 @@
 #include "geometry/bounding_box.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -18,7 +19,72 @@ double cross2(const Vector2d& o, const Vector2d& a, const Vector2d& b) {
 }
 
 // Andrew's monotone chain; returns the hull counter-clockwise without repeating the first point.
+// Wraps an angle into (-pi/4, pi/4]: a box is the same box turned by a quarter.
+double wrap_quarter(double a) {
+  constexpr double kQuarter = std::numbers::pi / 2.0;
+  a = std::fmod(a, kQuarter);
+  if (a <= -kQuarter / 2.0) a += kQuarter;
+  if (a > kQuarter / 2.0) a -= kQuarter;
+  return a;
+}
+
+void require_nonempty(const char* what, std::span<const Ssv> ssvs) {
+  if (ssvs.empty()) {
+    throw std::invalid_argument(std::string(what) + ": expected at least one SSV, got 0");
+  }
+}
+
+}  // namespace
+
+// Andrew's monotone chain. Points strictly inside the octagon of the extreme points along x,
+// y and the two diagonals are no hull vertices and are dropped first (Akl and Toussaint 1978),
+// which leaves a cloud's sort a small fraction of its points.
 std::vector<Vector2d> convex_hull_2d(std::vector<Vector2d> p) {
+  if (p.size() > 64) {
+    // Extremes along x, y, x + y and x - y (both ways), in counter-clockwise order of their
+    // directions: +x, +x+y, +y, -x+y, -x, -x-y, -y, +x-y.
+    std::array<std::size_t, 8> ext{};
+    std::array<double, 8> best;
+    best.fill(-std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double x = p[i].x(), y = p[i].y();
+      const double v[8] = {x, x + y, y, y - x, -x, -x - y, -y, x - y};
+      for (int k = 0; k < 8; ++k) {
+        if (v[k] > best[k]) {
+          best[k] = v[k];
+          ext[k] = i;
+        }
+      }
+    }
+    // The octagon's distinct corners (an extreme point may serve several directions) and its
+    // edges as inner normals: a point is dropped if it lies inside every edge by more than
+    // rounding.
+    std::array<Vector2d, 8> corner;
+    std::size_t m = 0;
+    for (int k = 0; k < 8; ++k) {
+      const Vector2d& c = p[ext[static_cast<std::size_t>(k)]];
+      if (m == 0 || c != corner[m - 1]) corner[m++] = c;
+    }
+    while (m > 1 && corner[m - 1] == corner[0]) --m;
+    if (m >= 3) {
+      std::array<Vector2d, 8> normal;
+      std::array<double, 8> offset;
+      double scale = 0.0;
+      for (std::size_t k = 0; k < m; ++k) scale = std::max(scale, corner[k].cwiseAbs().maxCoeff());
+      const double tol = 1e-12 * (1.0 + scale * scale);
+      for (std::size_t k = 0; k < m; ++k) {
+        const Vector2d e = corner[(k + 1) % m] - corner[k];
+        normal[k] = Vector2d(-e.y(), e.x());  // left of the edge: inside
+        offset[k] = normal[k].dot(corner[k]) + tol;
+      }
+      std::erase_if(p, [&](const Vector2d& q) {
+        for (std::size_t k = 0; k < m; ++k) {
+          if (!(normal[k].x() * q.x() + normal[k].y() * q.y() > offset[k])) return false;
+        }
+        return true;
+      });
+    }
+  }
   std::sort(p.begin(), p.end(), [](const Vector2d& a, const Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
@@ -37,23 +103,6 @@ std::vector<Vector2d> convex_hull_2d(std::vector<Vector2d> p) {
   hull.resize(k - 1);
   return hull;
 }
-
-// Wraps an angle into (-pi/4, pi/4]: a box is the same box turned by a quarter.
-double wrap_quarter(double a) {
-  constexpr double kQuarter = std::numbers::pi / 2.0;
-  a = std::fmod(a, kQuarter);
-  if (a <= -kQuarter / 2.0) a += kQuarter;
-  if (a > kQuarter / 2.0) a -= kQuarter;
-  return a;
-}
-
-void require_nonempty(const char* what, std::span<const Ssv> ssvs) {
-  if (ssvs.empty()) {
-    throw std::invalid_argument(std::string(what) + ": expected at least one SSV, got 0");
-  }
-}
-
-}  // namespace
 
 Eigen::Isometry3d GravityAlignedBox::pose() const {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

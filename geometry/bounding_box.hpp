@@ -4,6 +4,7 @@
 /// Bounding boxes of SSV sets: what step planning reads an obstacle's size from.
 
 #include <span>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -33,6 +34,11 @@ struct GravityAlignedBox {
   /// True if p_W lies inside the box, grown by `margin` [m].
   bool contains(const Eigen::Vector3d& p_W, double margin = 0.0) const;
 };
+
+/// The convex hull of planar points, counter-clockwise from the lowest-x (then lowest-y) point,
+/// without collinear points (Andrew's monotone chain, the interior of the extreme points'
+/// octagon dropped first). Fewer than three distinct points: those points.
+std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> points);
 
 /// The smallest axis-aligned box enclosing every SSV (exact: each vertex grown by its radius).
 /// Throws std::invalid_argument on an empty set.

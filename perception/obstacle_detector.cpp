@@ -16,6 +16,7 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/segmentation/sac_segmentation.h>
 #include <opencv2/imgproc.hpp>
 
@@ -67,6 +68,7 @@ void DetectorOptions::validate() const {
   check("floor_iterations", floor_iterations, 1, 1e6);
   check("floor_max_tilt_deg", floor_max_tilt_deg, 0.0, 90.0);
   check("floor_min_inliers", floor_min_inliers, 3, 1e9);
+  check("floor_score_points", floor_score_points, 3, 1e9);
   check("min_height", min_height, 0.0, 10.0);
   check("cluster_tolerance", cluster_tolerance, 1e-4, 10.0);
   check("min_points", min_points, 1, 1e9);
@@ -371,8 +373,11 @@ struct ObstacleDetector::Impl {
     }
   }
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};
+  pcl::PointCloud<pcl::PointXYZ>::Ptr scored{new pcl::PointCloud<pcl::PointXYZ>};
 
-  // RANSAC over every 2nd valid grid point; a known pose constrains the normal near +z.
+  // RANSAC over every 2nd valid grid point, run on at most floor_score_points of them (every
+  // k-th) and refined by least squares on their inliers; a known pose constrains the normal
+  // near +z. The inliers are counted among all the sampled points.
   FloorPlane find_floor(bool constrain_to_z, const Vector3d& camera) {
     sample->clear();
     for (std::size_t i = 0; i < points.size(); i += 2) {
@@ -383,8 +388,12 @@ struct ObstacleDetector::Impl {
     }
     FloorPlane floor;
     if (static_cast<int>(sample->size()) < options.floor_min_inliers) return floor;
+    const std::size_t every =
+        (sample->size() + options.floor_score_points - 1) / options.floor_score_points;
+    scored->clear();
+    for (std::size_t i = 0; i < sample->size(); i += every) scored->push_back((*sample)[i]);
     pcl::SACSegmentation<pcl::PointXYZ> seg;
-    seg.setOptimizeCoefficients(true);
+    seg.setOptimizeCoefficients(true);  // least squares on the scored points' inliers
     seg.setMethodType(pcl::SAC_RANSAC);
     seg.setDistanceThreshold(options.floor_threshold);
     seg.setMaxIterations(options.floor_iterations);
@@ -395,16 +404,18 @@ struct ObstacleDetector::Impl {
     } else {
       seg.setModelType(pcl::SACMODEL_PLANE);
     }
-    seg.setInputCloud(sample);
-    pcl::PointIndices inliers;
-    pcl::ModelCoefficients coefficients;
-    seg.segment(inliers, coefficients);
-    if (coefficients.values.size() != 4 ||
-        static_cast<int>(inliers.indices.size()) < options.floor_min_inliers) {
-      return floor;
-    }
-    Vector3d n(coefficients.values[0], coefficients.values[1], coefficients.values[2]);
-    double d = coefficients.values[3];
+    seg.setInputCloud(scored);
+    pcl::PointIndices scored_inliers;
+    pcl::ModelCoefficients plane_coefficients;
+    seg.segment(scored_inliers, plane_coefficients);
+    if (plane_coefficients.values.size() != 4 || scored_inliers.indices.size() < 3) return floor;
+    const Eigen::Vector4f plane = Eigen::Map<const Eigen::Vector4f>(plane_coefficients.values.data());
+    // The floor's inliers are counted among all the sampled points.
+    pcl::SampleConsensusModelPlane<pcl::PointXYZ> model(sample);
+    const int count = static_cast<int>(model.countWithinDistance(plane, options.floor_threshold));
+    if (count < options.floor_min_inliers) return floor;
+    Vector3d n(plane[0], plane[1], plane[2]);
+    double d = plane[3];
     const double len = n.norm();
     if (!(len > 0.0) || !std::isfinite(d)) return floor;
     n /= len;
@@ -415,7 +426,7 @@ struct ObstacleDetector::Impl {
     }
     floor.normal = n;
     floor.offset = d;
-    floor.inliers = static_cast<int>(inliers.indices.size());
+    floor.inliers = count;
     floor.found = true;
     return floor;
   }

@@ -81,6 +81,11 @@ struct DetectorOptions {
   double max_range = 6.0;         ///< [m] farther points are ignored
   double floor_threshold = 0.02;  ///< [m] RANSAC inlier distance
   int floor_iterations = 200;
+  /// RANSAC runs on at most this many of the sampled points (every k-th) and refines the plane
+  /// on their inliers (least squares); floor_min_inliers counts among all of them. The floor
+  /// usually holds a third of a frame or more, so a few thousand points tell the planes apart
+  /// as well as all of them, in a fraction of the time.
+  int floor_score_points = 10000;
   double floor_max_tilt_deg = 15.0;  ///< with a known pose: floor normal within this of +z
   int floor_min_inliers = 300;
   double min_height = 0.02;         ///< [m] points lower above the floor are floor (carpet, noise)

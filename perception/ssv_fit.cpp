@@ -9,9 +9,10 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Min_sphere_of_spheres_d.h>
 #include <CGAL/Min_sphere_of_spheres_d_traits_3.h>
-#include <CGAL/convex_hull_2.h>
 #include <CGAL/linear_least_squares_fitting_3.h>
 #include <Eigen/Eigenvalues>
+
+#include "geometry/bounding_box.hpp"
 
 namespace hurdle::perception {
 namespace {
@@ -29,20 +30,46 @@ std::vector<K::Point_3> to_cgal(std::span<const Vector3d> points) {
 
 SsvCandidate single(const char* kind, const geometry::Ssv& s) { return {kind, {s}, ssv_volume(s)}; }
 
+// The minimal enclosing sphere of `points` (CGAL Min_sphere_of_spheres_d), solved on a subset:
+// every k-th point first, then again with every point the last sphere left outside added,
+// until none is outside. The sphere of a subset that encloses every point is the minimal one of
+// all of them (the subset's is no larger than the whole set's, and it encloses the whole set),
+// so the result is exact; a cloud of thousands of points takes a few passes over them instead
+// of the solver's work on all.
 SsvCandidate fit_point(std::span<const Vector3d> points, double margin) {
   using Traits = CGAL::Min_sphere_of_spheres_d_traits_3<K, double>;
   using Sphere = Traits::Sphere;
+  constexpr std::size_t kFirst = 128;
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / kFirst);
   std::vector<Sphere> spheres;
-  spheres.reserve(points.size());
-  for (const auto& p : points) spheres.emplace_back(K::Point_3(p.x(), p.y(), p.z()), 0.0);
-  CGAL::Min_sphere_of_spheres_d<Traits> ms(spheres.begin(), spheres.end());
-  Vector3d c;
-  auto it = ms.center_cartesian_begin();
-  for (int i = 0; i < 3; ++i, ++it) c[i] = *it;
-  // The solver's radius is exact up to rounding; take the largest distance to be sure.
+  spheres.reserve(points.size() / stride + 64);
+  std::vector<char> used(points.size(), 0);
+  for (std::size_t i = 0; i < points.size(); i += stride) {
+    spheres.emplace_back(K::Point_3(points[i].x(), points[i].y(), points[i].z()), 0.0);
+    used[i] = 1;
+  }
+  Vector3d c = Vector3d::Zero();
   double r = 0.0;
-  for (const auto& p : points) r = std::max(r, (p - c).norm());
-  return single("point", geometry::Ssv::point(c, r + margin));
+  for (;;) {
+    CGAL::Min_sphere_of_spheres_d<Traits> ms(spheres.begin(), spheres.end());
+    auto it = ms.center_cartesian_begin();
+    for (int i = 0; i < 3; ++i, ++it) c[i] = *it;
+    r = ms.radius();
+    // Outside by more than rounding: added. Within it, the largest distance below covers it.
+    const double reach2 = std::pow(r + 1e-9 * (1.0 + r), 2);
+    std::size_t added = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (used[i] || (points[i] - c).squaredNorm() <= reach2) continue;
+      spheres.emplace_back(K::Point_3(points[i].x(), points[i].y(), points[i].z()), 0.0);
+      used[i] = 1;
+      ++added;
+    }
+    if (added == 0) break;
+  }
+  // The solver's radius is exact up to rounding; take the largest distance to be sure.
+  double r2 = 0.0;
+  for (const auto& p : points) r2 = std::max(r2, (p - c).squaredNorm());
+  return single("point", geometry::Ssv::point(c, std::sqrt(r2) + margin));
 }
 
 SsvCandidate fit_line(std::span<const Vector3d> points, const std::vector<K::Point_3>& cgal,
@@ -54,11 +81,12 @@ SsvCandidate fit_line(std::span<const Vector3d> points, const std::vector<K::Poi
   Vector3d origin(o.x(), o.y(), o.z()), axis(dv.x(), dv.y(), dv.z());
   if (!(axis.norm() > 0.0) || !axis.allFinite()) axis = Vector3d::UnitZ();
   axis.normalize();
-  double r = 0.0;
+  double r2 = 0.0;
   for (const auto& p : points) {
     const Vector3d d = p - origin;
-    r = std::max(r, (d - axis * axis.dot(d)).norm());
+    r2 = std::max(r2, (d - axis * axis.dot(d)).squaredNorm());
   }
+  double r = std::sqrt(r2);
   // Ends pulled in: a point at axial t and distance rho stays `margin` inside while the end is
   // within sqrt(r_core^2 - rho^2) of t, r_core the largest distance from the axis.
   const double r_core = r;
@@ -122,21 +150,30 @@ bool enclosing_triangle(const std::vector<Vector2d>& hull, Vector2d tri[3]) {
   if (hull.size() < 3) return false;
   const std::vector<Line2> lines = supporting_lines(hull);
   const std::size_t n = lines.size();
+  // Every pair's intersection once (the search meets each pair in many triples).
+  std::vector<Vector2d> cross(n * n);
+  std::vector<char> meets(n * n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) {
+      if (i != j) meets[i * n + j] = intersect(lines[i].p, lines[i].u, lines[j].p, lines[j].u,
+                                               &cross[i * n + j]);
+    }
+  }
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
     const Line2& li = lines[i];
     for (std::size_t j = i + 1; j < n; ++j) {
       const Line2& lj = lines[j];
       if (!(cross2(li.u, lj.u) > 0.0)) break;  // half a turn or more after i
-      Vector2d a;
-      if (!intersect(li.p, li.u, lj.p, lj.u, &a)) continue;
+      if (!meets[i * n + j]) continue;
+      const Vector2d& a = cross[i * n + j];
       for (std::size_t k = j + 1; k < n; ++k) {
         const Line2& lk = lines[k];
         if (!(cross2(lj.u, lk.u) > 0.0)) break;     // half a turn or more after j
         if (!(cross2(lk.u, li.u) > 0.0)) continue;  // not yet half a turn after i
-        Vector2d b, c;
-        if (!intersect(lj.p, lj.u, lk.p, lk.u, &b) || !intersect(lk.p, lk.u, li.p, li.u, &c))
-          continue;
+        if (!meets[j * n + k] || !meets[k * n + i]) continue;
+        const Vector2d& b = cross[j * n + k];
+        const Vector2d& c = cross[k * n + i];
         const double area = 0.5 * cross2(b - a, c - a);
         if (!(area > 0.0) || area >= best) continue;
         // Bounded with the hull inside: every vertex on the inner side of the opposite line.
@@ -167,17 +204,14 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
   const Vector3d origin(po.x(), po.y(), po.z());
   const Vector3d u = n.unitOrthogonal(), v = n.cross(u);
   double r = 0.0;
-  std::vector<K::Point_2> flat;
+  std::vector<Vector2d> flat;
   flat.reserve(points.size());
   for (const auto& p : points) {
     const Vector3d d = p - origin;
     r = std::max(r, std::abs(n.dot(d)));
     flat.emplace_back(u.dot(d), v.dot(d));
   }
-  std::vector<K::Point_2> hull_cgal;
-  CGAL::convex_hull_2(flat.begin(), flat.end(), std::back_inserter(hull_cgal));
-  std::vector<Vector2d> hull;
-  for (const auto& h : hull_cgal) hull.emplace_back(h.x(), h.y());
+  const std::vector<Vector2d> hull = geometry::convex_hull_2d(std::move(flat));
   Vector2d tri[3];
   if (!enclosing_triangle(hull, tri)) {
     if (hull.size() >= 3) {
@@ -217,11 +251,10 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
 SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vector3d& up_in) {
   const Vector3d up = up_in.normalized();
   const Vector3d a = up.unitOrthogonal(), b = up.cross(a);
-  std::vector<K::Point_2> flat;
+  std::vector<Vector2d> flat;
   flat.reserve(points.size());
   for (const auto& p : points) flat.emplace_back(a.dot(p), b.dot(p));
-  std::vector<K::Point_2> hull;
-  CGAL::convex_hull_2(flat.begin(), flat.end(), std::back_inserter(hull));
+  const std::vector<Vector2d> hull = geometry::convex_hull_2d(std::move(flat));
   // The footprint's least-area rectangle has a side along an edge of its hull.
   Vector2d dir(1.0, 0.0);
   double best_area = std::numeric_limits<double>::infinity();
@@ -427,7 +460,7 @@ double ssv_volume(const geometry::Ssv& s) {
 }
 
 SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, double overlap,
-                const Vector3d& up) {
+                const Vector3d& up, bool prune_sets) {
   if (max_ssvs < 1 || max_ssvs > 3) {
     throw std::invalid_argument("fit_ssvs: max_ssvs must be 1, 2 or 3, got " +
                                 std::to_string(max_ssvs));
@@ -450,62 +483,74 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
   }
   SsvFit fit;
   if (points.empty()) return fit;
-  fit.candidates.push_back(fit_point(points, margin));
+  // Least volume, an extra SSV having to earn its place: a candidate with more SSVs wins only
+  // below kSetGain times the volume of the best with fewer (each SSV adds pairs to every
+  // collision check, and a split that saves a few percent only follows the noise).
+  constexpr double kSetGain = 0.8;
+  auto beats = [&](std::size_t ssvs, double volume) {
+    if (fit.chosen < 0) return true;
+    const SsvCandidate& best = fit.candidates[static_cast<std::size_t>(fit.chosen)];
+    const double factor = ssvs > best.ssvs.size() ? kSetGain : 1.0;
+    return volume < factor * best.volume;
+  };
+  auto offer = [&](SsvCandidate c) {
+    const bool wins = beats(c.ssvs.size(), c.volume);
+    fit.candidates.push_back(std::move(c));
+    if (wins) fit.chosen = static_cast<int>(fit.candidates.size() - 1);
+  };
+  offer(fit_point(points, margin));
   if (points.size() >= 2) {
     const auto cgal = to_cgal(points);
-    fit.candidates.push_back(fit_line(points, cgal, margin));
-    if (points.size() >= 3) fit.candidates.push_back(fit_triangle(points, cgal, margin));
-    if (points.size() >= 3 && max_ssvs >= 2 && up.norm() > 0.0)
-      fit.candidates.push_back(fit_slab(points, margin, up));
+    offer(fit_line(points, cgal, margin));
+    if (points.size() >= 3) offer(fit_triangle(points, cgal, margin));
+    if (points.size() >= 3 && max_ssvs >= 2 && up.norm() > 0.0) offer(fit_slab(points, margin, up));
   }
   // Sets: the best split in two, then the better of splitting either part again. The cuts are
   // chosen on at most kSearchPoints of the points (every k-th), and the parts of all points at
-  // those cuts are fitted, so every point is enclosed.
+  // those cuts are fitted, so every point is enclosed. A set whose fit on the search points
+  // already loses by kPruneSlack is not fitted on all of them: more points to enclose make the
+  // SSVs no smaller (exactly so for the search's spheres, about so for the least-squares cores).
   constexpr std::size_t kSearchPoints = 256;
+  // The search's estimate runs low by up to 10 % on the 400 random sets of the fit test
+  // (a split of fewer points turns its cores): a set is skipped only when it loses by more.
+  constexpr double kPruneSlack = 1.25;
   const std::size_t stride = (points.size() + kSearchPoints - 1) / kSearchPoints;
   const std::vector<Vector3d> sample = stride > 1 ? every(points, stride) : std::vector<Vector3d>();
   const std::span<const Vector3d> search = stride > 1 ? std::span<const Vector3d>(sample) : points;
   Split two;
   if (max_ssvs >= 2 && best_split(search, margin, overlap, &two)) {
+    const std::size_t two_ssvs = two.fit[0].ssvs.size() + two.fit[1].ssvs.size();
     std::vector<Vector3d> part[2];
     SsvCandidate fit2[2];
     split_at(points, two.cut, overlap, part);
-    if (!part[0].empty() && !part[1].empty()) {
+    bool have_two = false;
+    if (!part[0].empty() && !part[1].empty() && (!prune_sets || beats(two_ssvs, two.volume / kPruneSlack))) {
       for (int i = 0; i < 2; ++i) fit2[i] = best_single(part[i], margin);
-      fit.candidates.push_back(set_of("2 SSVs", {&fit2[0], &fit2[1]}));
-      // Three: split the part whose further split saves more (judged on the search points).
-      int which = -1;
-      Split sub, best_sub;
-      for (int i = 0; max_ssvs >= 3 && i < 2; ++i) {
-        sub = Split();
-        if (!best_split(two.part[i], margin, overlap, &sub)) continue;
-        if (which < 0 ||
-            two.fit[1 - i].volume + sub.volume < two.fit[1 - which].volume + best_sub.volume) {
-          which = i;
-          std::swap(best_sub, sub);
-        }
-      }
-      if (which >= 0) {
-        std::vector<Vector3d> sub_part[2];
-        split_at(part[which], best_sub.cut, overlap, sub_part);
-        if (!sub_part[0].empty() && !sub_part[1].empty()) {
-          const SsvCandidate a = best_single(sub_part[0], margin);
-          const SsvCandidate b = best_single(sub_part[1], margin);
-          fit.candidates.push_back(set_of("3 SSVs", {&fit2[1 - which], &a, &b}));
-        }
+      offer(set_of("2 SSVs", {&fit2[0], &fit2[1]}));
+      have_two = true;
+    }
+    // Three: split the part whose further split saves more (judged on the search points).
+    int which = -1;
+    Split sub, best_sub;
+    for (int i = 0; max_ssvs >= 3 && !part[0].empty() && !part[1].empty() && i < 2; ++i) {
+      sub = Split();
+      if (!best_split(two.part[i], margin, overlap, &sub)) continue;
+      if (which < 0 ||
+          two.fit[1 - i].volume + sub.volume < two.fit[1 - which].volume + best_sub.volume) {
+        which = i;
+        std::swap(best_sub, sub);
       }
     }
-  }
-  // Least volume, an extra SSV having to earn its place: a candidate with more SSVs wins only
-  // below kSetGain times the volume of the best with fewer (each SSV adds pairs to every
-  // collision check, and a split that saves a few percent only follows the noise).
-  constexpr double kSetGain = 0.8;
-  fit.chosen = 0;
-  for (std::size_t i = 1; i < fit.candidates.size(); ++i) {
-    const SsvCandidate& c = fit.candidates[i];
-    const SsvCandidate& best = fit.candidates[static_cast<std::size_t>(fit.chosen)];
-    const double factor = c.ssvs.size() > best.ssvs.size() ? kSetGain : 1.0;
-    if (c.volume < factor * best.volume) fit.chosen = static_cast<int>(i);
+    if (which >= 0 && (!prune_sets || beats(3, (two.fit[1 - which].volume + best_sub.volume) / kPruneSlack))) {
+      if (!have_two) fit2[1 - which] = best_single(part[1 - which], margin);
+      std::vector<Vector3d> sub_part[2];
+      split_at(part[which], best_sub.cut, overlap, sub_part);
+      if (!sub_part[0].empty() && !sub_part[1].empty()) {
+        const SsvCandidate a = best_single(sub_part[0], margin);
+        const SsvCandidate b = best_single(sub_part[1], margin);
+        offer(set_of("3 SSVs", {&fit2[1 - which], &a, &b}));
+      }
+    }
   }
   return fit;
 }

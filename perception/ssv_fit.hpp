@@ -21,7 +21,7 @@ struct SsvCandidate {
   double volume = 0.0;
 };
 
-/// The fit of a point set: every candidate and the chosen one (least volume).
+/// The fit of a point set: every candidate fitted and the chosen one (least volume).
 struct SsvFit {
   std::vector<SsvCandidate> candidates;
   int chosen = -1;  ///< index into candidates; -1 for an empty point set
@@ -34,7 +34,8 @@ struct SsvFit {
 ///   largest distance from it, ends pulled in as far as every point stays covered;
 /// - triangle-SSV: the least-squares plane, radius the largest distance from it, and a triangle
 ///   enclosing the points' projection (the least-area triangle bounded by three supporting lines
-///   of its CGAL convex hull: its edges, or tangents in 48 directions for larger hulls).
+///   of its convex hull, geometry::convex_hull_2d: its edges, or tangents in 48 directions for
+///   larger hulls).
 /// - sets of two or three SSVs (up to `max_ssvs`): the points split in two along their principal
 ///   axis (at a third, half or two thirds of them, the least-volume split), each part fitted with
 ///   its best single SSV; for three, the better of splitting either part again the same way.
@@ -56,8 +57,13 @@ struct SsvFit {
 /// Any point set works:
 /// one point, collinear or coplanar points give degenerate but valid cores. Throws
 /// std::invalid_argument on non-finite points, margin or overlap, or max_ssvs outside 1-3.
+/// With `prune_sets` a set is fitted on all points only if its fit on the cut search's points
+/// comes within 1.25 times of winning (more points make the SSVs no smaller, so a set that loses
+/// there by that much loses on all of them); false fits every set, to check that the choice is
+/// the same.
 SsvFit fit_ssvs(std::span<const Eigen::Vector3d> points, double margin, int max_ssvs = 3,
-                double overlap = 0.0, const Eigen::Vector3d& up = Eigen::Vector3d::Zero());
+                double overlap = 0.0, const Eigen::Vector3d& up = Eigen::Vector3d::Zero(),
+                bool prune_sets = true);
 
 /// Volume of one SSV [m^3] (Steiner: 2 A r + (pi/2) P r^2 + 4/3 pi r^3 for a flat core of area A
 /// and perimeter P; a segment's perimeter counts twice its length).

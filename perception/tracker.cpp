@@ -171,6 +171,7 @@ void TrackerOptions::validate() const {
   fit.validate();
   check("max_points", max_points, 10, 1e7);
   check("carve_margin", carve_margin, 0.0, 10.0);
+  check("carve_views", carve_views, 0, 1000);
   check("fusion_cell", fusion_cell, 1e-3, 1.0);
   check("fusion_min_views", fusion_min_views, 1, 1000);
   check("fusion_min_view_fraction", fusion_min_view_fraction, 0.0, 1.0);
@@ -281,12 +282,28 @@ std::vector<TrackedObstacle> ObstacleTracker::environment() const {
   return out;
 }
 
+void ObstacleTracker::carve_by_recent_views(std::vector<Vector3d>& unseen, double since) const {
+  for (const auto& [t, seen] : recent_views_) {
+    if (unseen.empty()) return;
+    if (t + 1e-9 < since) continue;
+    carve(unseen, *seen, options_);
+  }
+}
+
 EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
   EnvironmentUpdate up;
   up.timestamp = frame.timestamp;
   const double dt = started_ ? std::max(0.0, frame.timestamp - last_time_) : 0.0;
+  // Time running backwards starts a new sequence: its views say nothing of this one's space.
+  if (started_ && frame.timestamp < last_time_ - 1e-9) recent_views_.clear();
   started_ = true;
   last_time_ = frame.timestamp;
+  if (options_.carve_views > 0 && !frame.seen.empty()) {
+    recent_views_.emplace_back(frame.timestamp, std::make_shared<const SeenDepth>(frame.seen));
+    while (static_cast<int>(recent_views_.size()) > options_.carve_views) {
+      recent_views_.pop_front();
+    }
+  }
 
   // Greedy association: nearest (predicted track centre, detection centre) pairs first.
   struct Pair {
@@ -339,11 +356,13 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
         merge_cells(t.cloud, det.cloud, options_.max_points);
       }
       t.strip = det.strip;
+      std::vector<Vector3d> fresh = det.unseen;
+      carve_by_recent_views(fresh, t.first_seen);
       if (options_.carve_unseen) {
         carve(t.unseen, frame.seen, options_);
-        merge_cells(t.unseen, det.unseen, options_.max_points);
+        merge_cells(t.unseen, fresh, options_.max_points);
       } else {
-        t.unseen = det.unseen;
+        t.unseen = std::move(fresh);
       }
       // The union of cells keeps every view's noise: the margin of the farthest. The fused
       // surface is the weighted mean of the views, no noisier than the newest (nearest) view
@@ -381,6 +400,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     if (options_.fuse && !det.cloud.empty()) fuse_view(t, det.cloud, frame.X_WC.translation());
     t.hits = 1;
     t.last_seen = frame.timestamp;
+    t.first_seen = frame.timestamp;
     t.history.push_back(sighting(frame.timestamp, det));
     if (options_.confirm_after <= 1) {
       t.confirmed = true;

@@ -5,6 +5,8 @@
 /// geometry module's CollisionEnvironment takes directly.
 
 #include <cstdint>
+#include <deque>
+#include <memory>
 #include <unordered_map>
 #include <vector>
 
@@ -30,6 +32,7 @@ struct TrackedObstacle {
   int misses = 0;          ///< consecutive frames it was not seen while visible
   bool confirmed = false;  ///< sent on (hits >= confirm_after)
   double last_seen = 0.0;  ///< [s]
+  double first_seen = 0.0;  ///< [s] the frame that started the track
   /// [m/s] horizontal, from the last 15 detections: per W axis, the mean least-squares slope of
   /// the views' near and far extremes (2nd and 98th percentiles of the points), where the two
   /// agree (the extent changes by at most half that speed) and it exceeds three standard errors;
@@ -50,7 +53,9 @@ struct TrackedObstacle {
   std::vector<Eigen::Vector3d> strip;  ///< the newest view's strip at the foot, for refits
   /// What the views could not see (DetectedObstacle::unseen): in the SSVs, not in the box. For a
   /// static track with TrackerOptions::carve_unseen the views' unseen points in 1 cm cells, less
-  /// those a later view saw past (FrameObstacles::seen); else the newest view's.
+  /// those a later view saw past (FrameObstacles::seen); else the newest view's. Either way a
+  /// static track's new unseen points are also carved by the recent views since its first
+  /// sighting (TrackerOptions::carve_views).
   std::vector<Eigen::Vector3d> unseen;
 };
 
@@ -91,6 +96,12 @@ struct TrackerOptions {
   /// [m] a view sees past a point if it measured beyond it by more than this (and three sigma
   /// of the depth noise there; SeenDepth::sees_past)
   double carve_margin = 0.02;
+  /// A static track's newest unseen points are kept only where none of the last carve_views
+  /// frames since the track's first sighting saw past them (what one view's dropouts may hide,
+  /// another view from elsewhere may have measured as empty: the unknown space is the
+  /// intersection of the views'). Frames without a pose (empty FrameObstacles::seen) do not
+  /// count. 0: the newest view's unseen points as they come.
+  int carve_views = 30;
   /// Fuse the views of static tracks in a truncated signed distance grid (Curless and Levoy
   /// 1996, "A volumetric method for building complex models from range images"; KinectFusion's
   /// projective form): every view's points update the cells along their rays within the
@@ -135,7 +146,12 @@ class ObstacleTracker {
   void fuse_view(TrackedObstacle& t, const std::vector<Eigen::Vector3d>& points_W,
                  const Eigen::Vector3d& camera_W);
 
+  /// Drops the points that a recent view since `since` [s] saw past (carve_views).
+  void carve_by_recent_views(std::vector<Eigen::Vector3d>& unseen, double since) const;
+
   TrackerOptions options_;
+  /// The last carve_views frames' depths, with their timestamps.
+  std::deque<std::pair<double, std::shared_ptr<const SeenDepth>>> recent_views_;
   std::vector<TrackedObstacle> tracks_;
   std::unordered_map<geometry::ObstacleId, FusionGrid> grids_;
   geometry::ObstacleId next_id_ = 1;

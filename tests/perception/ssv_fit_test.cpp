@@ -44,8 +44,17 @@ TEST(SsvFit, EveryCandidateEnclosesEveryPointAndTheLeastVolumeWins) {
             .toRotationMatrix();
     for (auto& p : pts) p = R * p + Vector3d(3, 1, 0.5);
     const double margin = 0.005;
-    const SsvFit fit = fit_ssvs(pts, margin);
+    const SsvFit fit = fit_ssvs(pts, margin, 3, 0.0, Vector3d::Zero(), false);
     ASSERT_EQ(fit.candidates.size(), 5u);  // point, line, triangle, 2 SSVs, 3 SSVs
+    // Sets fitted only where their fit on the cut search's points would win: the same choice.
+    const SsvFit pruned = fit_ssvs(pts, margin);
+    EXPECT_GE(pruned.candidates.size(), 3u);
+    EXPECT_STREQ(pruned.best().kind, fit.best().kind) << "case " << k;
+    EXPECT_DOUBLE_EQ(pruned.best().volume, fit.best().volume) << "case " << k;
+    const SsvFit slabs = fit_ssvs(pts, margin, 3, 0.0, Vector3d::UnitZ(), false);
+    const SsvFit slabs_pruned = fit_ssvs(pts, margin, 3, 0.0, Vector3d::UnitZ());
+    EXPECT_STREQ(slabs_pruned.best().kind, slabs.best().kind) << "case " << k;
+    EXPECT_DOUBLE_EQ(slabs_pruned.best().volume, slabs.best().volume) << "case " << k;
     for (const auto& c : fit.candidates) {
       for (const auto& p : pts) ASSERT_TRUE(encloses(c, p)) << c.kind << " case " << k;
       EXPECT_GT(c.volume, 0.0);

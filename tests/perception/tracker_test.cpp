@@ -580,5 +580,58 @@ TEST(ObstacleTracker, UnseenPointsStayInTheSsvsNotTheBoxUntilAViewSeesPastThem) 
   EXPECT_TRUE(plain.environment()[0].unseen.empty());
 }
 
+// A static track's newest unseen points are carved by the recent views since it was first
+// seen (TrackerOptions::carve_views): what one view could not see, an earlier one may have seen
+// past. A view from before the track began does not count, nor with carve_views 0.
+TEST(ObstacleTracker, NewUnseenPointsAreCarvedByTheRecentViewsSinceTheTrackBegan) {
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto detection = [&] {
+    DetectedObstacle ob;
+    for (int i = 0; i < 400; ++i)
+      ob.cloud.emplace_back(2.0 + 0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng));
+    for (int i = 0; i <= 10; ++i) ob.unseen.emplace_back(2.2 + 0.03 * i, 0.1, 0.1);
+    ob.points = static_cast<int>(ob.cloud.size());
+    std::vector<geometry::Ssv> pts;
+    for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
+    ob.box = geometry::gravity_aligned_box(pts);
+    ob.ssvs = {geometry::Ssv::point({2.1, 0.1, 0.1}, 0.5)};
+    return ob;
+  };
+  // Frames 0 and 0.1 have no pose (no depths to carve with); 0.2 measured 2.3 m along the
+  // unseen points' line; 0.3 has no pose again but its unseen points are carved by 0.2's.
+  auto run = [&](const TrackerOptions& options, bool seen_before_track) {
+    ObstacleTracker tracker(options);
+    FrameObstacles f;
+    if (seen_before_track) {
+      f.timestamp = -0.1;
+      f.seen = seen_everywhere(2.3f);
+      tracker.update(f);
+      f.seen = SeenDepth{};
+    }
+    std::vector<std::size_t> unseen;
+    for (int k = 0; k < 4; ++k) {
+      f.timestamp = 0.1 * k;
+      f.seen = k == 2 && !seen_before_track ? seen_everywhere(2.3f) : SeenDepth{};
+      f.obstacles = {detection()};
+      tracker.update(f);
+      unseen.push_back(tracker.tracks().at(0).unseen.size());
+    }
+    return unseen;
+  };
+  const TrackerOptions defaults;
+  // 2.20, 2.23 and 2.26 lie nearer than 2.3 m less the margin (2.26 cm): carved by 0.2's view
+  // in its own frame and in the next, which cannot see past them itself.
+  EXPECT_EQ(run(defaults, false), (std::vector<std::size_t>{11, 11, 8, 8}));
+  TrackerOptions no_history;
+  no_history.carve_views = 0;
+  EXPECT_EQ(run(no_history, false), (std::vector<std::size_t>{11, 11, 11, 11}));
+  EXPECT_EQ(run(defaults, true), (std::vector<std::size_t>{11, 11, 11, 11}))
+      << "a view from before the track began says nothing of it";
+  TrackerOptions bad;
+  bad.carve_views = -1;
+  EXPECT_THROW(ObstacleTracker{bad}, std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace hurdle::perception

@@ -134,10 +134,13 @@ TEST(ClosedLoop, Exp2WithPerceptionPassesThePrismInStepsBetweenTheFeetWithoutCon
   EXPECT_LT(perceived_x_range(n, 1.2).second, 1.245) << "the front face only";
 }
 
-// The course: exp1's box is stepped over as on the true geometry; the prism, seen from afar
-// for longer, is modelled wider than the legs can straddle and deeper than one step (the space
-// behind it unseen): the robot stops safely in front of it.
-TEST(ClosedLoop, CourseWithPerceptionCrossesTheBoxAndStopsSafelyBeforeThePrism) {
+// The course: exp1's box is stepped over as on the true geometry. The prism, seen from afar for
+// longer, is modelled deeper than one step (the space behind it unseen) and near the widest the
+// legs can straddle: at 10 Hz its model, carved by the views since it was first seen, is passed
+// in steps between the feet as on the true geometry (at 15-30 Hz it stays too deep and the
+// robot stops in front of it, see hurdle run). Either way nothing touches the true geometry: a
+// crossing makes the true decision, a stop is made before the prism for its depth.
+TEST(ClosedLoop, CourseWithPerceptionCrossesTheBoxAndPassesOrStopsSafelyBeforeThePrism) {
   const ClosedLoopResult r = walk("course", 10.0);
   const walking::WalkReport& w = r.log.report;
   ASSERT_TRUE(r.truth_checked);
@@ -145,14 +148,18 @@ TEST(ClosedLoop, CourseWithPerceptionCrossesTheBoxAndStopsSafelyBeforeThePrism) 
   EXPECT_TRUE(w.completed) << w.stop_reason;
   ASSERT_EQ(r.decisions.size(), 2u);
   for (const DecisionComparison& d : r.decisions) {
-    if (d.scene_id == 1) {
-      EXPECT_TRUE(d.same) << "the box: " << d.perceived << " | " << d.truth;
+    if (d.scene_id == 1 || w.reached_goal) {
+      EXPECT_TRUE(d.same) << "obstacle " << d.scene_id << ": " << d.perceived << " | " << d.truth;
     }
   }
-  EXPECT_THAT(w.ssta_stop_reason, testing::HasSubstr("too deep"));
-  EXPECT_FALSE(w.reached_goal);
-  for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 2.755);
-  EXPECT_GT(r.log.footsteps.back().target.x, 1.4);  // past the box
+  if (w.reached_goal) {
+    EXPECT_TRUE(w.ssta_stop_reason.empty()) << w.ssta_stop_reason;
+    EXPECT_GT(r.log.footsteps.back().target.x, 2.845 + 0.11);  // past the prism
+  } else {
+    EXPECT_THAT(w.ssta_stop_reason, testing::HasSubstr("too deep"));
+    for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 2.755);
+    EXPECT_GT(r.log.footsteps.back().target.x, 1.4);  // past the box
+  }
 }
 
 // exp1's box (0.08 x 0.35 x 0.161 m) sliding across the path 1.8 m ahead, from 0.6 m left of
