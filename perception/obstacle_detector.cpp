@@ -9,8 +9,8 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
-#include <unordered_set>
 #include <stdexcept>
+#include <unordered_set>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
@@ -409,7 +409,8 @@ struct ObstacleDetector::Impl {
     pcl::ModelCoefficients plane_coefficients;
     seg.segment(scored_inliers, plane_coefficients);
     if (plane_coefficients.values.size() != 4 || scored_inliers.indices.size() < 3) return floor;
-    const Eigen::Vector4f plane = Eigen::Map<const Eigen::Vector4f>(plane_coefficients.values.data());
+    const Eigen::Vector4f plane =
+        Eigen::Map<const Eigen::Vector4f>(plane_coefficients.values.data());
     // The floor's inliers are counted among all the sampled points.
     pcl::SampleConsensusModelPlane<pcl::PointXYZ> model(sample);
     const int count = static_cast<int>(model.countWithinDistance(plane, options.floor_threshold));
@@ -460,8 +461,7 @@ void ObstacleDetector::Impl::keep_seen_depth(const datasets::Frame& frame, SeenD
   }
 }
 
-bool SeenDepth::sees_past(const Vector3d& p_W, double min_margin,
-                          double noise_sigma_per_z2) const {
+bool SeenDepth::sees_past(const Vector3d& p_W, double min_margin, double noise_sigma_per_z2) const {
   if (z.empty()) return false;
   const Vector3d p = X_CW * p_W;
   if (!(p.z() > 1e-3)) return false;

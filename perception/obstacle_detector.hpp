@@ -49,9 +49,9 @@ struct DetectedObstacle {
 /// earlier one could only guess (ObstacleTracker: the unseen points of static tracks).
 struct SeenDepth {
   Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity();  ///< W to the camera frame
-  int width = 0, height = 0;                                ///< of the grid
-  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;            ///< the grid's intrinsics [px]
-  std::vector<float> z;                                     ///< width x height, row-major [m]
+  int width = 0, height = 0;                               ///< of the grid
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;           ///< the grid's intrinsics [px]
+  std::vector<float> z;                                    ///< width x height, row-major [m]
   bool empty() const { return z.empty(); }
   /// True if the frame saw past p: p projects inside the grid, and each of the 2 x 2 grid
   /// pixels around its projection measured a depth beyond p's by more than max(min_margin,
@@ -70,7 +70,7 @@ struct FrameObstacles {
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   bool pose_known = false;
   int valid_points = 0;  ///< valid pixels sampled
-  std::string note;  ///< why a frame gave nothing, or what was degraded (max_fit_points)
+  std::string note;      ///< why a frame gave nothing, or what was degraded (max_fit_points)
   /// The grid's depths, kept with the clouds (DetectorOptions::keep_clouds) when the pose is
   /// known; empty otherwise.
   SeenDepth seen;

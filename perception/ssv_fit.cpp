@@ -155,8 +155,9 @@ bool enclosing_triangle(const std::vector<Vector2d>& hull, Vector2d tri[3]) {
   std::vector<char> meets(n * n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < n; ++j) {
-      if (i != j) meets[i * n + j] = intersect(lines[i].p, lines[i].u, lines[j].p, lines[j].u,
-                                               &cross[i * n + j]);
+      if (i != j)
+        meets[i * n + j] =
+            intersect(lines[i].p, lines[i].u, lines[j].p, lines[j].u, &cross[i * n + j]);
     }
   }
   double best = std::numeric_limits<double>::infinity();
@@ -524,7 +525,8 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
     SsvCandidate fit2[2];
     split_at(points, two.cut, overlap, part);
     bool have_two = false;
-    if (!part[0].empty() && !part[1].empty() && (!prune_sets || beats(two_ssvs, two.volume / kPruneSlack))) {
+    if (!part[0].empty() && !part[1].empty() &&
+        (!prune_sets || beats(two_ssvs, two.volume / kPruneSlack))) {
       for (int i = 0; i < 2; ++i) fit2[i] = best_single(part[i], margin);
       offer(set_of("2 SSVs", {&fit2[0], &fit2[1]}));
       have_two = true;
@@ -541,7 +543,8 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
         std::swap(best_sub, sub);
       }
     }
-    if (which >= 0 && (!prune_sets || beats(3, (two.fit[1 - which].volume + best_sub.volume) / kPruneSlack))) {
+    if (which >= 0 &&
+        (!prune_sets || beats(3, (two.fit[1 - which].volume + best_sub.volume) / kPruneSlack))) {
       if (!have_two) fit2[1 - which] = best_single(part[1 - which], margin);
       std::vector<Vector3d> sub_part[2];
       split_at(part[which], best_sub.cut, overlap, sub_part);

@@ -126,8 +126,7 @@ TrackedObstacle::Sighting sighting(double t, const DetectedObstacle& det) {
 }
 
 // Drops the points the frame saw past (space carving); returns how many.
-std::size_t carve(std::vector<Vector3d>& unseen, const SeenDepth& seen,
-                  const TrackerOptions& o) {
+std::size_t carve(std::vector<Vector3d>& unseen, const SeenDepth& seen, const TrackerOptions& o) {
   return std::erase_if(unseen, [&](const Vector3d& p) {
     return seen.sees_past(p, o.carve_margin, o.fit.noise_sigma_per_z2);
   });

@@ -28,10 +28,10 @@ struct TrackedObstacle {
   /// [m] the refits' margin range (DetectedObstacle::range): the newest view's while `fused`,
   /// the largest of the merged views' while they are a union of cells
   double range = 0.0;
-  int hits = 0;            ///< frames it was seen in
-  int misses = 0;          ///< consecutive frames it was not seen while visible
-  bool confirmed = false;  ///< sent on (hits >= confirm_after)
-  double last_seen = 0.0;  ///< [s]
+  int hits = 0;             ///< frames it was seen in
+  int misses = 0;           ///< consecutive frames it was not seen while visible
+  bool confirmed = false;   ///< sent on (hits >= confirm_after)
+  double last_seen = 0.0;   ///< [s]
   double first_seen = 0.0;  ///< [s] the frame that started the track
   /// [m/s] horizontal, from the last 15 detections: per W axis, the mean least-squares slope of
   /// the views' near and far extremes (2nd and 98th percentiles of the points), where the two

@@ -1,3 +1,6 @@
+#include <cmath>
+#include <random>
+
 #include "geometry/bounding_box.hpp"
 #include "geometry/tessellation.hpp"
 #include "tests/geometry/test_util.hpp"
@@ -36,6 +39,72 @@ TEST(BoundingBox, GravityAlignedRecoversYawOfARotatedCapsule) {
 
 // Boxes enclose the SSVs' surfaces (tessellation vertices lie on them), and the gravity-aligned
 // footprint is never larger than the axis-aligned one.
+// Gift wrapping (Jarvis 1973) as the brute-force reference: from the lowest-x point, each next
+// vertex is the point every other lies left of (the farthest among collinear ones).
+std::vector<Eigen::Vector2d> jarvis_hull(const std::vector<Eigen::Vector2d>& p) {
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::size_t start = 0;
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    if (p[i].x() < p[start].x() || (p[i].x() == p[start].x() && p[i].y() < p[start].y())) {
+      start = i;
+    }
+  }
+  std::vector<Eigen::Vector2d> hull;
+  std::size_t cur = start;
+  do {
+    hull.push_back(p[cur]);
+    std::size_t next = cur == 0 ? 1 : 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p[i] == p[cur]) continue;
+      const double c = cross(p[cur], p[next], p[i]);
+      if (c < 0.0 || (c == 0.0 && (p[i] - p[cur]).norm() > (p[next] - p[cur]).norm())) next = i;
+    }
+    cur = next;
+  } while (p[cur] != p[start] && hull.size() <= p.size());
+  return hull;
+}
+
+// The hull with the octagon's interior dropped first is the brute force's, vertex for vertex,
+// on clouds the fits meet: blobs, thin bands (a wall's footprint), rings (few interior points),
+// grids with repeated and collinear points, and sets below the filter's 64 points.
+TEST(BoundingBox, ConvexHullMatchesGiftWrapping) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 60; ++k) {
+    const int n = 5 + static_cast<int>(u(rng) * 3000);
+    std::vector<Eigen::Vector2d> p;
+    for (int i = 0; i < n; ++i) {
+      const double a = u(rng), b = u(rng);
+      switch (k % 4) {
+        case 0:
+          p.emplace_back(a, 0.6 * b);
+          break;
+        case 1:
+          p.emplace_back(a, 0.01 * b);
+          break;
+        case 2:
+          p.emplace_back(std::cos(6.3 * a) * (0.99 + 0.01 * b),
+                         std::sin(6.3 * a) * (0.99 + 0.01 * b));
+          break;
+        default:
+          p.emplace_back(std::floor(a * 8) / 8, std::floor(b * 5) / 5);
+          break;
+      }
+    }
+    const double turn = u(rng) * 3.0;
+    const Eigen::Rotation2Dd R(turn);
+    for (auto& q : p) q = R * q + Eigen::Vector2d(2.0, -1.0);
+    const std::vector<Eigen::Vector2d> fast = convex_hull_2d(p), slow = jarvis_hull(p);
+    ASSERT_EQ(fast.size(), slow.size()) << "case " << k << ", " << n << " points";
+    // Both start at the lowest-x (then lowest-y) point and run counter-clockwise.
+    for (std::size_t i = 0; i < fast.size(); ++i) {
+      EXPECT_LE((fast[i] - slow[i]).norm(), 1e-12) << "case " << k << ", vertex " << i;
+    }
+  }
+}
+
 TEST(BoundingBox, EncloseRandomSetsAndAreTight) {
   test::Random rnd(8);
   for (int k = 0; k < 300; ++k) {

@@ -2,6 +2,9 @@
 #include <random>
 #include <string>
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Min_sphere_of_spheres_d.h>
+#include <CGAL/Min_sphere_of_spheres_d_traits_3.h>
 #include <gtest/gtest.h>
 
 #include "geometry/bounding_box.hpp"
@@ -67,6 +70,36 @@ TEST(SsvFit, EveryCandidateEnclosesEveryPointAndTheLeastVolumeWins) {
         ASSERT_LE(inside, -margin + 1e-9) << c.kind;
       }
     }
+  }
+}
+
+// The point candidate, solved on a subset and the points it left outside, is CGAL's minimal
+// sphere of all the points (surfaces, blobs and rods of up to 20,000 points).
+TEST(SsvFit, ThePointCandidateIsTheMinimalSphereOfAllThePoints) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Traits = CGAL::Min_sphere_of_spheres_d_traits_3<K, double>;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 30; ++k) {
+    const int n = 3 + static_cast<int>((0.5 + 0.5 * u(rng)) * 20000);
+    std::vector<Vector3d> pts;
+    for (int i = 0; i < n; ++i) {
+      Vector3d p(u(rng), u(rng), u(rng));
+      if (k % 3 == 0) p = p.normalized();                            // a sphere's surface
+      if (k % 3 == 1) p = p.cwiseProduct(Vector3d(0.6, 0.2, 0.01));  // a plate
+      pts.push_back(p + Vector3d(2.0, 0.5, 0.3));
+    }
+    std::vector<Traits::Sphere> all;
+    for (const auto& p : pts) all.emplace_back(K::Point_3(p.x(), p.y(), p.z()), 0.0);
+    CGAL::Min_sphere_of_spheres_d<Traits> ms(all.begin(), all.end());
+    Vector3d c;
+    auto it = ms.center_cartesian_begin();
+    for (int i = 0; i < 3; ++i, ++it) c[i] = *it;
+    const SsvFit fit = fit_ssvs(pts, 0.01, 1);
+    const geometry::Ssv& s = fit.candidates.at(0).ssvs.at(0);
+    ASSERT_STREQ(fit.candidates[0].kind, "point");
+    EXPECT_NEAR(s.radius() - 0.01, ms.radius(), 1e-9) << "case " << k << ", " << n << " points";
+    EXPECT_LE((s.vertex(0) - c).norm(), 1e-6) << "case " << k;
   }
 }
 

@@ -112,7 +112,8 @@ TEST(ClosedLoop, Exp2WithPerceptionPassesThePrismInStepsBetweenTheFeetWithoutCon
   const walking::ObstaclePlan& plan = r.log.obstacles.back();
   EXPECT_EQ(plan.decision, walking::ObstacleDecision::kOvercome);
   EXPECT_GE(plan.passage_steps, 2);
-  EXPECT_TRUE(r.log.report.completed) << r.log.report.stop_reason;  // no joint at its hardware limit
+  EXPECT_TRUE(r.log.report.completed)
+      << r.log.report.stop_reason;  // no joint at its hardware limit
 
   // Without straddling the model is too deep for one step around it: a safe stop in front.
   ClosedLoopOptions no_straddle = qvga();
@@ -239,11 +240,11 @@ TEST(ClosedLoop, NoisierFramesFlyingPixelBurstsAndLateUpdatesStillEndWithoutCont
     const ClosedLoopResult r = walk("exp1", 15.0, o);
     ASSERT_TRUE(r.truth_checked) << name;
     const walking::WalkReport& w = r.log.report;
-    std::printf("  %s: %s, %d frames (%d with a burst), %d updates late, true clearance %.4f m, "
-                "%d contact cycles\n",
-                name, w.reached_goal ? "crossed" : ("stopped: " + w.ssta_stop_reason).c_str(),
-                r.frames, r.frames_burst, r.updates_late, r.truth.min_clearance_m,
-                r.truth.contact_cycles);
+    std::printf(
+        "  %s: %s, %d frames (%d with a burst), %d updates late, true clearance %.4f m, "
+        "%d contact cycles\n",
+        name, w.reached_goal ? "crossed" : ("stopped: " + w.ssta_stop_reason).c_str(), r.frames,
+        r.frames_burst, r.updates_late, r.truth.min_clearance_m, r.truth.contact_cycles);
     EXPECT_EQ(r.truth.contact_cycles, 0) << name << ": " << r.truth.closest.link;
     EXPECT_TRUE(w.reached_goal || !w.ssta_stop_reason.empty()) << name;
     for (const walking::RobotState& s : r.log.states) ASSERT_TRUE(s.q.allFinite()) << name;
