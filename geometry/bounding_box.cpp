@@ -18,7 +18,6 @@ double cross2(const Vector2d& o, const Vector2d& a, const Vector2d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
-// Andrew's monotone chain; returns the hull counter-clockwise without repeating the first point.
 // Wraps an angle into (-pi/4, pi/4]: a box is the same box turned by a quarter.
 double wrap_quarter(double a) {
   constexpr double kQuarter = std::numbers::pi / 2.0;
@@ -36,9 +35,10 @@ void require_nonempty(const char* what, std::span<const Ssv> ssvs) {
 
 }  // namespace
 
-// Andrew's monotone chain. Points strictly inside the octagon of the extreme points along x,
-// y and the two diagonals are no hull vertices and are dropped first (Akl and Toussaint 1978),
-// which leaves a cloud's sort a small fraction of its points.
+// Andrew's monotone chain, counter-clockwise without repeating the first point. Points strictly
+// inside the octagon of the extreme points along x, y and the two diagonals are no hull vertices
+// and are dropped first (Akl and Toussaint 1978), which leaves a cloud's sort a small fraction of
+// its points.
 std::vector<Vector2d> convex_hull_2d(std::vector<Vector2d> p) {
   if (p.size() > 64) {
     // Extremes along x, y, x + y and x - y (both ways), in counter-clockwise order of their

@@ -34,8 +34,9 @@ SsvCandidate single(const char* kind, const geometry::Ssv& s) { return {kind, {s
 // every k-th point first, then again with every point the last sphere left outside added,
 // until none is outside. The sphere of a subset that encloses every point is the minimal one of
 // all of them (the subset's is no larger than the whole set's, and it encloses the whole set),
-// so the result is exact; a cloud of thousands of points takes a few passes over them instead
-// of the solver's work on all.
+// so the result is exact (to the 1e-9 m within which a point counts as inside; the radius is
+// then the largest distance, so every point is enclosed); a cloud of thousands of points takes a
+// few passes over them instead of the solver's work on all.
 SsvCandidate fit_point(std::span<const Vector3d> points, double margin) {
   using Traits = CGAL::Min_sphere_of_spheres_d_traits_3<K, double>;
   using Sphere = Traits::Sphere;
@@ -228,7 +229,7 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
       tri[1] = Vector2d(lo.x() + 2.0 * (hi.x() - lo.x()), lo.y());
       tri[2] = Vector2d(lo.x(), lo.y() + 2.0 * (hi.y() - lo.y()));
     } else {
-      // Collinear or coincident projections: CGAL's hull is their two ends (or one point), and
+      // Collinear or coincident projections: the hull is their two ends (or one point), and
       // the triangle degenerates to that segment.
       const Vector2d a = hull.empty() ? Vector2d::Zero() : hull.front();
       const Vector2d b = hull.empty() ? Vector2d::Zero() : hull.back();

@@ -58,9 +58,10 @@ struct SsvFit {
 /// one point, collinear or coplanar points give degenerate but valid cores. Throws
 /// std::invalid_argument on non-finite points, margin or overlap, or max_ssvs outside 1-3.
 /// With `prune_sets` a set is fitted on all points only if its fit on the cut search's points
-/// comes within 1.25 times of winning (more points make the SSVs no smaller, so a set that loses
-/// there by that much loses on all of them); false fits every set, to check that the choice is
-/// the same.
+/// comes within 1.25 times of winning (against one SSV that cancels the sets' 0.8 gain). More
+/// points make the spheres no smaller and the least-squares cores about so: measured, not
+/// guaranteed, the choice is the same as fitting every set (false) on the fit test's random
+/// sets.
 SsvFit fit_ssvs(std::span<const Eigen::Vector3d> points, double margin, int max_ssvs = 3,
                 double overlap = 0.0, const Eigen::Vector3d& up = Eigen::Vector3d::Zero(),
                 bool prune_sets = true);

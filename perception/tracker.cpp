@@ -170,7 +170,7 @@ void TrackerOptions::validate() const {
   fit.validate();
   check("max_points", max_points, 10, 1e7);
   check("carve_margin", carve_margin, 0.0, 10.0);
-  check("carve_views", carve_views, 0, 1000);
+  check("carve_views", carve_views, 0, 300);
   check("fusion_cell", fusion_cell, 1e-3, 1.0);
   check("fusion_min_views", fusion_min_views, 1, 1000);
   check("fusion_min_view_fraction", fusion_min_view_fraction, 0.0, 1.0);
@@ -337,6 +337,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     const bool moving = t.velocity.norm() > options_.moving_speed;
     if (moving || det.cloud.empty()) {
       grids_.erase(t.id);  // what moved is not fused: a static track starts afresh
+      t.static_since = frame.timestamp;
       t.views = 0;
       t.fused = false;
       t.ssvs = det.ssvs;  // a moving obstacle: the newest view
@@ -356,7 +357,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       }
       t.strip = det.strip;
       std::vector<Vector3d> fresh = det.unseen;
-      carve_by_recent_views(fresh, t.first_seen);
+      carve_by_recent_views(fresh, t.static_since);
       if (options_.carve_unseen) {
         carve(t.unseen, frame.seen, options_);
         merge_cells(t.unseen, fresh, options_.max_points);
@@ -399,7 +400,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
     if (options_.fuse && !det.cloud.empty()) fuse_view(t, det.cloud, frame.X_WC.translation());
     t.hits = 1;
     t.last_seen = frame.timestamp;
-    t.first_seen = frame.timestamp;
+    t.static_since = frame.timestamp;
     t.history.push_back(sighting(frame.timestamp, det));
     if (options_.confirm_after <= 1) {
       t.confirmed = true;

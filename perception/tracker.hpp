@@ -28,11 +28,13 @@ struct TrackedObstacle {
   /// [m] the refits' margin range (DetectedObstacle::range): the newest view's while `fused`,
   /// the largest of the merged views' while they are a union of cells
   double range = 0.0;
-  int hits = 0;             ///< frames it was seen in
-  int misses = 0;           ///< consecutive frames it was not seen while visible
-  bool confirmed = false;   ///< sent on (hits >= confirm_after)
-  double last_seen = 0.0;   ///< [s]
-  double first_seen = 0.0;  ///< [s] the frame that started the track
+  int hits = 0;            ///< frames it was seen in
+  int misses = 0;          ///< consecutive frames it was not seen while visible
+  bool confirmed = false;  ///< sent on (hits >= confirm_after)
+  double last_seen = 0.0;  ///< [s]
+  /// [s] since when the track has been static: its first sighting, or the last frame it moved
+  /// (views from before say nothing of the space it now takes)
+  double static_since = 0.0;
   /// [m/s] horizontal, from the last 15 detections: per W axis, the mean least-squares slope of
   /// the views' near and far extremes (2nd and 98th percentiles of the points), where the two
   /// agree (the extent changes by at most half that speed) and it exceeds three standard errors;
@@ -54,8 +56,8 @@ struct TrackedObstacle {
   /// What the views could not see (DetectedObstacle::unseen): in the SSVs, not in the box. For a
   /// static track with TrackerOptions::carve_unseen the views' unseen points in 1 cm cells, less
   /// those a later view saw past (FrameObstacles::seen); else the newest view's. Either way a
-  /// static track's new unseen points are also carved by the recent views since its first
-  /// sighting (TrackerOptions::carve_views).
+  /// static track's new unseen points are also carved by the recent views since it became
+  /// static (TrackerOptions::carve_views).
   std::vector<Eigen::Vector3d> unseen;
 };
 
@@ -97,10 +99,12 @@ struct TrackerOptions {
   /// of the depth noise there; SeenDepth::sees_past)
   double carve_margin = 0.02;
   /// A static track's newest unseen points are kept only where none of the last carve_views
-  /// frames since the track's first sighting saw past them (what one view's dropouts may hide,
-  /// another view from elsewhere may have measured as empty: the unknown space is the
-  /// intersection of the views'). Frames without a pose (empty FrameObstacles::seen) do not
-  /// count. 0: the newest view's unseen points as they come.
+  /// frames since it became static (TrackedObstacle::static_since) saw past them (what one
+  /// view's dropouts may hide, another view from elsewhere may have measured as empty: the
+  /// unknown space is the intersection of the views'). Frames without a pose (empty
+  /// FrameObstacles::seen) do not count. A count of frames: 1 s at 30 Hz, 3 s at 10 Hz; each
+  /// keeps its grid's depths (77 kB at 320x240, 307 kB at 640x480, stride 2). 0: the newest
+  /// view's unseen points as they come. At most 300.
   int carve_views = 30;
   /// Fuse the views of static tracks in a truncated signed distance grid (Curless and Levoy
   /// 1996, "A volumetric method for building complex models from range images"; KinectFusion's

@@ -37,8 +37,6 @@ TEST(BoundingBox, GravityAlignedRecoversYawOfARotatedCapsule) {
   }
 }
 
-// Boxes enclose the SSVs' surfaces (tessellation vertices lie on them), and the gravity-aligned
-// footprint is never larger than the axis-aligned one.
 // Gift wrapping (Jarvis 1973) as the brute-force reference: from the lowest-x point, each next
 // vertex is the point every other lies left of (the farthest among collinear ones).
 std::vector<Eigen::Vector2d> jarvis_hull(const std::vector<Eigen::Vector2d>& p) {
@@ -103,8 +101,20 @@ TEST(BoundingBox, ConvexHullMatchesGiftWrapping) {
       EXPECT_LE((fast[i] - slow[i]).norm(), 1e-12) << "case " << k << ", vertex " << i;
     }
   }
+  // Past the filter's 64 points: all on one axis-parallel or diagonal line (the hull is the two
+  // ends), and all at one point.
+  std::vector<Eigen::Vector2d> along_x, diagonal, one(100, Eigen::Vector2d(0.3, -0.2));
+  for (int i = 0; i < 100; ++i) {
+    along_x.emplace_back(0.01 * ((i * 37) % 100), 0.5);
+    diagonal.emplace_back(0.01 * ((i * 37) % 100), 0.01 * ((i * 37) % 100));
+  }
+  EXPECT_EQ(convex_hull_2d(along_x), (std::vector<Eigen::Vector2d>{{0.0, 0.5}, {0.99, 0.5}}));
+  EXPECT_EQ(convex_hull_2d(diagonal), (std::vector<Eigen::Vector2d>{{0.0, 0.0}, {0.99, 0.99}}));
+  EXPECT_EQ(convex_hull_2d(one), (std::vector<Eigen::Vector2d>{{0.3, -0.2}}));
 }
 
+// Boxes enclose the SSVs' surfaces (tessellation vertices lie on them), and the gravity-aligned
+// footprint is never larger than the axis-aligned one.
 TEST(BoundingBox, EncloseRandomSetsAndAreTight) {
   test::Random rnd(8);
   for (int k = 0; k < 300; ++k) {

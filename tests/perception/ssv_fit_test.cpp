@@ -103,6 +103,30 @@ TEST(SsvFit, ThePointCandidateIsTheMinimalSphereOfAllThePoints) {
   }
 }
 
+// Large clusters, where the sets' cuts are searched on every 8th to 80th point: pruning by the
+// search's estimate makes the same choice as fitting every set (boxes, plates, L shapes).
+TEST(SsvFit, PruningSetsOnLargeClustersKeepsTheChoice) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 24; ++k) {
+    const int n = 2000 + static_cast<int>(u(rng) * 18000);
+    std::vector<Vector3d> pts =
+        sample_box(rng, Vector3d(0.05 + u(rng), 0.05 + u(rng), 0.02 + 0.5 * u(rng)), n);
+    if (k % 3 == 2) {  // an L: a second box beside the first
+      const auto arm = sample_box(rng, Vector3d(0.1, 0.6, 0.3), n / 2);
+      for (const auto& p : arm) pts.push_back(p + Vector3d(0.5, 0.3, 0.0));
+    }
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(u(rng) * 6, Vector3d::UnitZ()).toRotationMatrix();
+    for (auto& p : pts) p = R * p + Vector3d(2, 0, 0.3);
+    for (const Vector3d& up : {Vector3d::Zero().eval(), Vector3d::UnitZ().eval()}) {
+      const SsvFit all = fit_ssvs(pts, 0.01, 3, 0.03, up, false);
+      const SsvFit pruned = fit_ssvs(pts, 0.01, 3, 0.03, up);
+      EXPECT_STREQ(pruned.best().kind, all.best().kind) << "case " << k << ", " << pts.size();
+      EXPECT_DOUBLE_EQ(pruned.best().volume, all.best().volume) << "case " << k;
+    }
+  }
+}
+
 TEST(SsvFit, ShapesPickTheirSsvType) {
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(-1, 1);

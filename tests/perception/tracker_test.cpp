@@ -628,6 +628,21 @@ TEST(ObstacleTracker, NewUnseenPointsAreCarvedByTheRecentViewsSinceTheTrackBegan
   EXPECT_EQ(run(no_history, false), (std::vector<std::size_t>{11, 11, 11, 11}));
   EXPECT_EQ(run(defaults, true), (std::vector<std::size_t>{11, 11, 11, 11}))
       << "a view from before the track began says nothing of it";
+  // Nor a view from before it last moved (here: a detection without a cloud, which restarts a
+  // track as moving does): frame 0.4 keeps all of its unseen points.
+  {
+    ObstacleTracker tracker(defaults);
+    FrameObstacles f;
+    for (int k = 0; k < 5; ++k) {
+      f.timestamp = 0.1 * k;
+      f.seen = k == 2 ? seen_everywhere(2.3f) : SeenDepth{};
+      f.obstacles = {detection()};
+      if (k == 3) f.obstacles[0].cloud.clear();
+      tracker.update(f);
+    }
+    EXPECT_EQ(tracker.tracks().at(0).unseen.size(), 11u);
+    EXPECT_DOUBLE_EQ(tracker.tracks().at(0).static_since, 0.3);
+  }
   TrackerOptions bad;
   bad.carve_views = -1;
   EXPECT_THROW(ObstacleTracker{bad}, std::invalid_argument);
