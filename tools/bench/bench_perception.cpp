@@ -154,17 +154,38 @@ void adversarial(benchmark::State& state, hurdle::datasets::Adversarial kind) {
   }
   state.counters["obstacles"] = static_cast<double>(obstacles);
 }
-BENCHMARK_CAPTURE(adversarial, noise, hurdle::datasets::Adversarial::kNoise)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(adversarial, wall_0_4m, hurdle::datasets::Adversarial::kWall)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(adversarial, noise, hurdle::datasets::Adversarial::kNoise)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(adversarial, wall_0_4m, hurdle::datasets::Adversarial::kWall)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(adversarial, tiny_clusters, hurdle::datasets::Adversarial::kTinyClusters)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(adversarial, one_cluster, hurdle::datasets::Adversarial::kOneCluster)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(adversarial, flying_pixels, hurdle::datasets::Adversarial::kFlyingPixels)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(adversarial, empty, hurdle::datasets::Adversarial::kEmpty)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(adversarial, empty, hurdle::datasets::Adversarial::kEmpty)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(adversarial, non_finite, hurdle::datasets::Adversarial::kNonFinite)
     ->Unit(benchmark::kMillisecond);
+
+// What a timed frame's obstacles look like (printed beside the times): each one's measured box,
+// the top of its SSVs above the box's and their volume over the box's (W's z is up from the
+// floor, with a pose or in the floor frame made without one).
+void print_fits(const char* what, const hurdle::perception::FrameObstacles& r) {
+  std::printf("%s: %zu obstacles\n", what, r.obstacles.size());
+  for (const auto& o : r.obstacles) {
+    double top = -std::numeric_limits<double>::infinity();
+    for (const auto& s : o.ssvs) {
+      for (int i = 0; i < s.vertex_count(); ++i) top = std::max(top, s.vertex(i).z() + s.radius());
+    }
+    const Eigen::Vector3d& b = o.box.size;
+    std::printf(
+        "  box %.3f high, %.3f x %.3f m | %-8s | SSV top %+.3f m above it | volume %.2fx the box\n",
+        o.box.top(), b.x(), b.y(), o.kind, top - o.box.top(),
+        o.volume / std::max(1e-12, b.x() * b.y() * b.z()));
+  }
+}
 
 }  // namespace
 
@@ -182,6 +203,20 @@ int main(int argc, char** argv) {
         ours, ours < 5.0 ? "met" : "MISSED", theirs, theirs / ours,
         theirs / ours >= 10.0 ? "met" : "MISSED");
   }
+  const double real = reporter.ns("hurdle_real/sets") / 1e6;
+  if (real > 0) {
+    std::printf("recorded frame to obstacles: hurdle %.2f ms (target < 10 ms: %s)\n", real,
+                real < 10.0 ? "met" : "MISSED");
+  }
+  // The accuracy beside the speed: the exp1 box is 0.161 m high, 0.08 x 0.35 m.
+  print_fits("exp1 Kinect frame (true box 0.161 high, 0.080 x 0.350 m)",
+             hurdle::perception::ObstacleDetector().detect(exp1_frame()));
+  const std::filesystem::path pcd = std::filesystem::path(HURDLE_SOURCE_DIR) / ".." / "shared" /
+                                    "fixtures" / "real" / "frame_20121214T142255.814212.pcd";
+  if (std::filesystem::exists(pcd)) {
+    print_fits("recorded frame",
+               hurdle::perception::ObstacleDetector().detect(hurdle::datasets::read_pcd(pcd)));
+  }
   // Perception's worst case on the frames built to be hard, beside the median.
   std::vector<std::pair<double, std::string>> hard;
   for (const char* name : {"noise", "wall_0_4m", "tiny_clusters", "one_cluster", "flying_pixels",
@@ -196,7 +231,8 @@ int main(int argc, char** argv) {
                 hard[hard.size() / 2].first, worst.first, worst.second.c_str(),
                 worst.first < 33.0 ? "met" : "MISSED",
                 ours > 0 ? (" = " + std::to_string(worst.first / ours).substr(0, 4) +
-                            "x the exp1 frame in this run").c_str()
+                            "x the exp1 frame in this run")
+                               .c_str()
                          : "");
   }
   benchmark::Shutdown();
