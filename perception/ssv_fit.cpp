@@ -525,12 +525,18 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
     std::vector<Vector3d> part[2];
     SsvCandidate fit2[2];
     split_at(points, two.cut, overlap, part);
-    bool have_two = false;
+    // A set's members are fitted one by one, and the set given up (pruned) as soon as their sum
+    // can no longer win: volumes only add.
+    bool have[2] = {false, false};
     if (!part[0].empty() && !part[1].empty() &&
         (!prune_sets || beats(two_ssvs, two.volume / kPruneSlack))) {
-      for (int i = 0; i < 2; ++i) fit2[i] = best_single(part[i], margin);
-      offer(set_of("2 SSVs", {&fit2[0], &fit2[1]}));
-      have_two = true;
+      fit2[0] = best_single(part[0], margin);
+      have[0] = true;
+      if (!prune_sets || beats(two_ssvs, fit2[0].volume)) {
+        fit2[1] = best_single(part[1], margin);
+        have[1] = true;
+        offer(set_of("2 SSVs", {&fit2[0], &fit2[1]}));
+      }
     }
     // Three: split the part whose further split saves more (judged on the search points).
     int which = -1;
@@ -546,13 +552,17 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
     }
     if (which >= 0 &&
         (!prune_sets || beats(3, (two.fit[1 - which].volume + best_sub.volume) / kPruneSlack))) {
-      if (!have_two) fit2[1 - which] = best_single(part[1 - which], margin);
+      const int kept = 1 - which;
+      if (!have[kept]) fit2[kept] = best_single(part[kept], margin);
       std::vector<Vector3d> sub_part[2];
       split_at(part[which], best_sub.cut, overlap, sub_part);
-      if (!sub_part[0].empty() && !sub_part[1].empty()) {
+      if (!sub_part[0].empty() && !sub_part[1].empty() &&
+          (!prune_sets || beats(3, fit2[kept].volume))) {
         const SsvCandidate a = best_single(sub_part[0], margin);
-        const SsvCandidate b = best_single(sub_part[1], margin);
-        offer(set_of("3 SSVs", {&fit2[1 - which], &a, &b}));
+        if (!prune_sets || beats(3, fit2[kept].volume + a.volume)) {
+          const SsvCandidate b = best_single(sub_part[1], margin);
+          offer(set_of("3 SSVs", {&fit2[kept], &a, &b}));
+        }
       }
     }
   }
