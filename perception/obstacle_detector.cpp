@@ -68,7 +68,7 @@ void DetectorOptions::validate() const {
   check("floor_iterations", floor_iterations, 1, 1e6);
   check("floor_max_tilt_deg", floor_max_tilt_deg, 0.0, 90.0);
   check("floor_min_inliers", floor_min_inliers, 3, 1e9);
-  check("floor_score_points", floor_score_points, 3, 1e9);
+  check("floor_score_points", floor_score_points, 0, 1e9);
   check("min_height", min_height, 0.0, 10.0);
   check("cluster_tolerance", cluster_tolerance, 1e-4, 10.0);
   check("min_points", min_points, 1, 1e9);
@@ -374,10 +374,11 @@ struct ObstacleDetector::Impl {
   }
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};
   pcl::PointCloud<pcl::PointXYZ>::Ptr scored{new pcl::PointCloud<pcl::PointXYZ>};
+  pcl::Indices floor_inliers;
 
   // RANSAC over every 2nd valid grid point, run on at most floor_score_points of them (every
-  // k-th) and refined by least squares on their inliers; a known pose constrains the normal
-  // near +z. The inliers are counted among all the sampled points.
+  // k-th) and refined by least squares on its inliers (among all the sampled points when run
+  // on a subset); a known pose constrains the normal near +z.
   FloorPlane find_floor(bool constrain_to_z, const Vector3d& camera) {
     sample->clear();
     for (std::size_t i = 0; i < points.size(); i += 2) {
@@ -388,8 +389,10 @@ struct ObstacleDetector::Impl {
     }
     FloorPlane floor;
     if (static_cast<int>(sample->size()) < options.floor_min_inliers) return floor;
-    const std::size_t every =
-        (sample->size() + options.floor_score_points - 1) / options.floor_score_points;
+    const std::size_t cap = options.floor_score_points > 0
+                                ? static_cast<std::size_t>(options.floor_score_points)
+                                : sample->size();
+    const std::size_t every = (sample->size() + cap - 1) / cap;
     scored->clear();
     for (std::size_t i = 0; i < sample->size(); i += every) scored->push_back((*sample)[i]);
     pcl::SACSegmentation<pcl::PointXYZ> seg;
@@ -409,10 +412,17 @@ struct ObstacleDetector::Impl {
     pcl::ModelCoefficients plane_coefficients;
     seg.segment(scored_inliers, plane_coefficients);
     if (plane_coefficients.values.size() != 4 || scored_inliers.indices.size() < 3) return floor;
-    const Eigen::Vector4f plane =
-        Eigen::Map<const Eigen::Vector4f>(plane_coefficients.values.data());
-    // The floor's inliers are counted among all the sampled points.
+    Eigen::VectorXf plane = Eigen::Map<const Eigen::Vector4f>(plane_coefficients.values.data());
+    // On a subset: refined again by least squares on its inliers among all the sampled points
+    // (as RANSAC on all of them refines), which are then counted.
     pcl::SampleConsensusModelPlane<pcl::PointXYZ> model(sample);
+    if (every > 1) {
+      model.selectWithinDistance(plane, options.floor_threshold, floor_inliers);
+      if (static_cast<int>(floor_inliers.size()) < options.floor_min_inliers) return floor;
+      Eigen::VectorXf refined = plane;
+      model.optimizeModelCoefficients(floor_inliers, plane, refined);
+      plane = refined;
+    }
     const int count = static_cast<int>(model.countWithinDistance(plane, options.floor_threshold));
     if (count < options.floor_min_inliers) return floor;
     Vector3d n(plane[0], plane[1], plane[2]);

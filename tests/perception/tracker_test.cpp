@@ -619,7 +619,8 @@ TEST(ObstacleTracker, NewUnseenPointsAreCarvedByTheRecentViewsSinceTheTrackBegan
     }
     return unseen;
   };
-  const TrackerOptions defaults;
+  TrackerOptions defaults;
+  defaults.carve_views = 30;
   // 2.20, 2.23 and 2.26 lie nearer than 2.3 m less the margin (2.26 cm): carved by 0.2's view
   // in its own frame and in the next, which cannot see past them itself.
   EXPECT_EQ(run(defaults, false), (std::vector<std::size_t>{11, 11, 8, 8}));

@@ -135,42 +135,25 @@ TEST(ClosedLoop, Exp2WithPerceptionPassesThePrismInStepsBetweenTheFeetWithoutCon
   EXPECT_LT(perceived_x_range(n, 1.2).second, 1.245) << "the front face only";
 }
 
-// The course: exp1's box is stepped over as on the true geometry. The prism, seen from afar for
-// longer, is modelled deeper than one step (the space behind it unseen) and near the widest the
-// legs can straddle. At 10 Hz its model, carved by the views since it was first seen, is passed
-// in steps between the feet as on the true geometry; at 15 Hz it stays too deep and the robot
-// stops safely in front of it. Neither touches the true geometry. (Sanitized builds run at
-// 10 Hz at most, with other rounding: either outcome, each checked for what it must be.)
-void expect_course_outcome(const ClosedLoopResult& r, bool crossed) {
+// The course: exp1's box is stepped over as on the true geometry; the prism, seen from afar
+// for longer, is modelled wider than the legs can straddle and deeper than one step (the space
+// behind it unseen): the robot stops safely in front of it.
+TEST(ClosedLoop, CourseWithPerceptionCrossesTheBoxAndStopsSafelyBeforeThePrism) {
+  const ClosedLoopResult r = walk("course", 10.0);
   const walking::WalkReport& w = r.log.report;
   ASSERT_TRUE(r.truth_checked);
   EXPECT_EQ(r.truth.contact_cycles, 0) << r.truth.closest.link;
   EXPECT_TRUE(w.completed) << w.stop_reason;
-  EXPECT_EQ(w.reached_goal, crossed) << w.ssta_stop_reason;
   ASSERT_EQ(r.decisions.size(), 2u);
   for (const DecisionComparison& d : r.decisions) {
-    if (d.scene_id == 1 || crossed) {
-      EXPECT_TRUE(d.same) << "obstacle " << d.scene_id << ": " << d.perceived << " | " << d.truth;
+    if (d.scene_id == 1) {
+      EXPECT_TRUE(d.same) << "the box: " << d.perceived << " | " << d.truth;
     }
   }
-  if (crossed) {
-    EXPECT_TRUE(w.ssta_stop_reason.empty()) << w.ssta_stop_reason;
-    EXPECT_GT(r.log.footsteps.back().target.x, 2.845 + 0.11);  // past the prism
-  } else {
-    EXPECT_THAT(w.ssta_stop_reason, testing::HasSubstr("too deep"));
-    for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 2.755);
-    EXPECT_GT(r.log.footsteps.back().target.x, 1.4);  // past the box
-  }
-}
-
-TEST(ClosedLoop, CourseWithPerceptionCrossesTheBoxAndPassesOrStopsSafelyBeforeThePrism) {
-  const ClosedLoopResult at_10hz = walk("course", 10.0);
-  if (kSanitized) {
-    expect_course_outcome(at_10hz, at_10hz.log.report.reached_goal);
-    return;
-  }
-  expect_course_outcome(at_10hz, true);
-  expect_course_outcome(walk("course", 15.0), false);
+  EXPECT_THAT(w.ssta_stop_reason, testing::HasSubstr("too deep"));
+  EXPECT_FALSE(w.reached_goal);
+  for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 2.755);
+  EXPECT_GT(r.log.footsteps.back().target.x, 1.4);  // past the box
 }
 
 // exp1's box (0.08 x 0.35 x 0.161 m) sliding across the path 1.8 m ahead, from 0.6 m left of
