@@ -16,7 +16,6 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
-#include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/segmentation/sac_segmentation.h>
 #include <opencv2/imgproc.hpp>
 
@@ -68,7 +67,6 @@ void DetectorOptions::validate() const {
   check("floor_iterations", floor_iterations, 1, 1e6);
   check("floor_max_tilt_deg", floor_max_tilt_deg, 0.0, 90.0);
   check("floor_min_inliers", floor_min_inliers, 3, 1e9);
-  check("floor_score_points", floor_score_points, 0, 1e9);
   check("min_height", min_height, 0.0, 10.0);
   check("cluster_tolerance", cluster_tolerance, 1e-4, 10.0);
   check("min_points", min_points, 1, 1e9);
@@ -373,12 +371,8 @@ struct ObstacleDetector::Impl {
     }
   }
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};
-  pcl::PointCloud<pcl::PointXYZ>::Ptr scored{new pcl::PointCloud<pcl::PointXYZ>};
-  pcl::Indices floor_inliers;
 
-  // RANSAC over every 2nd valid grid point, run on at most floor_score_points of them (every
-  // k-th) and refined by least squares on its inliers (among all the sampled points when run
-  // on a subset); a known pose constrains the normal near +z.
+  // RANSAC over every 2nd valid grid point; a known pose constrains the normal near +z.
   FloorPlane find_floor(bool constrain_to_z, const Vector3d& camera) {
     sample->clear();
     for (std::size_t i = 0; i < points.size(); i += 2) {
@@ -389,14 +383,8 @@ struct ObstacleDetector::Impl {
     }
     FloorPlane floor;
     if (static_cast<int>(sample->size()) < options.floor_min_inliers) return floor;
-    const std::size_t cap = options.floor_score_points > 0
-                                ? static_cast<std::size_t>(options.floor_score_points)
-                                : sample->size();
-    const std::size_t every = (sample->size() + cap - 1) / cap;
-    scored->clear();
-    for (std::size_t i = 0; i < sample->size(); i += every) scored->push_back((*sample)[i]);
     pcl::SACSegmentation<pcl::PointXYZ> seg;
-    seg.setOptimizeCoefficients(true);  // least squares on the scored points' inliers
+    seg.setOptimizeCoefficients(true);
     seg.setMethodType(pcl::SAC_RANSAC);
     seg.setDistanceThreshold(options.floor_threshold);
     seg.setMaxIterations(options.floor_iterations);
@@ -407,26 +395,16 @@ struct ObstacleDetector::Impl {
     } else {
       seg.setModelType(pcl::SACMODEL_PLANE);
     }
-    seg.setInputCloud(scored);
-    pcl::PointIndices scored_inliers;
-    pcl::ModelCoefficients plane_coefficients;
-    seg.segment(scored_inliers, plane_coefficients);
-    if (plane_coefficients.values.size() != 4 || scored_inliers.indices.size() < 3) return floor;
-    Eigen::VectorXf plane = Eigen::Map<const Eigen::Vector4f>(plane_coefficients.values.data());
-    // On a subset: refined again by least squares on its inliers among all the sampled points
-    // (as RANSAC on all of them refines), which are then counted.
-    pcl::SampleConsensusModelPlane<pcl::PointXYZ> model(sample);
-    if (every > 1) {
-      model.selectWithinDistance(plane, options.floor_threshold, floor_inliers);
-      if (static_cast<int>(floor_inliers.size()) < options.floor_min_inliers) return floor;
-      Eigen::VectorXf refined = plane;
-      model.optimizeModelCoefficients(floor_inliers, plane, refined);
-      plane = refined;
+    seg.setInputCloud(sample);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients coefficients;
+    seg.segment(inliers, coefficients);
+    if (coefficients.values.size() != 4 ||
+        static_cast<int>(inliers.indices.size()) < options.floor_min_inliers) {
+      return floor;
     }
-    const int count = static_cast<int>(model.countWithinDistance(plane, options.floor_threshold));
-    if (count < options.floor_min_inliers) return floor;
-    Vector3d n(plane[0], plane[1], plane[2]);
-    double d = plane[3];
+    Vector3d n(coefficients.values[0], coefficients.values[1], coefficients.values[2]);
+    double d = coefficients.values[3];
     const double len = n.norm();
     if (!(len > 0.0) || !std::isfinite(d)) return floor;
     n /= len;
@@ -437,7 +415,7 @@ struct ObstacleDetector::Impl {
     }
     floor.normal = n;
     floor.offset = d;
-    floor.inliers = count;
+    floor.inliers = static_cast<int>(inliers.indices.size());
     floor.found = true;
     return floor;
   }

@@ -81,15 +81,6 @@ struct DetectorOptions {
   double max_range = 6.0;         ///< [m] farther points are ignored
   double floor_threshold = 0.02;  ///< [m] RANSAC inlier distance
   int floor_iterations = 200;
-  /// RANSAC runs on at most this many of the sampled points (every k-th); the plane is then
-  /// refined by least squares on its inliers among all of them, which floor_min_inliers counts.
-  /// 0 (the default): on all of them. 10,000 takes a 640x480 frame's floor from every 4th point
-  /// in a fraction of the time (the recorded frame: about 3 ms less), and the plane moves by
-  /// about 3 mm (exp1 with the Kinect model: the camera 1.7501 m over it, 1.7532 m over the
-  /// full sample's, true 1.75 m); with perception in the closed loop that was enough to turn a
-  /// safe stop into a contact (`hurdle eval --perception`, seed 68: a toe touched a sphere), so
-  /// it is not the default until that is understood.
-  int floor_score_points = 0;
   double floor_max_tilt_deg = 15.0;  ///< with a known pose: floor normal within this of +z
   int floor_min_inliers = 300;
   double min_height = 0.02;         ///< [m] points lower above the floor are floor (carpet, noise)

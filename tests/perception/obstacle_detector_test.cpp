@@ -71,32 +71,6 @@ TEST(ObstacleDetector, Exp1NoiseFreeOneObstacleEnclosedOnTheFloor) {
   EXPECT_NEAR(ob.box.center.y(), scene.obstacles[0].X_WO.translation().y(), 0.03);
 }
 
-// RANSAC on every 4th sampled point (DetectorOptions::floor_score_points 10,000 on a 640x480
-// frame), refined on its inliers among all of them, finds the floor of the full sample to half
-// a degree and 1 cm, with the Kinect model, with and without a pose. Measured: the camera
-// 1.7501 m over the subset's floor and 1.7532 m over the full sample's (true: 1.75 m).
-TEST(ObstacleDetector, FloorFromASubsetOfThePointsIsTheFloorOfAll) {
-  const datasets::EmbreeScene es(datasets::builtin_scene("exp1"));
-  for (const bool pose : {true, false}) {
-    datasets::Frame f = render(es, kPath.pose_at(0.0), true);
-    if (!pose) f.X_WC.reset();
-    DetectorOptions all, quarter;
-    quarter.floor_score_points = 10000;
-    const FrameObstacles a = ObstacleDetector(all).detect(f);
-    const FrameObstacles q = ObstacleDetector(quarter).detect(f);
-    ASSERT_TRUE(a.floor.found && q.floor.found);
-    // Compared in the camera frame (without a pose each result's W is its own floor frame):
-    // the normal, and the camera's height over the floor.
-    const Vector3d n_a = a.X_WC.linear().transpose() * a.floor.normal;
-    const Vector3d n_q = q.X_WC.linear().transpose() * q.floor.normal;
-    EXPECT_LT(std::acos(std::min(1.0, n_a.dot(n_q))), 0.5 * M_PI / 180.0) << "pose " << pose;
-    const double height_a = a.floor.normal.dot(a.X_WC.translation()) + a.floor.offset;
-    const double height_q = q.floor.normal.dot(q.X_WC.translation()) + q.floor.offset;
-    EXPECT_NEAR(height_q, height_a, 0.01) << "pose " << pose;
-    EXPECT_NEAR(q.floor.inliers, a.floor.inliers, 0.02 * a.floor.inliers);
-  }
-}
-
 TEST(ObstacleDetector, CourseAndExp2NoiseFree) {
   for (const char* name : {"exp2", "course"}) {
     const datasets::EmbreeScene es(datasets::builtin_scene(name));
