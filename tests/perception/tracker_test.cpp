@@ -504,25 +504,29 @@ TEST(SeenDepth, SeesPastWhatLiesInFrontOfEveryNeighbouringMeasurement) {
   EXPECT_FALSE(SeenDepth{}.sees_past(p, 0.02, 1.425e-3));
 }
 
+// A 20 cm cube of 400 random points 2 m ahead and, with `with_unseen`, 11 unseen points on the
+// line x 2.20..2.50 m at y = z = 0.1 m behind its face.
+DetectedObstacle cube_with_unseen_line(std::mt19937& rng, bool with_unseen) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  DetectedObstacle ob;
+  for (int i = 0; i < 400; ++i)
+    ob.cloud.emplace_back(2.0 + 0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng));
+  if (with_unseen) {
+    for (int i = 0; i <= 10; ++i) ob.unseen.emplace_back(2.2 + 0.03 * i, 0.1, 0.1);
+  }
+  ob.points = static_cast<int>(ob.cloud.size());
+  std::vector<geometry::Ssv> pts;
+  for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
+  ob.box = geometry::gravity_aligned_box(pts);
+  ob.ssvs = {geometry::Ssv::point({2.1, 0.1, 0.1}, 0.5)};
+  return ob;
+}
+
 // Unseen points go into the SSVs, not the box; with carve_unseen they stay until a view sees
 // past them (space carving): a view that does not show them keeps them.
 TEST(ObstacleTracker, UnseenPointsStayInTheSsvsNotTheBoxUntilAViewSeesPastThem) {
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto detection = [&](bool with_unseen) {
-    DetectedObstacle ob;
-    for (int i = 0; i < 400; ++i)
-      ob.cloud.emplace_back(2.0 + 0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng));
-    if (with_unseen) {
-      for (int i = 0; i <= 10; ++i) ob.unseen.emplace_back(2.2 + 0.03 * i, 0.1, 0.1);
-    }
-    ob.points = static_cast<int>(ob.cloud.size());
-    std::vector<geometry::Ssv> pts;
-    for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
-    ob.box = geometry::gravity_aligned_box(pts);
-    ob.ssvs = {geometry::Ssv::point({2.1, 0.1, 0.1}, 0.5)};
-    return ob;
-  };
+  auto detection = [&](bool with_unseen) { return cube_with_unseen_line(rng, with_unseen); };
   TrackerOptions carving;
   carving.carve_unseen = true;
   ObstacleTracker tracker(carving);
@@ -585,19 +589,7 @@ TEST(ObstacleTracker, UnseenPointsStayInTheSsvsNotTheBoxUntilAViewSeesPastThem) 
 // past. A view from before the track began does not count, nor with carve_views 0.
 TEST(ObstacleTracker, NewUnseenPointsAreCarvedByTheRecentViewsSinceTheTrackBegan) {
   std::mt19937 rng(6);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto detection = [&] {
-    DetectedObstacle ob;
-    for (int i = 0; i < 400; ++i)
-      ob.cloud.emplace_back(2.0 + 0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng));
-    for (int i = 0; i <= 10; ++i) ob.unseen.emplace_back(2.2 + 0.03 * i, 0.1, 0.1);
-    ob.points = static_cast<int>(ob.cloud.size());
-    std::vector<geometry::Ssv> pts;
-    for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
-    ob.box = geometry::gravity_aligned_box(pts);
-    ob.ssvs = {geometry::Ssv::point({2.1, 0.1, 0.1}, 0.5)};
-    return ob;
-  };
+  auto detection = [&] { return cube_with_unseen_line(rng, true); };
   // Frames 0 and 0.1 have no pose (no depths to carve with); 0.2 measured 2.3 m along the
   // unseen points' line; 0.3 has no pose again but its unseen points are carved by 0.2's.
   auto run = [&](const TrackerOptions& options, bool seen_before_track) {
