@@ -61,6 +61,14 @@ class PreviewController {
   void step(const Eigen::Vector2d& ref_now, const double* ref_x, const double* ref_y);
   /// State [c, c', c''] of the x (column 0) and y (column 1) axes at the current sample.
   const Eigen::Matrix<double, 3, 2>& state() const { return x_; }
+  /// The integrated ZMP error at the current sample (what step() adds the next error to).
+  const Eigen::RowVector2d& error_sum() const { return error_sum_; }
+  /// Puts the servo back into a state it had (state() and error_sum() saved then), so that a
+  /// changed reference can be followed on from that sample.
+  void restore(const Eigen::Matrix<double, 3, 2>& x, const Eigen::RowVector2d& error_sum) {
+    x_ = x;
+    error_sum_ = error_sum;
+  }
   /// Table ZMP of the current state.
   Eigen::Vector2d zmp() const { return (gains_.C * x_).transpose(); }
   int preview_samples() const { return static_cast<int>(gains_.Gd.size()); }

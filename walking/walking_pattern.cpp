@@ -174,11 +174,18 @@ void WalkingPatternGenerator::reset(const FootPose& left, const FootPose& right,
     }
     st.state.clear();
     st.state.reserve(samples);
+    st.sums.clear();
+    st.sums.reserve(samples);
+    st.own.clear();
+    if (s > 0) st.own.reserve(samples);
     st.zmp3.clear();
     st.zmp3.reserve(samples);
     st.servo.reset(s == 0 ? midpoint0_ : Eigen::Vector2d::Zero());
   }
   stages_[0].state.push_back(stages_[0].servo.state());
+  stages_[0].sums.push_back(stages_[0].servo.error_sum());
+  kept_ref_begin_ = -1;
+  begun_steps_ = 0;
 }
 
 void WalkingPatternGenerator::add_footstep(const Footstep& step) {
@@ -339,6 +346,11 @@ void WalkingPatternGenerator::write_reference(const Phase& ph) {
     ref_x_.push_back(z.x());
     ref_y_.push_back(z.y());
   }
+  if (ph.begin == kept_ref_begin_) {  // the samples before a rewind keep their reference
+    std::copy(kept_ref_x_.begin(), kept_ref_x_.end(), ref_x_.begin() + ph.begin);
+    std::copy(kept_ref_y_.begin(), kept_ref_y_.end(), ref_y_.begin() + ph.begin);
+    kept_ref_begin_ = -1;
+  }
 }
 
 int WalkingPatternGenerator::phase_of(int k) const {
@@ -457,10 +469,13 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
         const int k = static_cast<int>(st.state.size()) - 1;
         st.servo.step({ref_x_[k], ref_y_[k]}, &ref_x_[k + 1], &ref_y_[k + 1]);
         st.state.push_back(st.servo.state());
+        st.sums.push_back(st.servo.error_sum());
       } else {
         const int k = static_cast<int>(st.state.size());
         const Stage& prev = stages_[s - 1];
         st.state.push_back(prev.state[k] + st.servo.state());
+        st.sums.push_back(st.servo.error_sum());
+        st.own.push_back(st.servo.state());
         st.servo.step({prev.err_x[k], prev.err_y[k]}, &prev.err_x[k + 1], &prev.err_y[k + 1]);
       }
     }
@@ -474,7 +489,8 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
   const Stage& final_stage = stages_[P];
   const double dt = options_.sample_time;
   std::array<FootState, 2> feet;
-  for (int k = ph.begin; k < ph.end; ++k) {
+  // After a rewind the phase it cut is planned again from the rewind's sample on.
+  for (int k = std::max<int>(ph.begin, static_cast<int>(out_.size())); k < ph.end; ++k) {
     const Eigen::Matrix<double, 3, 2>& x = final_stage.state[k];
     feet_at(k, &feet);
     TaskSample s;
@@ -503,6 +519,82 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
   return {out_.data() + first, out_.size() - first};
 }
 
+int WalkingPatternGenerator::first_unstarted_step(int sample) const {
+  if (phases_.empty()) return 0;
+  // Phase p + 1 is footstep p's; the phase under way at `sample` is the footstep p - 1's.
+  return std::max(0, phase_of(sample));
+}
+
+void WalkingPatternGenerator::rewind(int first_step, int sample) {
+  const int n_out = static_cast<int>(out_.size());
+  const int n_steps = static_cast<int>(steps_.size());
+  const std::string context = "WalkingPatternGenerator::rewind";
+  if (sample < 0 || sample > n_out) {
+    fail(context + ": sample must be in [0, " + std::to_string(n_out) +
+         "] (the samples planned), got " + std::to_string(sample));
+  }
+  const int p = first_unstarted_step(sample);
+  if (first_step < p || first_step > n_steps) {
+    fail(context + ": footstep must be in [" + std::to_string(p) + ", " +
+         std::to_string(n_steps) + "] (not begun before sample " + std::to_string(sample) +
+         "), got " + std::to_string(first_step));
+  }
+  if (phases_.empty() || sample == 0) {
+    // Nothing planned yet: the same start without the dropped footsteps.
+    std::array<FootPose, 2> feet = feet_end_;
+    for (int i = n_steps - 1; i >= 0; --i) {
+      const SwingSupportPoints& pts = swings_[i].points();
+      feet[index(steps_[i].swing)] = {pts.w.front()(0), pts.w.front()(1), pts.w.front()(5)};
+    }
+    std::vector<Footstep> kept(steps_.begin(), steps_.begin() + first_step);
+    std::vector<SwingTrajectory> kept_swings(swings_.begin(), swings_.begin() + first_step);
+    const int capacity = static_cast<int>(steps_.capacity());
+    reset(feet[0], feet[1], capacity);
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      add_footstep(kept[i]);
+      swings_[i] = kept_swings[i];
+    }
+    return;
+  }
+  // The footsteps and the feet after the kept ones.
+  feet_end_ = phases_[0].feet;
+  steps_.resize(first_step);
+  swings_.erase(swings_.begin() + first_step, swings_.end());
+  for (const Footstep& s : steps_) feet_end_[index(s.swing)] = s.target;
+  finished_ = false;
+  // The phase under way is appended again (its end ramps towards the next footstep, which may
+  // differ now); its reference before `sample` is written back then.
+  const int begin = phases_[p].begin;
+  kept_ref_begin_ = begin;
+  kept_ref_x_.assign(ref_x_.begin() + begin, ref_x_.begin() + sample);
+  kept_ref_y_.assign(ref_y_.begin() + begin, ref_y_.begin() + sample);
+  phases_.resize(p);
+  planned_phases_ = p;
+  begun_steps_ = p;
+  ref_x_.resize(begin);
+  ref_y_.resize(begin);
+  // Each servo back to its state at `sample`: stage 0's state vector holds sample k's state
+  // once the servo stands at k; a correction stage's before its servo steps from k.
+  for (int s = 0; s <= passes(); ++s) {
+    Stage& st = stages_[s];
+    if (s == 0) {
+      st.state.resize(sample + 1);
+      st.sums.resize(sample + 1);
+      st.servo.restore(st.state[sample], st.sums[sample]);
+    } else {
+      st.servo.restore(st.own[sample], st.sums[sample]);
+      st.state.resize(sample);
+      st.sums.resize(sample);
+      st.own.resize(sample);
+    }
+    st.err_x.resize(sample);
+    st.err_y.resize(sample);
+    st.zmp3.resize(sample);
+  }
+  out_.resize(sample);
+  append_phases();
+}
+
 bool WalkingPatternGenerator::done() const {
   return finished_ && !phases_.empty() && phases_.back().step == static_cast<int>(steps_.size()) &&
          planned_phases_ == static_cast<int>(phases_.size());
@@ -520,7 +612,9 @@ void WalkingPatternGenerator::set_swing_points(int step, SwingSupportPoints poin
   const SwingSupportPoints& old = swing_points(step);
   const std::string context =
       "WalkingPatternGenerator::set_swing_points: step " + std::to_string(step);
-  if (planned_phases_ > step + 1) throw std::logic_error(context + " is already planned");
+  if (planned_phases_ > step + 1 || step < begun_steps_) {
+    throw std::logic_error(context + " is already planned");
+  }
   if (points.s.empty() || points.w.size() != points.s.size()) {
     fail(context + ": expected as many poses as times, at least 2");
   }

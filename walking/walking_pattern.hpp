@@ -115,10 +115,25 @@ class WalkingPatternGenerator {
   std::span<const TaskSample> plan_step();
   bool done() const;
 
+  /// Re-plans the future from sample `sample` on: footsteps `first_step`.. are dropped (add others,
+  /// then finish()) and so is every sample from `sample` on, planned or not. The motion before
+  /// `sample` stays, and from it each preview servo goes on from the state it had there (CoM
+  /// position, velocity and acceleration continuous), now previewing the new ZMP reference; the
+  /// reference before `sample` stays as it was. Footstep first_step must not have begun before
+  /// `sample` (see first_unstarted_step): the swing under way keeps its target. Throws
+  /// std::invalid_argument for a sample beyond those planned or a footstep already begun.
+  void rewind(int first_step, int sample);
+  /// The first footstep whose phase has not begun before sample `sample` (its double support
+  /// before the swing included): the first one rewind(., sample) may drop. 0 before any plan.
+  int first_unstarted_step(int sample) const;
+  /// Phases planned (start, footsteps, end) so far.
+  int planned_phases() const { return planned_phases_; }
+
   /// Supporting points of footstep i's swing, for SSTA to edit.
   const SwingSupportPoints& swing_points(int step) const;
   /// Replaces footstep i's supporting points (the ends must stay the lift-off and touch-down
-  /// poses). Allowed until the step's phase is planned; throws std::logic_error after that and
+  /// poses). Allowed until the step's phase is planned (after a rewind: until a sample of it
+  /// stays planned); throws std::logic_error after that and
   /// std::invalid_argument on bad points.
   void set_swing_points(int step, SwingSupportPoints points);
 
@@ -163,6 +178,8 @@ class WalkingPatternGenerator {
     PreviewController servo;
     std::vector<Eigen::Matrix<double, 3, 2>>
         state;                          // CoM [c, c', c''] after this stage, per sample
+    std::vector<Eigen::RowVector2d> sums;  // the servo's error integral at each state sample
+    std::vector<Eigen::Matrix<double, 3, 2>> own;  // correction stages: the servo's own state
     std::vector<double> err_x, err_y;   // ZMP reference - three-mass ZMP of that CoM
     std::vector<Eigen::Vector2d> zmp3;  // the three-mass ZMP of that CoM
   };
@@ -188,7 +205,11 @@ class WalkingPatternGenerator {
   std::vector<double> err_x_, err_y_;       // three-mass ZMP error of the pass-1 motion
   std::vector<Eigen::Vector2d> zmp_cart3_;  // three-mass ZMP of the pass-1 motion
   std::vector<TaskSample> out_;
-  int emitted_begin_ = 0;
+  // After a rewind: the reference of the phase it cut, up to the rewind's sample, kept to be
+  // written back when that phase is appended again.
+  int kept_ref_begin_ = -1;
+  int begun_steps_ = 0;  // footsteps begun before the last rewind's sample: their swings stay
+  std::vector<double> kept_ref_x_, kept_ref_y_;
 };
 
 }  // namespace hurdle::walking

@@ -231,6 +231,150 @@ TEST(WalkingPattern, IncrementalPlanningEqualsBatch) {
   }
 }
 
+// Feeds `steps` just in time (from next on) until at least `samples` samples are planned.
+void plan_until(WalkingPatternGenerator& g, const std::vector<Footstep>& steps, std::size_t& next,
+                std::size_t samples) {
+  while (g.samples().size() < samples && !g.done()) {
+    if (!g.plan_step().empty()) continue;
+    if (next < steps.size()) {
+      g.add_footstep(steps[next++]);
+    } else {
+      g.finish();
+    }
+  }
+}
+
+void plan_rest(WalkingPatternGenerator& g, const std::vector<Footstep>& steps, std::size_t next) {
+  plan_until(g, steps, next, std::numeric_limits<std::size_t>::max());
+}
+
+// A rewind that re-adds the footsteps it dropped plans exactly what was planned without it, from
+// any sample: standing at the start, in a single support, in a double support's ramp, at a
+// phase's first sample. The servos go on from the states they had.
+TEST(WalkingPattern, RewindingAndAddingTheSameFootstepsChangesNothing) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  WalkingPatternGenerator batch;
+  test::plan_all(batch, steps);
+  const auto& B = batch.samples();
+  // 0.5 s standing; steps 2 and 5 in single support and in the double support; step 4's first
+  // sample (its phase starts where step 3's ends).
+  int phase_start = 0;
+  for (std::size_t k = 1; k < B.size(); ++k) {
+    if (B[k].step == 4 && B[k - 1].step == 3) phase_start = static_cast<int>(k);
+  }
+  ASSERT_GT(phase_start, 0);
+  std::vector<int> at{250, phase_start};
+  for (int want : {2, 5}) {
+    int single = -1, dbl = -1;
+    for (std::size_t k = 0; k < B.size(); ++k) {
+      if (B[k].step != want) continue;
+      if (!B[k].double_support && single < 0 && B[k].swing_phase > 0.5) single = int(k);
+      if (B[k].double_support) dbl = int(k) - 20;  // inside the ramp, before its last sample
+    }
+    at.push_back(single);
+    at.push_back(dbl);
+  }
+  for (int sample : at) {
+    SCOPED_TRACE("rewind at sample " + std::to_string(sample));
+    WalkingPatternGenerator g;
+    g.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+    std::size_t next = 0;
+    plan_until(g, steps, next, sample + 1);
+    const int first = g.first_unstarted_step(sample);
+    ASSERT_LE(first, static_cast<int>(next));
+    EXPECT_EQ(first, std::max(0, B[sample].step + 1));
+    g.rewind(first, sample);
+    EXPECT_EQ(g.samples().size(), static_cast<std::size_t>(sample));
+    EXPECT_EQ(g.footsteps().size(), static_cast<std::size_t>(first));
+    plan_rest(g, steps, first);
+    ASSERT_EQ(g.samples().size(), B.size());
+    for (std::size_t k = 0; k < B.size(); ++k) {
+      ASSERT_EQ(g.samples()[k].p_WCom, B[k].p_WCom) << k;
+      ASSERT_EQ(g.samples()[k].zmp, B[k].zmp) << k;
+      ASSERT_EQ(g.samples()[k].zmp_ref, B[k].zmp_ref) << k;
+      ASSERT_EQ(g.samples()[k].p_WF[1], B[k].p_WF[1]) << k;
+    }
+  }
+}
+
+// What a rewind is for: the walk's future changes while it walks. Planned to walk 2.7 m, at
+// step 3's swing the robot is told to stop after its next step (a closing step beside it). The
+// motion before the rewind is kept, the CoM goes on without a jump in position, velocity or
+// acceleration, the ZMP stays inside the support polygon, and the robot ends at rest over its
+// feet.
+TEST(WalkingPattern, ARewindToAnEarlierStopKeepsTheMotionContinuousAndBalanced) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  WalkingPatternGenerator batch;
+  test::plan_all(batch, steps);
+  const auto& B = batch.samples();
+  int sample = -1;
+  for (std::size_t k = 0; k < B.size(); ++k) {
+    if (B[k].step == 3 && !B[k].double_support && B[k].swing_phase > 0.3) {
+      sample = static_cast<int>(k);
+      break;
+    }
+  }
+  ASSERT_GT(sample, 0);
+  WalkingPatternGenerator g;
+  g.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+  std::size_t next = 0;
+  plan_until(g, steps, next, sample + 1);
+  const int first = g.first_unstarted_step(sample);
+  ASSERT_EQ(first, 4);
+  g.rewind(first, sample);
+  // After step 3 the feet are staggered by a step; one more footstep of the walk, then the
+  // trailing foot closes beside it.
+  g.add_footstep(steps[4]);
+  Footstep close = steps[4];
+  close.swing = other(steps[4].swing);
+  close.target = {steps[4].target.x, -steps[4].target.y, 0.0};
+  g.add_footstep(close);
+  g.finish();
+  while (!g.done()) ASSERT_FALSE(g.plan_step().empty());
+  const auto& S = g.samples();
+  ASSERT_GT(S.size(), static_cast<std::size_t>(sample) + 100);
+  for (int k = 0; k < sample; ++k) ASSERT_EQ(S[k].p_WCom, B[k].p_WCom) << k;
+  // Continuity at the rewind: the second difference of the CoM (its acceleration) does not jump.
+  const double dt = 0.002;
+  double worst_jump = 0.0;
+  for (int k = sample - 50; k < sample + 50; ++k) {
+    const Eigen::Vector3d a0 = (S[k + 1].p_WCom - 2.0 * S[k].p_WCom + S[k - 1].p_WCom) / (dt * dt);
+    const Eigen::Vector3d a1 = (S[k + 2].p_WCom - 2.0 * S[k + 1].p_WCom + S[k].p_WCom) / (dt * dt);
+    worst_jump = std::max(worst_jump, (a1 - a0).norm());
+  }
+  double margin = std::numeric_limits<double>::infinity();
+  for (const TaskSample& s : S) {
+    margin = std::min(margin, signed_distance(g.support_polygon(s), s.zmp));
+    ASSERT_TRUE(s.p_WCom.allFinite());
+  }
+  std::printf("rewound at %.3f s: CoM acceleration changes by at most %.3f m/s^2 per cycle, "
+              "min ZMP margin %.1f mm\n",
+              sample * dt, worst_jump, margin * 1e3);
+  EXPECT_LT(worst_jump, 0.05);
+  EXPECT_GT(margin, 0.02);
+  const TaskSample& last = S.back();
+  EXPECT_LT(last.v_WCom.norm(), 1e-3);
+  EXPECT_NEAR(last.p_WF[0].x(), steps[4].target.x, 1e-12);
+  EXPECT_NEAR(last.p_WF[1].x(), steps[4].target.x, 1e-12);
+  EXPECT_LT((last.p_WCom.head<2>() - 0.5 * (last.p_WF[0] + last.p_WF[1]).head<2>()).norm(), 2e-3);
+}
+
+TEST(WalkingPattern, ARewindIntoAFootstepUnderWayOrBeyondThePlanIsRefused) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  WalkingPatternGenerator g;
+  g.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+  std::size_t next = 0;
+  plan_until(g, steps, next, 2000);
+  const int n = static_cast<int>(g.samples().size());
+  const int first = g.first_unstarted_step(1500);
+  EXPECT_THAT(error_of([&] { g.rewind(first - 1, 1500); }), HasSubstr("not begun before sample"));
+  EXPECT_THAT(error_of([&] { g.rewind(first, n + 1); }), HasSubstr("the samples planned"));
+  // A swing whose samples stay planned after a rewind cannot be edited any more.
+  g.rewind(first, 1500);
+  EXPECT_THAT(error_of([&] { g.set_swing_points(first - 1, g.swing_points(first - 1)); }),
+              HasSubstr("already planned"));
+}
+
 // SSTA's case: raising one swing's supporting points to 0.161 m changes the three-mass ZMP of the
 // cart-table motion during that swing, and the correction compensates it.
 TEST(WalkingPattern, ASwingEditShowsUpInTheZmpAndIsCompensated) {
