@@ -201,7 +201,9 @@ void OnlineWalk::set_obstacles(std::vector<Obstacle> obstacles) {
 }
 
 std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
-                                        std::vector<SwingEdit>& refreshed) const {
+                                        std::vector<SwingEdit>& refreshed, std::size_t unstarted,
+                                        int* at) const {
+  *at = -1;
   const double fl = options_.limits.foot_length, fw = options_.limits.foot_width;
   const double lm = options_.ssta.lateral_margin;
   const double half_w = 0.5 * options_.limits.nominal_step_width;
@@ -218,14 +220,16 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
     for (const Obstacle& o : obstacles) {
       const geometry::AxisAlignedBox b = geometry::axis_aligned_box(o.ssvs_W);
       if (b.max.z() <= 0.0) continue;
-      // Only an obstacle unknown when the footstep was committed came too late for it; one the
+      // An obstacle unknown when the footstep was committed came too late for it. One the
       // footstep was planned with whose model has since changed (perceived models grow and
-      // shrink by centimetres) is RCA's: stopping would not undo the committed steps anyway.
+      // shrink by centimetres) is RCA's once the footstep has begun or the footsteps before it
+      // cannot be taken back; before that it is in the way as much as a new one.
       const auto since = known_since_.find(o.id);
-      const bool late = since == known_since_.end() || i < since->second;
+      const bool late = since == known_since_.end() || i < since->second || i >= unstarted;
+      const bool unknown = since == known_since_.end() || i < since->second;
       const std::string what = "obstacle " + std::to_string(o.id) +
-                               " came too late: committed "
-                               "footstep " +
+                               (unknown ? " came too late: committed footstep "
+                                        : " moved or grew into committed footstep ") +
                                std::to_string(i);
       if (late &&
           overlap_by(to.x - 0.5 * fl, to.x + 0.5 * fl, b.min.x(), b.max.x()) > kLandingSlack &&
@@ -234,6 +238,7 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
         std::snprintf(where, sizeof where,
                       " (lands at x %.3f, y %.3f m; the model spans x %.3f..%.3f, y %.3f..%.3f m)",
                       to.x, to.y, b.min.x(), b.max.x(), b.min.y(), b.max.y());
+        *at = static_cast<int>(i);
         return what + " lands on it" + where;
       }
       const bool passes =
@@ -247,6 +252,7 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
                          overlap(e.x_begin - 0.05, e.x_end + 0.05, b.min.x(), b.max.x());
       if (!meant) {
         if (!late) continue;
+        *at = static_cast<int>(i);
         return what + " swings through it with no step over or around it";
       }
       if (planned) continue;  // its swing is final: RCA handles what changed
@@ -259,6 +265,7 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
         const double step = std::abs(to.x - from.x);
         const double limit = options_.ssta.over_height_limit(step);
         if (late && b.max.z() > limit) {
+          *at = static_cast<int>(i);
           return what + " must now step over " + metres(b.max.z()) + ", higher than " +
                  metres(limit) + " (the highest on a " + metres(step) + " step)";
         }
@@ -275,6 +282,7 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
                                  options_.ssta.max_around_shift);
             continue;
           }
+          *at = static_cast<int>(i);
           return what + " must now swing around it by " + metres(std::abs(e.shift)) +
                  ", more than " + metres(options_.ssta.max_around_shift);
         }
@@ -297,18 +305,58 @@ void OnlineWalk::replan(double t) {
   rec.t = t;
   rec.committed = static_cast<int>(committed_.size());
   std::vector<SwingEdit> refreshed = committed_edits_;
-  std::string conflict = check_committed(obstacles_, refreshed);
-  SstaPlan plan;
-  if (conflict.empty()) {
+  const std::size_t unstarted = std::min<std::size_t>(
+      committed_.size(), generator_.first_unstarted_step(static_cast<int>(next_sample_)));
+  // SSTA's plan on from the feet the first n committed footsteps leave.
+  const auto plan_after = [&](std::size_t n, SstaPlan* out) -> std::string {
+    const double half_w = 0.5 * options_.limits.nominal_step_width;
     SstaStart start;
-    start.feet = start_feet();
-    start.next = committed_.empty() ? Side::kRight : other(committed_.back().swing);
-    start.margin_slack = committed_.empty() ? 0.0 : 0.5 * options_.ssta.safety_margin;
+    start.feet = {FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
+    for (std::size_t i = 0; i < n; ++i) start.feet[index(committed_[i].swing)] = committed_[i].target;
+    start.next = n == 0 ? Side::kRight : other(committed_[n - 1].swing);
+    start.margin_slack = n == 0 ? 0.0 : 0.5 * options_.ssta.safety_margin;
     const double goal = std::max({distance_, start.feet[0].x, start.feet[1].x});
     try {
-      plan = plan_ssta(start, goal, step_length_, obstacles_, options_.limits, options_.ssta);
+      *out = plan_ssta(start, goal, step_length_, obstacles_, options_.limits, options_.ssta);
     } catch (const std::invalid_argument& e) {
-      conflict = std::string("SSTA found no plan on from the committed footsteps: ") + e.what();
+      return std::string("SSTA found no plan on from the committed footsteps: ") + e.what();
+    }
+    return {};
+  };
+  const auto take_back = [&] {
+    rec.withdrawn = static_cast<int>(committed_.size() - unstarted);
+    withdraw(unstarted);
+    refreshed.resize(unstarted);
+  };
+  // Only obstacles unknown when a footstep was committed conflict with it here; the withdrawal
+  // below also takes back unbegun footsteps that an obstacle they were planned with has moved
+  // or grown into, when that finds a way on.
+  int at = -1;
+  std::string conflict = check_committed(obstacles_, refreshed, committed_.size(), &at);
+  SstaPlan plan;
+  if (!conflict.empty() && at >= static_cast<int>(unstarted)) {
+    // A committed footstep not yet begun meets an obstacle that came too late for it: those
+    // footsteps are taken back and planned again with what is now known.
+    take_back();
+    conflict = plan_after(unstarted, &plan);
+  } else if (conflict.empty()) {
+    conflict = plan_after(committed_.size(), &plan);
+    std::vector<SwingEdit> again = committed_edits_;
+    int moved_at = -1;
+    const bool in_the_way =
+        unstarted < committed_.size() &&
+        !check_committed(obstacles_, again, unstarted, &moved_at).empty() &&
+        moved_at >= static_cast<int>(unstarted);
+    if (conflict.empty() && unstarted < committed_.size() && (plan.stops_early || in_the_way)) {
+      // No way on from where the committed footsteps end (an obstacle right in front of them),
+      // or an unbegun one lands on or swings through an obstacle that moved or grew: from the
+      // footsteps not yet begun there may be a way on. Otherwise the committed footsteps stay
+      // (RCA guards their swings).
+      SstaPlan earlier;
+      if (plan_after(unstarted, &earlier).empty() && !earlier.stops_early) {
+        take_back();
+        plan = std::move(earlier);
+      }
     }
   }
   if (conflict.empty()) {
@@ -370,6 +418,20 @@ void OnlineWalk::replan(double t) {
   rec.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   replans_.push_back(rec);
+}
+
+void OnlineWalk::withdraw(std::size_t first) {
+  generator_.rewind(static_cast<int>(first), static_cast<int>(next_sample_));
+  planned_phases_ = generator_.planned_phases();
+  committed_.resize(first);
+  committed_edits_.resize(first);
+  default_points_.resize(first);
+  finished_ = false;
+  // Every obstacle known now is known to the footsteps planned from here.
+  for (auto& [id, since] : known_since_) since = std::min(since, first);
+  pending_.clear();
+  pending_edits_.clear();
+  next_pending_ = 0;
 }
 
 void OnlineWalk::stop(const std::string& reason) {
@@ -480,6 +542,7 @@ bool OnlineWalk::step() {
   }
   const TaskSample& s = samples[next_sample_++];
   current_step_ = s.step;
+  swinging_ = !s.double_support;
   WalkSample& w = log_.samples[recorded_];
   const bool go = internal::control_cycle(generator_, s, *controller_, options_, log_.report,
                                           in_contact_, w, log_.states[recorded_]);

@@ -9,9 +9,11 @@
 ///
 /// Committed footsteps: the walking pattern generator (Kajita et al. 2003 preview control) plans
 /// a phase only once the ZMP reference is final two preview horizons past its end, so footsteps
-/// are queued lazily, only when plan_step() needs more, and a queued footstep cannot change any
-/// more (its swing can, until its phase is planned). An overcome pair (the two steps over or
-/// around one obstacle) is queued together.
+/// are queued lazily, only when plan_step() needs more, and a queued footstep stays as it is
+/// (its swing can change until its phase is planned) unless an environment change puts an
+/// obstacle in its way: then the committed footsteps not yet begun are taken back (the generator
+/// rewinds to the next cycle, the CoM going on continuously) and SSTA plans again from the foot
+/// under way. An overcome pair (the two steps over or around one obstacle) is queued together.
 
 #include <array>
 #include <map>
@@ -36,6 +38,9 @@ struct ReplanRecord {
   int committed = 0;     ///< footsteps queued in the generator then
   bool adopted = false;  ///< the new future was taken
   int planned = 0;       ///< footsteps SSTA planned after the committed ones
+  /// Committed footsteps not yet begun that were taken back (the generator rewound) because
+  /// one of them met an obstacle: `committed` counts them, the plan starts before them.
+  int withdrawn = 0;
   std::string stop;      ///< SSTA's stop reason of the new plan (it ends before an obstacle)
   std::string conflict;  ///< why not (empty if adopted)
 };
@@ -90,6 +95,10 @@ class OnlineWalk {
   /// Footsteps committed to the pattern generator so far, and those SSTA plans after them.
   const std::vector<Footstep>& committed() const { return committed_; }
   const std::vector<Footstep>& pending() const { return pending_; }
+  /// The footstep whose phase the last cycle ran (-1 before the first footstep's, the number of
+  /// footsteps after the last) and whether its swing foot was in the air then.
+  int current_step() const { return current_step_; }
+  bool swinging() const { return swinging_; }
   /// True if a cycle planned a pattern phase (and so may have allocated) in the last step().
   bool planned_last_step() const { return planned_last_; }
   const std::vector<ReplanRecord>& replans() const { return replans_; }
@@ -109,8 +118,15 @@ class OnlineWalk {
   bool step_planned(int i) const { return planned_phases_ > i + 1; }
   void stop(const std::string& reason);
   std::array<FootPose, 2> start_feet() const;  // left, right after the committed footsteps
+  // The first committed footstep in conflict with the obstacles (set to its index; -1 if none)
+  // and why. Footsteps from `unstarted` on can still be taken back, so any obstacle counts for
+  // them, also one they were planned with that has since moved or grown onto them.
   std::string check_committed(const std::vector<Obstacle>& obstacles,
-                              std::vector<SwingEdit>& refreshed) const;
+                              std::vector<SwingEdit>& refreshed, std::size_t unstarted,
+                              int* at) const;
+  // Takes back the committed footsteps from `first` on (their phases not begun): the generator
+  // re-plans from the next cycle's sample.
+  void withdraw(std::size_t first);
 
   const RobotModel& model_;
   const CollisionModel& collision_;
@@ -130,6 +146,7 @@ class OnlineWalk {
   int planned_phases_ = 0;
   std::size_t next_sample_ = 0;
   int current_step_ = -1;  // the footstep of the last cycle's sample (-1 before the first)
+  bool swinging_ = false;  // that sample was in a single support
   bool over_ = false;
   bool planned_last_ = false;
   bool stopped_ = false;           // SSTA stopped the walk: no more re-plans

@@ -16,6 +16,10 @@ namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
 
+// [s] after a rewind, the time over which the cart-table servo's preview fades from the old
+// future ZMP reference to the new one.
+constexpr double kRewindBlendTime = 0.2;
+
 int samples_of(double duration, double dt) { return static_cast<int>(std::lround(duration / dt)); }
 
 // Rest-to-rest blend 0 -> 1 with zero slope and curvature at both ends.
@@ -186,6 +190,8 @@ void WalkingPatternGenerator::reset(const FootPose& left, const FootPose& right,
   stages_[0].sums.push_back(stages_[0].servo.error_sum());
   kept_ref_begin_ = -1;
   begun_steps_ = 0;
+  blend_begin_ = -1;
+  blend_samples_ = 0;
 }
 
 void WalkingPatternGenerator::add_footstep(const Footstep& step) {
@@ -467,7 +473,7 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
     while (static_cast<int>(st.state.size()) <= last) {
       if (s == 0) {
         const int k = static_cast<int>(st.state.size()) - 1;
-        st.servo.step({ref_x_[k], ref_y_[k]}, &ref_x_[k + 1], &ref_y_[k + 1]);
+        step_servo(0, k, ref_x_, ref_y_);
         st.state.push_back(st.servo.state());
         st.sums.push_back(st.servo.error_sum());
       } else {
@@ -476,7 +482,7 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
         st.state.push_back(prev.state[k] + st.servo.state());
         st.sums.push_back(st.servo.error_sum());
         st.own.push_back(st.servo.state());
-        st.servo.step({prev.err_x[k], prev.err_y[k]}, &prev.err_x[k + 1], &prev.err_y[k + 1]);
+        step_servo(s, k, prev.err_x, prev.err_y);
       }
     }
     while (static_cast<int>(st.err_x.size()) <= last) {
@@ -568,6 +574,21 @@ void WalkingPatternGenerator::rewind(int first_step, int sample) {
   kept_ref_begin_ = begin;
   kept_ref_x_.assign(ref_x_.begin() + begin, ref_x_.begin() + sample);
   kept_ref_y_.assign(ref_y_.begin() + begin, ref_y_.begin() + sample);
+  // The servo does not learn of the new future all at once: a future ZMP reference changed
+  // inside its preview window would jump its jerk (the preview gains are large at short range,
+  // R = 1e-6), spiking the ZMP of the planned motion for a few cycles (13 cm on a rewind 0.8 s
+  // before a changed foothold). Its window fades from the old reference to the new one.
+  blend_begin_ = sample;
+  blend_samples_ = std::min(n_preview_, samples_of(kRewindBlendTime, options_.sample_time));
+  old_input_.resize(stages_.size());
+  for (int s = 0; s <= passes(); ++s) {
+    const std::vector<double>& in_x = s == 0 ? ref_x_ : stages_[s - 1].err_x;
+    const std::vector<double>& in_y = s == 0 ? ref_y_ : stages_[s - 1].err_y;
+    old_input_[s][0].assign(in_x.begin() + std::min<std::size_t>(sample, in_x.size()), in_x.end());
+    old_input_[s][1].assign(in_y.begin() + std::min<std::size_t>(sample, in_y.size()), in_y.end());
+  }
+  window_x_.resize(n_preview_);
+  window_y_.resize(n_preview_);
   phases_.resize(p);
   planned_phases_ = p;
   begun_steps_ = p;
@@ -593,6 +614,28 @@ void WalkingPatternGenerator::rewind(int first_step, int sample) {
   }
   out_.resize(sample);
   append_phases();
+}
+
+void WalkingPatternGenerator::step_servo(int s, int k, const std::vector<double>& in_x,
+                                         const std::vector<double>& in_y) {
+  PreviewController& servo = stages_[s].servo;
+  if (k < blend_begin_ || k >= blend_begin_ + blend_samples_) {
+    servo.step({in_x[k], in_y[k]}, &in_x[k + 1], &in_y[k + 1]);
+    return;
+  }
+  // Fading in a rewind's new future (see rewind()).
+  const double a = 1.0 - smooth(double(k - blend_begin_ + 1) / blend_samples_);
+  const auto& old = old_input_[s];
+  const auto at = [&](int axis, int i) {
+    const std::vector<double>& now = axis == 0 ? in_x : in_y;
+    const int j = i - blend_begin_;
+    return j < static_cast<int>(old[axis].size()) ? now[i] + a * (old[axis][j] - now[i]) : now[i];
+  };
+  for (int j = 0; j < n_preview_; ++j) {
+    window_x_[j] = at(0, k + 1 + j);
+    window_y_[j] = at(1, k + 1 + j);
+  }
+  servo.step({at(0, k), at(1, k)}, window_x_.data(), window_y_.data());
 }
 
 bool WalkingPatternGenerator::done() const {

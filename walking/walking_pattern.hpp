@@ -209,6 +209,15 @@ class WalkingPatternGenerator {
   // written back when that phase is appended again.
   int kept_ref_begin_ = -1;
   int begun_steps_ = 0;  // footsteps begun before the last rewind's sample: their swings stay
+  // After a rewind at sample blend_begin_: each servo's input planned before it (the ZMP
+  // reference, or the three-mass error of the stage before), from that sample on, which its
+  // preview window fades out over blend_samples_.
+  int blend_begin_ = -1, blend_samples_ = 0;
+  std::vector<std::array<std::vector<double>, 2>> old_input_;  // per stage: x, y
+  std::vector<double> window_x_, window_y_;
+  // One servo step of stage s at sample k on the input (in_x, in_y), its preview fading from a
+  // rewind's old input where k lies in the blend.
+  void step_servo(int s, int k, const std::vector<double>& in_x, const std::vector<double>& in_y);
   std::vector<double> kept_ref_x_, kept_ref_y_;
 };
 

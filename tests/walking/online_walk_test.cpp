@@ -45,6 +45,9 @@ WalkLog walk_online(double distance, const std::vector<Obstacle>& obstacles, dou
   return walk.finish();
 }
 
+// The footstep whose swing the last cycle ran (-1 in a double support or before the first).
+int current_swing(const OnlineWalk& walk) { return walk.swinging() ? walk.current_step() : -1; }
+
 void expect_finite(const WalkLog& log) {
   for (const RobotState& s : log.states) ASSERT_TRUE(s.q.allFinite());
   for (const WalkSample& w : log.samples) {
@@ -108,18 +111,25 @@ TEST(OnlineWalk, AnObstacleSeenAtOneSecondIsDecidedAsIfKnownFromTheStart) {
   expect_finite(late);
 }
 
-TEST(OnlineWalk, AnObstacleSeenTooLateStopsTheRobotSafely) {
-  // At 2.1 s the first five footsteps (to x = 1.5 m) are committed; an obstacle whose model
-  // starts 1.1 cm in front of the lead foot's toes leaves no room to stand before it: SSTA stops
-  // the robot where it is (feet closed), RCA guarding the swings.
-  const WalkLog log = walk_online(3.0, {exp1_model(1.5 + 0.11 + 0.011 + 0.10)}, 2.1);
+TEST(OnlineWalk, AnObstacleRightInFrontOfTheSwingUnderWayStopsTheRobotSafely) {
+  // As footstep 3's swing begins an obstacle becomes known whose model starts 1.1 cm in
+  // front of that swing's toes at touch-down: the swing under way cannot be taken back and leaves
+  // no room to stand before the obstacle or to step over it; SSTA stops the robot there (feet
+  // closed), RCA guarding the swings.
+  OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options());
+  while (current_swing(walk) != 3) ASSERT_TRUE(walk.step());
+  const double lead = walk.committed()[3].target.x;
+  walk.set_obstacles({exp1_model(lead + 0.11 + 0.011 + 0.10)});
+  while (walk.step()) {
+  }
+  const WalkLog log = walk.finish();
   EXPECT_FALSE(log.report.reached_goal);
   EXPECT_THAT(log.report.ssta_stop_reason, ::testing::HasSubstr("obstacle 1"));
   EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
   EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
   for (const WalkSample& w : log.samples) {
-    ASSERT_LT(w.achieved.X_WF[0].translation().x(), 1.5 + 1e-3);
-    ASSERT_LT(w.achieved.X_WF[1].translation().x(), 1.5 + 1e-3);
+    ASSERT_LT(w.achieved.X_WF[0].translation().x(), lead + 1e-3);
+    ASSERT_LT(w.achieved.X_WF[1].translation().x(), lead + 1e-3);
   }
   expect_finite(log);
 }
@@ -213,22 +223,105 @@ TEST(OnlineWalk, AnObstacleThatVanishesLetsTheRobotWalkOn) {
   expect_finite(log);
 }
 
-TEST(OnlineWalk, AnObstacleOnACommittedFootholdEndsTheWalkAfterTheCommittedSteps) {
-  // At 2.1 s the right foot is committed to land at x = 1.5 m: an obstacle there came too late
-  // for SSTA. The walk ends after the committed footsteps and says so.
+// At 2.1 s the first footsteps, the right foot's landing at x = 1.5 m among them, are committed
+// to the pattern generator; exp1's box appears on that foothold. The footsteps not yet begun are
+// taken back (the generator rewinds, the CoM going on continuously) and SSTA plans the walk over
+// the box, which the robot then steps over without touching its model.
+TEST(OnlineWalk, AnObstacleOnACommittedFootholdTakesTheUnbegunFootstepsBack) {
   OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options());
   while (walk.time() < 2.1) ASSERT_TRUE(walk.step());
   const std::size_t committed = walk.committed().size();
+  ASSERT_GT(committed, 4u);
+  bool on_it = false;
+  for (const Footstep& f : walk.committed()) on_it = on_it || std::abs(f.target.x - 1.5) < 1e-9;
+  ASSERT_TRUE(on_it);
   walk.set_obstacles({exp1_model(1.5)});
-  EXPECT_THAT(walk.report().ssta_stop_reason, ::testing::HasSubstr("came too late"));
   ASSERT_EQ(walk.replans().size(), 1u);
-  EXPECT_FALSE(walk.replans()[0].adopted);
+  EXPECT_TRUE(walk.replans()[0].adopted) << walk.replans()[0].conflict;
+  EXPECT_EQ(walk.replans()[0].withdrawn, static_cast<int>(committed));
+  EXPECT_TRUE(walk.committed().empty());
   while (walk.step()) {
   }
   const WalkLog log = walk.finish();
-  EXPECT_LE(log.footsteps.size(), committed + 1);  // at most a closing step more
-  EXPECT_FALSE(log.report.reached_goal);
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_TRUE(log.report.reached_goal) << log.report.ssta_stop_reason;
+  EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
+  ASSERT_EQ(log.obstacles.size(), 1u);
+  EXPECT_EQ(log.obstacles[0].decision, ObstacleDecision::kOvercome);
+  std::printf("box on a committed foothold: %zu footsteps taken back, SSV clearance %.1f mm, "
+              "ZMP margin %.1f mm\n",
+              committed, log.report.ssv_min_clearance_m * 1e3, log.report.min_zmp_margin_m * 1e3);
+  EXPECT_GT(log.report.min_zmp_margin_m, 0.02);
   expect_finite(log);
+}
+
+// The same box appearing on a committed foothold while the robot walks (footstep 3 under way,
+// its foot just lifted off): the swing under way keeps its target, the footsteps after it are taken
+// back. The CoM reference goes on without a jump and the walk crosses the box or stops before it,
+// never touching it.
+TEST(OnlineWalk, AnObstacleOnACommittedFootholdWhileWalkingIsPlannedAgainFromTheSwingUnderWay) {
+  OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options());
+  while (current_swing(walk) != 3) ASSERT_TRUE(walk.step());
+  ASSERT_GT(walk.committed().size(), 5u);
+  const double foothold = walk.committed()[5].target.x;
+  const std::size_t committed = walk.committed().size();
+  walk.set_obstacles({exp1_model(foothold)});
+  ASSERT_EQ(walk.replans().size(), 1u);
+  EXPECT_TRUE(walk.replans()[0].adopted) << walk.replans()[0].conflict;
+  EXPECT_EQ(walk.replans()[0].withdrawn, static_cast<int>(committed) - 4);
+  while (walk.step()) {
+  }
+  const WalkLog log = walk.finish();
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
+  std::printf("box on committed foothold x = %.2f m seen during footstep 3: reached goal %d (%s), "
+              "SSV clearance %.1f mm, ZMP margin %.1f mm\n",
+              foothold, log.report.reached_goal, log.report.ssta_stop_reason.c_str(),
+              log.report.ssv_min_clearance_m * 1e3, log.report.min_zmp_margin_m * 1e3);
+  EXPECT_GT(log.report.min_zmp_margin_m, 0.02);
+  double worst = 0.0;
+  for (std::size_t k = 1; k + 1 < log.samples.size(); ++k) {
+    const Eigen::Vector3d a = log.samples[k + 1].ideal.p_WCm - 2.0 * log.samples[k].ideal.p_WCm +
+                              log.samples[k - 1].ideal.p_WCm;
+    worst = std::max(worst, a.norm() / (0.002 * 0.002));
+  }
+  EXPECT_LT(worst, 5.0) << "m/s^2";
+  expect_finite(log);
+}
+
+// exp1's box coming towards the robot along its path, its model updated every 0.1 s: from
+// x = 3 m at 0.1 m/s until it stops at 2.2 m, or at 0.2 m/s to 2.0 m. The footholds committed
+// while it was farther away come to lie on it; the unbegun ones are taken back as it comes, and
+// the robot steps over it where it stopped without touching it. (Slower, or stopping nearer,
+// the box runs into feet that already stand: OnlineWalk does not predict obstacle motion.)
+TEST(OnlineWalk, AnObstacleComingTowardsTheRobotIsSteppedOverOrStoppedForWithoutContact) {
+  for (const auto& [speed, stop_x] : {std::pair{0.1, 2.2}, std::pair{0.2, 2.0}}) {
+    SCOPED_TRACE(speed);
+    OnlineWalk walk(test::lola(), test::lola_collision(), 3.5, 0.3, options());
+    double next = 0.0;
+    while (true) {
+      if (walk.time() >= next - 1e-9) {
+        walk.set_obstacles({exp1_model(std::max(stop_x, 3.0 - speed * walk.time()))});
+        next += 0.1;
+      }
+      if (!walk.step()) break;
+    }
+    int withdrawals = 0;
+    for (const ReplanRecord& r : walk.replans()) withdrawals += r.withdrawn > 0;
+    const WalkLog log = walk.finish();
+    std::printf("box coming at %.2f m/s to x = %.1f m: reached goal %d, %d withdrawals, SSV "
+                "clearance %.1f mm at %.2f s (%s), ZMP margin %.1f mm (%s)\n",
+                speed, stop_x, log.report.reached_goal, withdrawals,
+                log.report.ssv_min_clearance_m * 1e3, log.report.closest_t,
+                log.report.closest_link.c_str(), log.report.min_zmp_margin_m * 1e3,
+                log.report.ssta_stop_reason.c_str());
+    EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+    EXPECT_GT(withdrawals, 0);
+    EXPECT_TRUE(log.report.reached_goal) << log.report.ssta_stop_reason;
+    EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
+    EXPECT_GT(log.report.min_zmp_margin_m, 0.02);
+    expect_finite(log);
+  }
 }
 
 TEST(OnlineWalk, SteadyCyclesAllocateNothing) {

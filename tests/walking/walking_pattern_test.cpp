@@ -359,6 +359,38 @@ TEST(WalkingPattern, ARewindToAnEarlierStopKeepsTheMotionContinuousAndBalanced) 
   EXPECT_LT((last.p_WCom.head<2>() - 0.5 * (last.p_WF[0] + last.p_WF[1]).head<2>()).norm(), 2e-3);
 }
 
+// A rewind 0.9 s before the first changed foothold (standing, as the ZMP shifts onto the first
+// stance foot; 0.25 m steps instead of 0.3 m): the servos' previews fade from the old future to
+// the new one, so the planned motion's ZMP stays well inside the feet. (Switching the previews
+// at once put the three-mass ZMP 3.7 cm outside the sole for a few cycles.)
+TEST(WalkingPattern, ARewindShortlyBeforeAChangedFootholdKeepsTheZmpInside) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  const std::vector<Footstep> shorter = test::footsteps({WalkCommand::walk_steps(2.5, 0.25)});
+  const int sample = 1050;  // 2.1 s; the first swing begins at 2.2 s
+  WalkingPatternGenerator g;
+  g.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+  std::size_t next = 0;
+  plan_until(g, steps, next, sample + 1);
+  ASSERT_EQ(g.first_unstarted_step(sample), 0);
+  g.rewind(0, sample);
+  plan_rest(g, shorter, 0);
+  double margin = std::numeric_limits<double>::infinity();
+  for (const TaskSample& s : g.samples()) {
+    margin = std::min(margin, signed_distance(g.support_polygon(s), s.zmp));
+  }
+  WalkingPatternGenerator batch;
+  test::plan_all(batch, shorter);
+  double batch_margin = std::numeric_limits<double>::infinity();
+  for (const TaskSample& s : batch.samples()) {
+    batch_margin = std::min(batch_margin, signed_distance(batch.support_polygon(s), s.zmp));
+  }
+  std::printf("rewound 0.9 s before the first changed foothold: min ZMP margin %.1f mm (planned "
+              "so from the start: %.1f mm)\n",
+              margin * 1e3, batch_margin * 1e3);
+  EXPECT_GT(margin, 0.04);
+  EXPECT_NEAR(g.samples().back().p_WF[0].x(), 2.5, 1e-9);
+}
+
 TEST(WalkingPattern, ARewindIntoAFootstepUnderWayOrBeyondThePlanIsRefused) {
   const std::vector<Footstep> steps = test::ten_steps();
   WalkingPatternGenerator g;
