@@ -465,7 +465,7 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     ObstaclePlan& op = plan.obstacles[i];
     const Footprint& g = groups[i];
     if (op.decision == ObstacleDecision::kStepBeside) continue;
-    const double x_before = g.x0 - m - leans[i][0] - 0.5 * fl;
+    double x_before = g.x0 - m - leans[i][0] - 0.5 * fl;
     double x_after = g.x1 + m + leans[i][1] + 0.5 * fl;
     if (op.swing[0] == SwingMode::kOver || op.swing[1] == SwingMode::kOver) {
       x_after += over_landing(x_after - x_before);
@@ -479,6 +479,13 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     }
     if (x_before > goal) break;  // the walk ends before it
     approach(x_before);
+    if (x_path < x_before) {
+      // The feet stood less than a millimetre behind x_before (approach() closes them where
+      // they are): the steps over start there and land as much earlier, so that no step is
+      // longer than the one decided (seed 97 of the perception suite: 0.520459 m > 0.52 m).
+      x_after -= x_before - x_path;
+      x_before = x_path;
+    }
     // A foot going over leads: lifting high from behind the stance foot is where the ankle's
     // flexion limit binds first.
     if (op.swing[index(other(next))] == SwingMode::kOver && op.swing[index(next)] != SwingMode::kOver) {

@@ -601,6 +601,35 @@ TEST(Ssta, WhenBothFeetWouldStepOverTheOneThatCanGoesAround) {
       << b.obstacles[0].reason;
 }
 
+// Feet that stand a fraction of a millimetre behind where SSTA would stop them before a box
+// (committed footsteps left them there) step over it from where they stand: the steps over are
+// no longer than from the stop SSTA would choose, so a step at the longest allowed stays
+// allowed (the perception suite's seed 97 had SSTA refuse its own step of 0.520459 m).
+TEST(Ssta, FeetJustBehindTheStopBeforeABoxStepOverItWithTheDecidedStep) {
+  const Obstacle box{5, {Ssv::line({1.5, -0.392, 0.07}, {1.5, -0.042, 0.07}, 0.10)}};
+  const SstaPlan fresh = plan_ssta(0.0, 3.0, 0.3, std::span(&box, 1), limits());
+  ASSERT_EQ(fresh.obstacles.size(), 1u);
+  ASSERT_EQ(fresh.obstacles[0].decision, ObstacleDecision::kOvercome);
+  // The stop before it: the feet side by side before the first step over.
+  std::size_t first_over = 0;
+  while (fresh.edits[first_over].obstacle < 0) ++first_over;
+  ASSERT_GE(first_over, 2u);
+  const double x_stop = fresh.footsteps[first_over - 1].target.x;
+  const double longest = std::abs(fresh.footsteps[first_over].target.x - x_stop);
+  for (double behind : {0.0002, 0.0005, 0.0009}) {
+    SCOPED_TRACE(behind);
+    SstaStart start;
+    start.feet = {FootPose{x_stop - behind, 0.09, 0.0}, FootPose{x_stop - behind, -0.09, 0.0}};
+    start.next = fresh.footsteps[first_over - 2].swing;
+    const SstaPlan p = plan_ssta(start, 3.0, 0.3, std::span(&box, 1), limits());
+    std::size_t k = 0;
+    while (k < p.edits.size() && p.edits[k].obstacle < 0) ++k;
+    ASSERT_LT(k, p.footsteps.size());
+    EXPECT_LE(std::abs(p.footsteps[k].target.x - (x_stop - behind)), longest + 1e-12);
+    EXPECT_NEAR(p.footsteps[k].target.x, fresh.footsteps[first_over].target.x - behind, 1e-12);
+  }
+}
+
 // A re-plan from feet already at an obstacle says it is too large to start from, and marks it.
 TEST(Ssta, AnObstacleAtTheStartingFeetIsMarked) {
   const Obstacle at{9, {Ssv::point({0.05, -0.09, 0.05}, 0.05)}};
