@@ -415,6 +415,9 @@ void OnlineWalk::replan(double t) {
     stop(conflict);
     rec.conflict = conflict;
   }
+  // After a withdrawal the generator plans the phase under way again here, between cycles,
+  // rather than in the next control cycle.
+  if (rec.withdrawn > 0 && !over_) plan_ahead();
   rec.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   replans_.push_back(rec);
@@ -520,15 +523,10 @@ bool OnlineWalk::feed() {
   return true;
 }
 
-bool OnlineWalk::step() {
-  planned_last_ = false;
-  if (over_) return false;
+bool OnlineWalk::plan_ahead() {
   const std::vector<TaskSample>& samples = generator_.samples();
   while (next_sample_ >= samples.size()) {
-    if (generator_.done()) {
-      over_ = true;
-      return false;
-    }
+    if (generator_.done()) return false;
     if (!generator_.plan_step().empty()) {
       ++planned_phases_;
       planned_last_ = true;
@@ -536,6 +534,17 @@ bool OnlineWalk::step() {
     }
     if (!feed()) throw std::logic_error("OnlineWalk: the pattern generator made no progress");
   }
+  return true;
+}
+
+bool OnlineWalk::step() {
+  planned_last_ = false;
+  if (over_) return false;
+  if (!plan_ahead()) {
+    over_ = true;
+    return false;
+  }
+  const std::vector<TaskSample>& samples = generator_.samples();
   if (recorded_ == log_.samples.size()) {  // beyond the estimate: grow (allocates, rarely)
     log_.samples.resize(2 * recorded_);
     log_.states.resize(2 * recorded_, controller_->state());

@@ -34,7 +34,9 @@ namespace hurdle::walking {
 /// One SSTA re-plan of OnlineWalk.
 struct ReplanRecord {
   double t = 0.0;        ///< walk time of the change [s]
-  double time_ms = 0.0;  ///< wall time of the re-plan (SSTA and the checks) [ms]
+  /// Wall time of the re-plan [ms]: SSTA and the checks, and after a withdrawal the pattern
+  /// generator's new plan of the phase under way.
+  double time_ms = 0.0;
   int committed = 0;     ///< footsteps queued in the generator then
   bool adopted = false;  ///< the new future was taken
   int planned = 0;       ///< footsteps SSTA planned after the committed ones
@@ -113,6 +115,7 @@ class OnlineWalk {
 
  private:
   void replan(double t);
+  bool plan_ahead();  // plans until the next cycle's sample exists; false once the walk is done
   bool feed();  // queues one unit of pending footsteps or finishes; false if nothing changed
   void queue(std::size_t pending_index);
   bool step_planned(int i) const { return planned_phases_ > i + 1; }

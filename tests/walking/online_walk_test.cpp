@@ -239,7 +239,8 @@ TEST(OnlineWalk, AnObstacleOnACommittedFootholdTakesTheUnbegunFootstepsBack) {
   ASSERT_EQ(walk.replans().size(), 1u);
   EXPECT_TRUE(walk.replans()[0].adopted) << walk.replans()[0].conflict;
   EXPECT_EQ(walk.replans()[0].withdrawn, static_cast<int>(committed));
-  EXPECT_TRUE(walk.committed().empty());
+  // The footsteps committed now are the new plan's: none lands on the box (x 1.4..1.6 m).
+  for (const Footstep& f : walk.committed()) EXPECT_GT(std::abs(f.target.x - 1.5), 0.21);
   while (walk.step()) {
   }
   const WalkLog log = walk.finish();

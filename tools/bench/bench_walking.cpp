@@ -133,6 +133,7 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
   }
   const double ssta = reporter.ns("ssta_exp1"), one = reporter.ns("ssta_one_step");
   const double replan = reporter.ns("replan_after_change");
+  const double withdraw = reporter.ns("replan_withdraw");
   if (ssta > 0 || one > 0 || replan > 0) std::printf("\nSSTA:\n");
   if (ssta > 0) print_against("exp1 walk (decision, 11 footsteps, checks)", ssta, 1000.0, "1000 us");
   if (one > 0) {
@@ -141,6 +142,11 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
   if (replan > 0) {
     print_against("re-plan after an environment change (OnlineWalk)", replan, 2e4, "20 ms", ssta,
                   "SSTA for the exp1 walk");
+  }
+  if (withdraw > 0) {
+    print_against("re-plan taking back committed footsteps",
+                  withdraw, 2e4, "20 ms", replan > 0 ? replan : ssta,
+                  replan > 0 ? "the plain re-plan" : "SSTA for the exp1 walk");
   }
 }
 

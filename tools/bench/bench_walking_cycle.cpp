@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -160,6 +161,33 @@ void replan_after_change(benchmark::State& state) {
   state.counters["adopted"] = walk.replans().back().adopted ? 1.0 : 0.0;
 }
 BENCHMARK(replan_after_change)->Unit(benchmark::kMicrosecond);
+
+// An obstacle appearing on a committed foothold while the robot walks (footstep 3's swing just
+// begun): OnlineWalk takes back the unbegun footsteps, SSTA plans again and the pattern generator
+// re-plans the phase under way from the next cycle. The walk up to that instant is rebuilt
+// outside the timing for every iteration.
+void replan_withdraw(benchmark::State& state) {
+  const Lola& l = lola();
+  WalkOptions options;
+  options.controller = rca_controller_options();
+  int withdrawn = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto walk = std::make_unique<OnlineWalk>(l.model, l.collision, 3.0, 0.3, options);
+    while (!(walk->swinging() && walk->current_step() == 3)) walk->step();
+    const double x = walk->committed().at(5).target.x;
+    std::vector<Obstacle> box{
+        {1, {geometry::Ssv::line({x, -0.392, 0.07}, {x, -0.042, 0.07}, 0.10)}}};
+    state.ResumeTiming();
+    walk->set_obstacles(std::move(box));
+    state.PauseTiming();
+    withdrawn = walk->replans().back().withdrawn;
+    walk.reset();
+    state.ResumeTiming();
+  }
+  state.counters["withdrawn"] = withdrawn;
+}
+BENCHMARK(replan_withdraw)->Unit(benchmark::kMillisecond)->Iterations(20);
 
 void forward_kinematics_only(benchmark::State& state) {
   const Lola& l = lola();
