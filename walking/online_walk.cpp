@@ -323,7 +323,23 @@ void OnlineWalk::replan(double t) {
     }
     return {};
   };
+  // The refreshed swings of the first n committed footsteps into the generator.
+  const auto apply_edits = [&](std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const SwingEdit& a = refreshed[i];
+      SwingEdit& b = committed_edits_[i];
+      const bool same = a.mode == b.mode && a.height == b.height && a.shift == b.shift &&
+                        a.x_begin == b.x_begin && a.x_end == b.x_end;
+      if (same || step_planned(static_cast<int>(i))) continue;
+      generator_.set_swing_points(static_cast<int>(i),
+                                  adapt_swing(default_points_[i], a, options_.limits.foot_length));
+      b = a;
+    }
+  };
   const auto take_back = [&] {
+    // The footsteps that stay get their refreshed swings first: after the rewind the generator
+    // keeps the one whose phase starts at the next cycle as begun.
+    apply_edits(unstarted);
     rec.withdrawn = static_cast<int>(committed_.size() - unstarted);
     withdraw(unstarted);
     refreshed.resize(unstarted);
@@ -347,28 +363,21 @@ void OnlineWalk::replan(double t) {
         unstarted < committed_.size() &&
         !check_committed(obstacles_, again, unstarted, &moved_at).empty() &&
         moved_at >= static_cast<int>(unstarted);
-    if (conflict.empty() && unstarted < committed_.size() && (plan.stops_early || in_the_way)) {
-      // No way on from where the committed footsteps end (an obstacle right in front of them),
-      // or an unbegun one lands on or swings through an obstacle that moved or grew: from the
-      // footsteps not yet begun there may be a way on. Otherwise the committed footsteps stay
-      // (RCA guards their swings).
+    if (unstarted < committed_.size() && (!conflict.empty() || plan.stops_early || in_the_way)) {
+      // No way on from where the committed footsteps end (no plan, or an obstacle right in
+      // front of them), or an unbegun one lands on or swings through an obstacle that moved or
+      // grew: from the footsteps not yet begun there may be a way on. Otherwise the committed
+      // footsteps stay (RCA guards their swings).
       SstaPlan earlier;
       if (plan_after(unstarted, &earlier).empty() && !earlier.stops_early) {
         take_back();
         plan = std::move(earlier);
+        conflict.clear();
       }
     }
   }
   if (conflict.empty()) {
-    for (std::size_t i = 0; i < committed_.size(); ++i) {
-      const SwingEdit& a = refreshed[i];
-      const SwingEdit& b = committed_edits_[i];
-      const bool same = a.mode == b.mode && a.height == b.height && a.shift == b.shift &&
-                        a.x_begin == b.x_begin && a.x_end == b.x_end;
-      if (same || step_planned(static_cast<int>(i))) continue;
-      generator_.set_swing_points(static_cast<int>(i),
-                                  adapt_swing(default_points_[i], a, options_.limits.foot_length));
-    }
+    apply_edits(committed_.size());
     committed_edits_ = std::move(refreshed);
     if (plan.stops_early) {
       // A plan that stops before an obstacle from where the robot already stands ends in steps

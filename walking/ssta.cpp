@@ -481,8 +481,9 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     approach(x_before);
     if (x_path < x_before) {
       // The feet stood less than a millimetre behind x_before (approach() closes them where
-      // they are): the steps over start there and land as much earlier, so that no step is
-      // longer than the one decided (seed 97 of the perception suite: 0.520459 m > 0.52 m).
+      // they are): the steps over start there and land as much earlier (up to 1 mm inside the
+      // safety margin behind the obstacle), so that no step is longer than the one decided
+      // (seed 97 of the perception suite: 0.520459 m > 0.52 m).
       x_after -= x_before - x_path;
       x_before = x_path;
     }

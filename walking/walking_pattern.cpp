@@ -16,8 +16,8 @@ namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument(what); }
 
-// [s] after a rewind, the time over which the cart-table servo's preview fades from the old
-// future ZMP reference to the new one.
+// [s] after a rewind, the time over which each servo's preview fades from its old future input
+// (the ZMP reference, or the three-mass error of the stage before) to the new one.
 constexpr double kRewindBlendTime = 0.2;
 
 int samples_of(double duration, double dt) { return static_cast<int>(std::lround(duration / dt)); }
@@ -526,9 +526,11 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
 }
 
 int WalkingPatternGenerator::first_unstarted_step(int sample) const {
-  if (phases_.empty()) return 0;
-  // Phase p + 1 is footstep p's; the phase under way at `sample` is the footstep p - 1's.
-  return std::max(0, phase_of(sample));
+  // Phase p + 1 is footstep p's; the phase under way at `sample` (or starting at it) is
+  // footstep p - 1's. After a rewind whose cut phase is not appended again yet, that phase's
+  // footstep stays begun.
+  if (phases_.empty()) return begun_steps_;
+  return std::max({0, phase_of(sample), begun_steps_});
 }
 
 void WalkingPatternGenerator::rewind(int first_step, int sample) {
@@ -545,13 +547,14 @@ void WalkingPatternGenerator::rewind(int first_step, int sample) {
          std::to_string(n_steps) + "] (not begun before sample " + std::to_string(sample) +
          "), got " + std::to_string(first_step));
   }
-  if (phases_.empty() || sample == 0) {
+  // The feet before the first footstep: feet_end_ walked back through the footsteps.
+  std::array<FootPose, 2> feet = feet_end_;
+  for (int i = n_steps - 1; i >= 0; --i) {
+    const SwingSupportPoints& pts = swings_[i].points();
+    feet[index(steps_[i].swing)] = {pts.w.front()(0), pts.w.front()(1), pts.w.front()(5)};
+  }
+  if (n_out == 0) {
     // Nothing planned yet: the same start without the dropped footsteps.
-    std::array<FootPose, 2> feet = feet_end_;
-    for (int i = n_steps - 1; i >= 0; --i) {
-      const SwingSupportPoints& pts = swings_[i].points();
-      feet[index(steps_[i].swing)] = {pts.w.front()(0), pts.w.front()(1), pts.w.front()(5)};
-    }
     std::vector<Footstep> kept(steps_.begin(), steps_.begin() + first_step);
     std::vector<SwingTrajectory> kept_swings(swings_.begin(), swings_.begin() + first_step);
     const int capacity = static_cast<int>(steps_.capacity());
@@ -563,30 +566,50 @@ void WalkingPatternGenerator::rewind(int first_step, int sample) {
     return;
   }
   // The footsteps and the feet after the kept ones.
-  feet_end_ = phases_[0].feet;
+  feet_end_ = feet;
   steps_.resize(first_step);
   swings_.erase(swings_.begin() + first_step, swings_.end());
   for (const Footstep& s : steps_) feet_end_[index(s.swing)] = s.target;
   finished_ = false;
+  if (p >= static_cast<int>(phases_.size())) {
+    // Rewound here already and the cut phase not appended again (sample is then the same, as
+    // nothing was planned since): the servos, the kept reference and the fade stand.
+    return;
+  }
   // The phase under way is appended again (its end ramps towards the next footstep, which may
   // differ now); its reference before `sample` is written back then.
   const int begin = phases_[p].begin;
   kept_ref_begin_ = begin;
   kept_ref_x_.assign(ref_x_.begin() + begin, ref_x_.begin() + sample);
   kept_ref_y_.assign(ref_y_.begin() + begin, ref_y_.begin() + sample);
-  // The servo does not learn of the new future all at once: a future ZMP reference changed
-  // inside its preview window would jump its jerk (the preview gains are large at short range,
-  // R = 1e-6), spiking the ZMP of the planned motion for a few cycles (13 cm on a rewind 0.8 s
-  // before a changed foothold). Its window fades from the old reference to the new one.
-  blend_begin_ = sample;
-  blend_samples_ = std::min(n_preview_, samples_of(kRewindBlendTime, options_.sample_time));
+  // The servos do not learn of the new future all at once: a future input changed inside a
+  // preview window would jump the servo's jerk (the preview gains are large at short range,
+  // R = 1e-6) and push the planned motion's ZMP out of the sole for a few cycles (3.7 cm past
+  // its edge on a rewind 0.9 s before a changed foothold). Each window fades from the old input
+  // to the new one.
+  // Within an earlier rewind's fade the servos previewed a mix of its old and new inputs: that
+  // mix, as it stood at `sample`, is what fades out now.
+  const bool fading = sample >= blend_begin_ && sample < blend_begin_ + blend_samples_;
+  const double a = fading ? 1.0 - smooth(double(sample - blend_begin_ + 1) / blend_samples_) : 0.0;
   old_input_.resize(stages_.size());
   for (int s = 0; s <= passes(); ++s) {
-    const std::vector<double>& in_x = s == 0 ? ref_x_ : stages_[s - 1].err_x;
-    const std::vector<double>& in_y = s == 0 ? ref_y_ : stages_[s - 1].err_y;
-    old_input_[s][0].assign(in_x.begin() + std::min<std::size_t>(sample, in_x.size()), in_x.end());
-    old_input_[s][1].assign(in_y.begin() + std::min<std::size_t>(sample, in_y.size()), in_y.end());
+    for (int axis = 0; axis < 2; ++axis) {
+      const std::vector<double>& in =
+          s == 0 ? (axis == 0 ? ref_x_ : ref_y_)
+                 : (axis == 0 ? stages_[s - 1].err_x : stages_[s - 1].err_y);
+      std::vector<double>& old = old_input_[s][axis];
+      std::vector<double> mix(in.begin() + std::min<std::size_t>(sample, in.size()), in.end());
+      if (fading) {
+        for (std::size_t j = 0; j < mix.size(); ++j) {
+          const std::size_t i = sample + j - blend_begin_;  // the earlier fade's old input's index
+          if (i < old.size()) mix[j] += a * (old[i] - mix[j]);
+        }
+      }
+      old = std::move(mix);
+    }
   }
+  blend_begin_ = sample;
+  blend_samples_ = std::min(n_preview_, samples_of(kRewindBlendTime, options_.sample_time));
   window_x_.resize(n_preview_);
   window_y_.resize(n_preview_);
   phases_.resize(p);

@@ -119,12 +119,13 @@ class WalkingPatternGenerator {
   /// then finish()) and so is every sample from `sample` on, planned or not. The motion before
   /// `sample` stays, and from it each preview servo goes on from the state it had there (CoM
   /// position, velocity and acceleration continuous), now previewing the new ZMP reference; the
-  /// reference before `sample` stays as it was. Footstep first_step must not have begun before
-  /// `sample` (see first_unstarted_step): the swing under way keeps its target. Throws
+  /// reference before `sample` stays as it was. first_step must be at least
+  /// first_unstarted_step(sample): the swing under way keeps its target. Throws
   /// std::invalid_argument for a sample beyond those planned or a footstep already begun.
   void rewind(int first_step, int sample);
-  /// The first footstep whose phase has not begun before sample `sample` (its double support
-  /// before the swing included): the first one rewind(., sample) may drop. 0 before any plan.
+  /// The first footstep rewind(., sample) may drop: the one after the footstep whose phase is
+  /// under way at `sample` (a phase starting exactly at `sample` counts as under way). 0 before
+  /// any plan.
   int first_unstarted_step(int sample) const;
   /// Phases planned (start, footsteps, end) so far.
   int planned_phases() const { return planned_phases_; }
@@ -132,8 +133,8 @@ class WalkingPatternGenerator {
   /// Supporting points of footstep i's swing, for SSTA to edit.
   const SwingSupportPoints& swing_points(int step) const;
   /// Replaces footstep i's supporting points (the ends must stay the lift-off and touch-down
-  /// poses). Allowed until the step's phase is planned (after a rewind: until a sample of it
-  /// stays planned); throws std::logic_error after that and
+  /// poses). Allowed until the step's phase is planned, and after a rewind only for footsteps
+  /// from first_unstarted_step(the rewind's sample) on; throws std::logic_error otherwise and
   /// std::invalid_argument on bad points.
   void set_swing_points(int step, SwingSupportPoints points);
 

@@ -325,6 +325,51 @@ TEST(OnlineWalk, AnObstacleComingTowardsTheRobotIsSteppedOverOrStoppedForWithout
   }
 }
 
+// A change at any cycle around the start of the step over exp1's box: its model grows by 1 cm
+// (the step over's swing is refreshed) while a second box appears on the last committed foothold
+// (the unbegun footsteps are taken back). Whichever cycle it comes at, also the one at which the
+// step over's phase begins, the re-plan is adopted and the walk ends without contact.
+TEST(OnlineWalk, TakingFootstepsBackAtAnyCycleAroundAPhaseStartKeepsTheWalkWhole) {
+  const Obstacle box = exp1_model(1.8);
+  const WalkLog reference = walk_online(3.5, {box}, 0.0);
+  int over = -1;
+  for (std::size_t i = 0; i < reference.edits.size() && over < 0; ++i) {
+    if (reference.edits[i].mode == SwingMode::kOver) over = static_cast<int>(i);
+  }
+  ASSERT_GE(over, 0);
+  double t_begin = -1.0;
+  for (const WalkSample& w : reference.samples) {
+    if (w.step == over) {
+      t_begin = w.t;
+      break;
+    }
+  }
+  ASSERT_GT(t_begin, 0.0);
+  Obstacle grown = box;
+  grown.ssvs_W[0] = grown.ssvs_W[0].with_radius(0.11);
+  for (int k = -3; k <= 3; ++k) {
+    const double t = t_begin + 0.002 * k;
+    SCOPED_TRACE("change at t = " + std::to_string(t));
+    OnlineWalk walk(test::lola(), test::lola_collision(), 3.5, 0.3, options());
+    walk.set_obstacles({box});
+    while (walk.time() < t - 1e-9) ASSERT_TRUE(walk.step());
+    const double x = walk.committed().back().target.x;
+    ASSERT_GT(x, 2.2);
+    Obstacle second = exp1_model(x);
+    second.id = 2;
+    ASSERT_NO_THROW(walk.set_obstacles({grown, second}));
+    ASSERT_FALSE(walk.replans().empty());
+    EXPECT_TRUE(walk.replans().back().adopted) << walk.replans().back().conflict;
+    EXPECT_GT(walk.replans().back().withdrawn, 0);
+    while (walk.step()) {
+    }
+    const WalkLog log = walk.finish();
+    EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+    EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
+    expect_finite(log);
+  }
+}
+
 TEST(OnlineWalk, SteadyCyclesAllocateNothing) {
   OnlineWalk walk(test::lola(), test::lola_collision(), 2.3, 0.3, options());
   walk.set_obstacles({exp1_model(1.2)});

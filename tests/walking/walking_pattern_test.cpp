@@ -391,6 +391,56 @@ TEST(WalkingPattern, ARewindShortlyBeforeAChangedFootholdKeepsTheZmpInside) {
   EXPECT_NEAR(g.samples().back().p_WF[0].x(), 2.5, 1e-9);
 }
 
+// With two correction passes a rewind re-adding the same footsteps is as exact; two rewinds at
+// the same sample (the second before any footstep is added again) are one.
+TEST(WalkingPattern, RewindsWithTwoPassesAndRewindsRepeatedAtASampleAreExact) {
+  WalkingOptions two;
+  two.correction_passes = 2;
+  const std::vector<Footstep> steps = test::ten_steps();
+  WalkingPatternGenerator batch(two);
+  test::plan_all(batch, steps);
+  for (int sample : {1500, 2731}) {
+    SCOPED_TRACE(sample);
+    WalkingPatternGenerator g(two);
+    g.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+    std::size_t next = 0;
+    plan_until(g, steps, next, sample + 1);
+    const int first = g.first_unstarted_step(sample);
+    g.rewind(first + 1 <= static_cast<int>(next) ? first + 1 : first, sample);
+    g.rewind(first, sample);
+    EXPECT_EQ(g.first_unstarted_step(sample), first);
+    plan_rest(g, steps, first);
+    ASSERT_EQ(g.samples().size(), batch.samples().size());
+    for (std::size_t k = 0; k < g.samples().size(); ++k) {
+      ASSERT_EQ(g.samples()[k].p_WCom, batch.samples()[k].p_WCom) << k;
+    }
+  }
+}
+
+// A second rewind 40 ms into the first one's fade goes on from what the servos previewed then
+// (a mix of the old and the new future), not from the new future alone: the ZMP stays inside
+// (69.8 mm, as after one rewind; fading from the new future alone put it 13 cm outside the sole).
+TEST(WalkingPattern, ARewindDuringAnotherRewindsFadeKeepsTheZmpInside) {
+  const std::vector<Footstep> steps = test::ten_steps();
+  const std::vector<Footstep> shorter = test::footsteps({WalkCommand::walk_steps(2.5, 0.25)});
+  WalkingPatternGenerator g;
+  g.reset({0.0, 0.09, 0.0}, {0.0, -0.09, 0.0});
+  std::size_t next = 0;
+  plan_until(g, steps, next, 1051);
+  g.rewind(0, 1050);
+  std::size_t again = 0;
+  plan_until(g, shorter, again, 1071);
+  ASSERT_EQ(g.first_unstarted_step(1070), 0);
+  g.rewind(0, 1070);
+  plan_rest(g, shorter, 0);
+  double margin = std::numeric_limits<double>::infinity();
+  for (const TaskSample& s : g.samples()) {
+    margin = std::min(margin, signed_distance(g.support_polygon(s), s.zmp));
+  }
+  std::printf("two rewinds 40 ms apart: min ZMP margin %.1f mm\n", margin * 1e3);
+  EXPECT_GT(margin, 0.04);
+}
+
 TEST(WalkingPattern, ARewindIntoAFootstepUnderWayOrBeyondThePlanIsRefused) {
   const std::vector<Footstep> steps = test::ten_steps();
   WalkingPatternGenerator g;

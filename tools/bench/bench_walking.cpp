@@ -134,7 +134,7 @@ void print_summary(const hurdle::bench::SummaryReporter& reporter) {
   const double ssta = reporter.ns("ssta_exp1"), one = reporter.ns("ssta_one_step");
   const double replan = reporter.ns("replan_after_change");
   const double withdraw = reporter.ns("replan_withdraw");
-  if (ssta > 0 || one > 0 || replan > 0) std::printf("\nSSTA:\n");
+  if (ssta > 0 || one > 0 || replan > 0 || withdraw > 0) std::printf("\nSSTA:\n");
   if (ssta > 0) print_against("exp1 walk (decision, 11 footsteps, checks)", ssta, 1000.0, "1000 us");
   if (one > 0) {
     print_against("one step's swing over a box (points + quintic)", one, 1000.0, "1000 us");

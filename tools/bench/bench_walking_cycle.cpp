@@ -174,7 +174,12 @@ void replan_withdraw(benchmark::State& state) {
   for (auto _ : state) {
     state.PauseTiming();
     auto walk = std::make_unique<OnlineWalk>(l.model, l.collision, 3.0, 0.3, options);
-    while (!(walk->swinging() && walk->current_step() == 3)) walk->step();
+    while (!(walk->swinging() && walk->current_step() == 3)) {
+      if (!walk->step()) {
+        state.SkipWithError("the walk ended before footstep 3");
+        return;
+      }
+    }
     const double x = walk->committed().at(5).target.x;
     std::vector<Obstacle> box{
         {1, {geometry::Ssv::line({x, -0.392, 0.07}, {x, -0.042, 0.07}, 0.10)}}};
