@@ -388,6 +388,29 @@ TEST(OnlineWalk, SteadyCyclesAllocateNothing) {
   EXPECT_EQ(steady, 0);
 }
 
+// After committed footsteps were taken back (exp1's box on a committed foothold at 2.1 s, the
+// generator rewound and fading into the new future) the cycles allocate nothing either.
+TEST(OnlineWalk, CyclesAfterTakingFootstepsBackAllocateNothing) {
+  OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options());
+  while (walk.time() < 2.1) ASSERT_TRUE(walk.step());
+  walk.set_obstacles({exp1_model(1.5)});
+  ASSERT_EQ(walk.replans().size(), 1u);
+  ASSERT_GT(walk.replans()[0].withdrawn, 0);
+  long steady = 0, cycles = 0;
+  while (walk.time() < 8.0) {
+    const long before = test::allocation_count();
+    test::count_allocations(true);
+    const bool go = walk.step();
+    test::count_allocations(false);
+    ASSERT_TRUE(go);
+    if (walk.planned_last_step()) continue;  // a new pattern phase (once per step)
+    steady += test::allocation_count() - before;
+    ++cycles;
+  }
+  EXPECT_GT(cycles, 2500);
+  EXPECT_EQ(steady, 0);
+}
+
 TEST(OnlineWalk, RefusesBadArguments) {
   EXPECT_THROW(OnlineWalk(test::lola(), test::lola_collision(), std::nan(""), 0.3, options()),
                std::invalid_argument);
