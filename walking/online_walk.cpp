@@ -225,8 +225,8 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
       // shrink by centimetres) is RCA's once the footstep has begun or the footsteps before it
       // cannot be taken back; before that it is in the way as much as a new one.
       const auto since = known_since_.find(o.id);
-      const bool late = since == known_since_.end() || i < since->second || i >= unstarted;
       const bool unknown = since == known_since_.end() || i < since->second;
+      const bool late = unknown || i >= unstarted;
       const std::string what = "obstacle " + std::to_string(o.id) +
                                (unknown ? " came too late: committed footstep "
                                         : " moved or grew into committed footstep ") +
@@ -292,10 +292,11 @@ std::string OnlineWalk::check_committed(const std::vector<Obstacle>& obstacles,
   return {};
 }
 
-std::array<FootPose, 2> OnlineWalk::start_feet() const {
+std::array<FootPose, 2> OnlineWalk::start_feet(std::size_t n) const {
   const double half_w = 0.5 * options_.limits.nominal_step_width;
   std::array<FootPose, 2> feet{FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
-  for (const Footstep& s : committed_) feet[index(s.swing)] = s.target;
+  n = std::min(n, committed_.size());
+  for (std::size_t i = 0; i < n; ++i) feet[index(committed_[i].swing)] = committed_[i].target;
   return feet;
 }
 
@@ -309,10 +310,8 @@ void OnlineWalk::replan(double t) {
       committed_.size(), generator_.first_unstarted_step(static_cast<int>(next_sample_)));
   // SSTA's plan on from the feet the first n committed footsteps leave.
   const auto plan_after = [&](std::size_t n, SstaPlan* out) -> std::string {
-    const double half_w = 0.5 * options_.limits.nominal_step_width;
     SstaStart start;
-    start.feet = {FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
-    for (std::size_t i = 0; i < n; ++i) start.feet[index(committed_[i].swing)] = committed_[i].target;
+    start.feet = start_feet(n);
     start.next = n == 0 ? Side::kRight : other(committed_[n - 1].swing);
     start.margin_slack = n == 0 ? 0.0 : 0.5 * options_.ssta.safety_margin;
     const double goal = std::max({distance_, start.feet[0].x, start.feet[1].x});
@@ -459,8 +458,7 @@ void OnlineWalk::stop(const std::string& reason) {
   // A closing step brings the trailing foot beside the lead one, if its sole stays a safety
   // margin clear of every obstacle.
   const double half_w = 0.5 * options_.limits.nominal_step_width;
-  std::array<FootPose, 2> feet{FootPose{0.0, half_w, 0.0}, FootPose{0.0, -half_w, 0.0}};
-  for (const Footstep& s : committed_) feet[index(s.swing)] = s.target;
+  const std::array<FootPose, 2> feet = start_feet();
   if (std::abs(feet[0].x - feet[1].x) < 1e-9 || committed_.empty()) return;
   const Side trailing = feet[0].x < feet[1].x ? Side::kLeft : Side::kRight;
   const Side lead = other(trailing);

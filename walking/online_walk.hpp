@@ -120,7 +120,8 @@ class OnlineWalk {
   void queue(std::size_t pending_index);
   bool step_planned(int i) const { return planned_phases_ > i + 1; }
   void stop(const std::string& reason);
-  std::array<FootPose, 2> start_feet() const;  // left, right after the committed footsteps
+  // Left and right foot after the first n committed footsteps (all by default).
+  std::array<FootPose, 2> start_feet(std::size_t n = static_cast<std::size_t>(-1)) const;
   // The first committed footstep in conflict with the obstacles (set to its index; -1 if none)
   // and why. Footsteps from `unstarted` on can still be taken back, so any obstacle counts for
   // them, also one they were planned with that has since moved or grown onto them.

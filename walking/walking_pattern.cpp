@@ -188,7 +188,6 @@ void WalkingPatternGenerator::reset(const FootPose& left, const FootPose& right,
   }
   stages_[0].state.push_back(stages_[0].servo.state());
   stages_[0].sums.push_back(stages_[0].servo.error_sum());
-  kept_ref_begin_ = -1;
   begun_steps_ = 0;
   blend_begin_ = -1;
   blend_samples_ = 0;
@@ -262,14 +261,7 @@ bool WalkingPatternGenerator::append_phases() {
       ph.end = ph.ramp_begin + samples_of(options_.start_shift_time, dt);
       ph.swing_end = 0;
       ph.step = -1;
-      // Before the first step the feet are where reset() put them: feet_end_ minus the steps.
-      std::array<FootPose, 2> feet = feet_end_;
-      for (int i = n_steps - 1; i >= 0; --i) {
-        // Walk back through the queued steps to the starting feet.
-        const Side sw = steps_[i].swing;
-        const SwingSupportPoints& p = swings_[i].points();
-        feet[index(sw)] = {p.w.front()(0), p.w.front()(1), p.w.front()(5)};
-      }
+      const std::array<FootPose, 2> feet = starting_feet();
       ph.feet = feet;
       ph.zmp_from = midpoint(feet);
       if (n_steps > 0) {
@@ -339,7 +331,8 @@ void WalkingPatternGenerator::write_reference(const Phase& ph) {
   const int ramp_begin = ph.ramp_begin;
   const int n_ramp = ph.end - ramp_begin;
   const int n_swing = ph.swing_end - ph.begin;
-  for (int k = ph.begin; k < ph.end; ++k) {
+  // After a rewind inside this phase the reference before the rewind's sample stays as it was.
+  for (int k = std::max<int>(ph.begin, static_cast<int>(ref_x_.size())); k < ph.end; ++k) {
     Eigen::Vector2d z;
     if (k < ph.swing_end) {  // single support: along the stance sole (long steps only)
       const double s = smooth(double(k - ph.begin + 1) / n_swing);
@@ -351,11 +344,6 @@ void WalkingPatternGenerator::write_reference(const Phase& ph) {
     }
     ref_x_.push_back(z.x());
     ref_y_.push_back(z.y());
-  }
-  if (ph.begin == kept_ref_begin_) {  // the samples before a rewind keep their reference
-    std::copy(kept_ref_x_.begin(), kept_ref_x_.end(), ref_x_.begin() + ph.begin);
-    std::copy(kept_ref_y_.begin(), kept_ref_y_.end(), ref_y_.begin() + ph.begin);
-    kept_ref_begin_ = -1;
   }
 }
 
@@ -525,6 +513,16 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
   return {out_.data() + first, out_.size() - first};
 }
 
+std::array<FootPose, 2> WalkingPatternGenerator::starting_feet() const {
+  // feet_end_ walked back through the queued footsteps to where reset() put the feet.
+  std::array<FootPose, 2> feet = feet_end_;
+  for (int i = static_cast<int>(steps_.size()) - 1; i >= 0; --i) {
+    const SwingSupportPoints& p = swings_[i].points();
+    feet[index(steps_[i].swing)] = {p.w.front()(0), p.w.front()(1), p.w.front()(5)};
+  }
+  return feet;
+}
+
 int WalkingPatternGenerator::first_unstarted_step(int sample) const {
   // Phase p + 1 is footstep p's; the phase under way at `sample` (or starting at it) is
   // footstep p - 1's. After a rewind whose cut phase is not appended again yet, that phase's
@@ -547,12 +545,7 @@ void WalkingPatternGenerator::rewind(int first_step, int sample) {
          std::to_string(n_steps) + "] (not begun before sample " + std::to_string(sample) +
          "), got " + std::to_string(first_step));
   }
-  // The feet before the first footstep: feet_end_ walked back through the footsteps.
-  std::array<FootPose, 2> feet = feet_end_;
-  for (int i = n_steps - 1; i >= 0; --i) {
-    const SwingSupportPoints& pts = swings_[i].points();
-    feet[index(steps_[i].swing)] = {pts.w.front()(0), pts.w.front()(1), pts.w.front()(5)};
-  }
+  const std::array<FootPose, 2> feet = starting_feet();
   if (n_out == 0) {
     // Nothing planned yet: the same start without the dropped footsteps.
     std::vector<Footstep> kept(steps_.begin(), steps_.begin() + first_step);
@@ -573,15 +566,9 @@ void WalkingPatternGenerator::rewind(int first_step, int sample) {
   finished_ = false;
   if (p >= static_cast<int>(phases_.size())) {
     // Rewound here already and the cut phase not appended again (sample is then the same, as
-    // nothing was planned since): the servos, the kept reference and the fade stand.
+    // nothing was planned since): the servos, the reference and the fade stand.
     return;
   }
-  // The phase under way is appended again (its end ramps towards the next footstep, which may
-  // differ now); its reference before `sample` is written back then.
-  const int begin = phases_[p].begin;
-  kept_ref_begin_ = begin;
-  kept_ref_x_.assign(ref_x_.begin() + begin, ref_x_.begin() + sample);
-  kept_ref_y_.assign(ref_y_.begin() + begin, ref_y_.begin() + sample);
   // The servos do not learn of the new future all at once: a future input changed inside a
   // preview window would jump the servo's jerk (the preview gains are large at short range,
   // R = 1e-6) and push the planned motion's ZMP out of the sole for a few cycles (3.7 cm past
@@ -615,8 +602,10 @@ void WalkingPatternGenerator::rewind(int first_step, int sample) {
   phases_.resize(p);
   planned_phases_ = p;
   begun_steps_ = p;
-  ref_x_.resize(begin);
-  ref_y_.resize(begin);
+  // The phase under way is appended again (its end ramps towards the next footstep, which may
+  // differ now), its reference written from `sample` on.
+  ref_x_.resize(sample);
+  ref_y_.resize(sample);
   // Each servo back to its state at `sample`: stage 0's state vector holds sample k's state
   // once the servo stands at k; a correction stage's before its servo steps from k.
   for (int s = 0; s <= passes(); ++s) {

@@ -206,9 +206,6 @@ class WalkingPatternGenerator {
   std::vector<double> err_x_, err_y_;       // three-mass ZMP error of the pass-1 motion
   std::vector<Eigen::Vector2d> zmp_cart3_;  // three-mass ZMP of the pass-1 motion
   std::vector<TaskSample> out_;
-  // After a rewind: the reference of the phase it cut, up to the rewind's sample, kept to be
-  // written back when that phase is appended again.
-  int kept_ref_begin_ = -1;
   int begun_steps_ = 0;  // footsteps begun before the last rewind's sample: their swings stay
   // After a rewind at sample blend_begin_: each servo's input planned before it (the ZMP
   // reference, or the three-mass error of the stage before), from that sample on, which its
@@ -219,7 +216,7 @@ class WalkingPatternGenerator {
   // One servo step of stage s at sample k on the input (in_x, in_y), its preview fading from a
   // rewind's old input where k lies in the blend.
   void step_servo(int s, int k, const std::vector<double>& in_x, const std::vector<double>& in_y);
-  std::vector<double> kept_ref_x_, kept_ref_y_;
+  std::array<FootPose, 2> starting_feet() const;  // where reset() put the feet
 };
 
 }  // namespace hurdle::walking

@@ -370,20 +370,27 @@ TEST(OnlineWalk, TakingFootstepsBackAtAnyCycleAroundAPhaseStartKeepsTheWalkWhole
   }
 }
 
-TEST(OnlineWalk, SteadyCyclesAllocateNothing) {
-  OnlineWalk walk(test::lola(), test::lola_collision(), 2.3, 0.3, options());
-  walk.set_obstacles({exp1_model(1.2)});
+// Steps the walk until `until` [s], counting the heap allocations of the cycles that plan no
+// pattern phase (a new phase, once per step, may allocate): {cycles counted, allocations}.
+std::pair<long, long> steady_allocations(OnlineWalk& walk, double until) {
   long steady = 0, cycles = 0;
-  while (walk.time() < 6.0) {
+  while (walk.time() < until) {
     const long before = test::allocation_count();
     test::count_allocations(true);
     const bool go = walk.step();
     test::count_allocations(false);
-    ASSERT_TRUE(go);
-    if (walk.planned_last_step()) continue;  // a new pattern phase (once per step)
+    if (!go) break;
+    if (walk.planned_last_step()) continue;
     steady += test::allocation_count() - before;
     ++cycles;
   }
+  return {cycles, steady};
+}
+
+TEST(OnlineWalk, SteadyCyclesAllocateNothing) {
+  OnlineWalk walk(test::lola(), test::lola_collision(), 2.3, 0.3, options());
+  walk.set_obstacles({exp1_model(1.2)});
+  const auto [cycles, steady] = steady_allocations(walk, 6.0);
   EXPECT_GT(cycles, 2500);
   EXPECT_EQ(steady, 0);
 }
@@ -396,17 +403,7 @@ TEST(OnlineWalk, CyclesAfterTakingFootstepsBackAllocateNothing) {
   walk.set_obstacles({exp1_model(1.5)});
   ASSERT_EQ(walk.replans().size(), 1u);
   ASSERT_GT(walk.replans()[0].withdrawn, 0);
-  long steady = 0, cycles = 0;
-  while (walk.time() < 8.0) {
-    const long before = test::allocation_count();
-    test::count_allocations(true);
-    const bool go = walk.step();
-    test::count_allocations(false);
-    ASSERT_TRUE(go);
-    if (walk.planned_last_step()) continue;  // a new pattern phase (once per step)
-    steady += test::allocation_count() - before;
-    ++cycles;
-  }
+  const auto [cycles, steady] = steady_allocations(walk, 8.0);
   EXPECT_GT(cycles, 2500);
   EXPECT_EQ(steady, 0);
 }
