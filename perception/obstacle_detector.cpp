@@ -466,6 +466,23 @@ bool SeenDepth::sees_past(const Vector3d& p_W, double min_margin, double noise_s
   return true;
 }
 
+bool SeenDepth::sees(const Vector3d& p_W, double min_margin, double noise_sigma_per_z2) const {
+  if (z.empty()) return false;
+  const Vector3d p = X_CW * p_W;
+  if (!(p.z() > 1e-3)) return false;
+  const double u = fx * p.x() / p.z() + cx, v = fy * p.y() / p.z() + cy;
+  if (!(u >= 0.0 && v >= 0.0 && u < width - 1.0 && v < height - 1.0)) return false;
+  const int gu = static_cast<int>(u), gv = static_cast<int>(v);
+  for (int dv = 0; dv <= 1; ++dv) {
+    for (int du = 0; du <= 1; ++du) {
+      const double zm = z[static_cast<std::size_t>(gv + dv) * width + (gu + du)];
+      const double margin = std::max(min_margin, 3.0 * noise_sigma_per_z2 * zm * zm);
+      if (!(zm > 0.0) || zm < p.z() - margin) return false;
+    }
+  }
+  return true;
+}
+
 // Stage 1: the strided grid in the camera frame; non-finite, non-positive and far depths are
 // invalid, and pixels without any depth are the sensor's dropouts.
 int ObstacleDetector::Impl::sample_grid(const datasets::Frame& frame) {

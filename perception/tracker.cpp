@@ -427,7 +427,13 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       }
       const bool near_feet =
           !moving && (tr.box.center - foot).head<2>().norm() < options_.keep_near_feet;
-      if (!near_feet) ++tr.misses;
+      // A miss only where the frame looked at the track's centre (in view, not behind
+      // something nearer): an obstacle out of view (the head turned away, or the image border)
+      // is not gone. Without depths (no pose) every frame counts.
+      const bool looked = frame.seen.empty() ||
+                          frame.seen.sees(tr.box.center, options_.carve_margin,
+                                          options_.fit.noise_sigma_per_z2);
+      if (!near_feet && looked) ++tr.misses;
       if (tr.misses >= options_.remove_after) {
         if (tr.confirmed) up.removed.push_back(tr.id);
         grids_.erase(tr.id);

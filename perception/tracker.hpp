@@ -29,7 +29,9 @@ struct TrackedObstacle {
   /// the largest of the merged views' while they are a union of cells
   double range = 0.0;
   int hits = 0;            ///< frames it was seen in
-  int misses = 0;          ///< consecutive frames it was not seen while visible
+  /// consecutive frames it was not detected while in view (FrameObstacles::seen looked at its
+  /// box's centre: SeenDepth::sees; without depths, every frame)
+  int misses = 0;
   bool confirmed = false;  ///< sent on (hits >= confirm_after)
   double last_seen = 0.0;  ///< [s]
   /// [s] since when the track has been static: its first sighting, or the last frame it moved

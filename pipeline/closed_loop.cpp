@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <limits>
 #include <map>
 #include <optional>
 #include <random>
@@ -269,6 +270,10 @@ void ClosedLoopOptions::validate() const {
   check_in_range(o, "max_time_s [s] (<= 0: the whole walk)", max_time_s, -1e6, 1e6);
   check_in_range(o, "drop_probability", drop_probability, 0.0, 1.0);
   check_in_range(o, "head_tilt [rad]", head_tilt, -1.0, 0.3);
+  check_in_range(o, "gaze_below", gaze_below, 0.0, 1.0);
+  check_in_range(o, "gaze_lowest_tilt [rad] (at most head_tilt)", gaze_lowest_tilt, -1.0,
+                 head_tilt);
+  check_in_range(o, "gaze_range [m]", gaze_range, 0.0, 10.0);
   if (wait_steps < 0 || wait_steps > 100) {
     throw std::invalid_argument("ClosedLoopOptions: wait_steps must be in [0, 100], got " +
                                 std::to_string(wait_steps));
@@ -298,6 +303,33 @@ Eigen::Isometry3d head_camera_pose(const walking::RobotModel& model,
   // looks forward and 33 degrees down, x to the right, y down, which is the render's optical
   // frame already (closed_loop_test checks the axes).
   return kinematics.X_WB.at(model.body_index("head_camera"));
+}
+
+double gaze_tilt(const Eigen::Isometry3d& X_WC, double tilt_now, const datasets::Intrinsics& K,
+                 std::span<const geometry::GravityAlignedBox> obstacles,
+                 const ClosedLoopOptions& options) {
+  constexpr double kCorridor = 0.5;  // [m] either side of the camera
+  constexpr double kNearest = 0.15;  // [m] ahead of the camera, once it is over an obstacle
+  const Eigen::Vector3d c = X_WC.translation();
+  double ahead = std::numeric_limits<double>::infinity();
+  for (const geometry::GravityAlignedBox& b : obstacles) {
+    const double cs = std::cos(b.yaw), sn = std::sin(b.yaw);
+    const double ex = 0.5 * (std::abs(cs * b.size.x()) + std::abs(sn * b.size.y()));
+    const double ey = 0.5 * (std::abs(sn * b.size.x()) + std::abs(cs * b.size.y()));
+    if (!(b.center.x() + ex > c.x() + 0.05) || b.center.x() - ex - c.x() > options.gaze_range) {
+      continue;
+    }
+    if (std::abs(b.center.y() - c.y()) > kCorridor + ey) continue;
+    ahead = std::min(ahead, std::max(b.center.x() - ex - c.x(), kNearest));
+  }
+  if (!std::isfinite(ahead) || !(c.z() > 0.0)) return options.head_tilt;
+  // The optical axis's angle below the horizontal now, and the one that puts the aim point
+  // gaze_below of the half field of view under the image centre; the head tilt turns the camera
+  // about a horizontal axis, so the difference is the tilt to add.
+  const double pitch_now = std::asin(std::clamp(-X_WC.linear()(2, 2), -1.0, 1.0));
+  const double half_fov = std::atan2(0.5 * K.height, K.fy);
+  const double want = std::atan2(c.z(), ahead) - options.gaze_below * half_fov;
+  return std::clamp(tilt_now + pitch_now - want, options.gaze_lowest_tilt, options.head_tilt);
 }
 
 std::string describe(const walking::ObstaclePlan& p) {
@@ -417,6 +449,21 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
     while (static_cast<int>(recent_clouds.size()) > options.cloud_frames) recent_clouds.pop_front();
   };
 
+  // What the walk knows, and the gaze on it.
+  std::vector<geometry::GravityAlignedBox> known;
+  const auto deliver = [&](std::vector<walking::Obstacle> obstacles) {
+    known.clear();
+    for (const walking::Obstacle& o : obstacles) known.push_back(geometry::gravity_aligned_box(o.ssvs_W));
+    walk.set_obstacles(std::move(obstacles));
+  };
+  const int head_joint = options.gaze ? model.joint_index("head_tilt") : -1;
+  const auto gaze = [&]() {
+    if (head_joint < 0) return;
+    const walking::KinematicsData& k = walk.kinematics();
+    walk.look(gaze_tilt(head_camera_pose(model, k), walk.state().q[head_joint],
+                        options.intrinsics, known, options));
+  };
+
   // Planned length of the walk, for the progress bar.
   double total = walk.time();
   {
@@ -436,7 +483,7 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
        t_stand += period) {
     capture(-stand_limit, t_stand);
     while (!deliveries.empty()) {
-      walk.set_obstacles(std::move(deliveries.front().obstacles));
+      deliver(std::move(deliveries.front().obstacles));
       deliveries.pop_front();
     }
   }
@@ -453,11 +500,16 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
       timed_out = options.max_time_s <= 0.0;
       break;
     }
-    for (; next_frame <= t + 1e-9; next_frame += period) capture(next_frame, t_stand + next_frame);
+    bool framed = false;
+    for (; next_frame <= t + 1e-9; next_frame += period) {
+      capture(next_frame, t_stand + next_frame);
+      framed = true;
+    }
     while (!deliveries.empty() && deliveries.front().t <= t + 1e-9) {
-      walk.set_obstacles(std::move(deliveries.front().obstacles));
+      deliver(std::move(deliveries.front().obstacles));
       deliveries.pop_front();
     }
+    if (framed) gaze();
     const auto t_cycle = Clock::now();
     const bool go = walk.step();
     control_ms.push_back(ms_since(t_cycle));

@@ -10,6 +10,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,21 @@ struct ClosedLoopOptions {
   /// until the robot is about to step over it (at 0, 33 degrees down, the view starts 1.1 m
   /// ahead: exp1's box is at its lower border from the start).
   double head_tilt = -15.0 * 3.14159265358979323846 / 180.0;
+  /// Gaze: at each frame the head tilts down (from head_tilt, never up beyond it) so that the
+  /// nearest perceived obstacle ahead stays in view as the robot comes close and while it waits
+  /// in front of one: its near foot on the floor (or the floor just ahead of the camera, once
+  /// the camera is over it) is aimed at gaze_below of the half vertical field of view below the
+  /// image centre. A near view sees more of the floor behind an obstacle, so its model shrinks
+  /// to what the obstacle hides from above (at -15 degrees the view starts 0.5 m ahead and the
+  /// robot stops in front of an obstacle it no longer sees). Only the robot's own perception is
+  /// used. The simulated camera does not see the robot's own body; a real one looking this low
+  /// sees the feet, which its frames would have to mask.
+  bool gaze = true;
+  double gaze_below = 0.5;
+  /// [rad] the lowest head tilt the gaze takes (lola.urdf: the camera then looks 76 degrees down)
+  double gaze_lowest_tilt = -0.75;
+  /// [m] obstacles whose near edge is farther ahead of the camera than this are not looked at
+  double gaze_range = 2.0;
   /// Steps in place the robot makes in front of an obstacle SSTA finds too large before it stops
   /// for good (walking::OnlineWalkOptions::wait_steps): a model seen from afar is larger than the
   /// obstacle (exp2's prism: its shadow and dropouts behind it until the camera looks over it).
@@ -190,6 +206,15 @@ ClosedLoopResult run_dataset_walk(const std::filesystem::path& dir,
 /// std::out_of_range if the model has no such body.
 Eigen::Isometry3d head_camera_pose(const walking::RobotModel& model,
                                    const walking::KinematicsData& kinematics);
+
+/// The head tilt [rad] the gaze aims at (ClosedLoopOptions::gaze) for the head camera at X_WC
+/// (optical frame, z forward; the floor at z = 0, walking along +x) with the head tilted at
+/// `tilt_now`, given the perceived obstacles' boxes in W: the nearest whose far edge is ahead
+/// of the camera, within gaze_range and half a metre of the camera's y. options.head_tilt
+/// when there is none.
+double gaze_tilt(const Eigen::Isometry3d& X_WC, double tilt_now, const datasets::Intrinsics& K,
+                 std::span<const geometry::GravityAlignedBox> obstacles,
+                 const ClosedLoopOptions& options);
 
 /// "overcome (left: around, right: over)", "step beside (right: around)", "too large", ...
 std::string describe(const walking::ObstaclePlan& plan);

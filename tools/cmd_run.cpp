@@ -34,6 +34,7 @@ struct RunArgs {
   bool measured_latency = false;
   bool exact = false;
   bool vga = false;  ///< 640x480 frames; default the Kinect's 320x240 depth mode
+  bool fixed_head = false;
   unsigned seed = 1;
   double max_time_s = 0.0;
   double drop = 0.0;
@@ -56,6 +57,7 @@ int run(const RunArgs& a) {
   options.latency_s = 1e-3 * a.latency_ms;
   options.measured_latency = a.measured_latency;
   options.sensor_noise = !a.exact;
+  options.gaze = !a.fixed_head;
   options.seed = a.seed;
   options.max_time_s = a.max_time_s;
   options.drop_probability = a.drop;
@@ -186,6 +188,9 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::IsMember({"none", "ssta", "rca", "both"}))
       ->capture_default_str();
   cmd->add_flag("--exact", args->exact, "Exact renders (no Kinect sensor model)");
+  cmd->add_flag("--fixed-head", args->fixed_head,
+                "Hold the head at its tilt (no gaze: the head does not look down at obstacles "
+                "near the robot)");
   cmd->add_flag("--vga", args->vga,
                 "Render 640x480 depth frames (default 320x240, the Kinect's lower depth mode: at "
                 "640x480 and 30 Hz the course's prism is touched, see docs/closed-loop.md)");

@@ -103,11 +103,17 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
   }
   first.p_WCom.head<2>() = 0.5 * (first.p_WF[0].head<2>() + first.p_WF[1].head<2>());
   Eigen::VectorXd posture = nominal_posture(model);
+  head_rate_ = online.head_tilt_rate;
+  for (int j = 0; j < model.joint_count(); ++j) {
+    if (model.joint(j).name == "head_tilt") head_joint_ = j;
+  }
+  if (head_joint_ >= 0) head_target_ = head_held_ = posture[head_joint_];
   if (head_tilt != 0.0) {
     const int j = model.joint_index("head_tilt");
     geometry::check_in_range("OnlineWalk", "head_tilt [rad] (the joint's software limits)",
                              head_tilt, model.joint(j).soft_lower, model.joint(j).soft_upper);
     posture[j] = head_tilt;
+    head_target_ = head_held_ = head_tilt;
   }
   RobotState initial;
   initial.q = posture;
@@ -147,6 +153,8 @@ OnlineWalk::~OnlineWalk() = default;
 
 void OnlineWalkOptions::validate() const {
   geometry::check_in_range("OnlineWalkOptions", "head_tilt [rad]", head_tilt, -3.2, 3.2);
+  geometry::check_in_range("OnlineWalkOptions", "head_tilt_rate [rad/s]", head_tilt_rate, 1e-3,
+                           6.0);
   if (wait_steps < 0 || wait_steps > 100) {
     throw std::invalid_argument("OnlineWalkOptions: wait_steps must be in [0, 100], got " +
                                 std::to_string(wait_steps));
@@ -544,9 +552,22 @@ bool OnlineWalk::plan_ahead() {
   return true;
 }
 
+void OnlineWalk::look(double head_tilt) {
+  if (head_joint_ < 0) throw std::invalid_argument("OnlineWalk::look: the model has no head_tilt joint");
+  const Joint& j = model_.joint(head_joint_);
+  geometry::check_in_range("OnlineWalk::look", "head_tilt [rad] (the joint's software limits)",
+                           head_tilt, j.soft_lower, j.soft_upper);
+  head_target_ = head_tilt;
+}
+
 bool OnlineWalk::step() {
   planned_last_ = false;
   if (over_) return false;
+  if (head_joint_ >= 0 && head_held_ != head_target_) {
+    const double most = head_rate_ * options_.controller.dt;
+    head_held_ += std::clamp(head_target_ - head_held_, -most, most);
+    controller_->set_posture(head_joint_, head_held_);
+  }
   if (!plan_ahead()) {
     over_ = true;
     return false;

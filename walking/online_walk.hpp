@@ -52,6 +52,9 @@ struct OnlineWalkOptions {
   /// [rad] the head_tilt joint's angle in the posture the controller holds (positive tilts the
   /// head up; lola.urdf's head camera looks 33 degrees down at 0), if the model has that joint.
   double head_tilt = 0.0;
+  /// [rad/s] how fast the held head tilt follows look() (the posture the null space tracks):
+  /// well below the joint's 6 rad/s, so that the head's motion stays smooth
+  double head_tilt_rate = 1.0;
   /// When SSTA's plan ends before an obstacle it finds too large, the robot marks time (steps in
   /// place, feet side by side) up to this many steps before it stops for good, so that a model
   /// that shrinks as the camera sees more of the obstacle can still let it on.
@@ -81,6 +84,15 @@ class OnlineWalk {
   /// guards the swings). Allocates; call it between cycles. Throws std::invalid_argument on an
   /// obstacle without SSVs or a non-finite SSV.
   void set_obstacles(std::vector<Obstacle> obstacles);
+
+  /// Turns the held head tilt towards `head_tilt` [rad] at OnlineWalkOptions::head_tilt_rate
+  /// (the head is in RMRC's null space: the tasks do not move). Allocates nothing. Throws
+  /// std::invalid_argument if the model has no head_tilt joint or the angle is outside its
+  /// software limits.
+  void look(double head_tilt);
+  /// The tilt look() aims at, and the one the posture holds now [rad].
+  double head_tilt_target() const { return head_target_; }
+  double head_tilt_held() const { return head_held_; }
 
   /// One control cycle. Returns false (and does nothing) once the walk is over: its last sample
   /// done or the controller stopped the robot. No heap allocation unless the generator plans a
@@ -156,6 +168,8 @@ class OnlineWalk {
   bool stopped_ = false;           // SSTA stopped the walk: no more re-plans
   bool plan_stops_early_ = false;  // the adopted plan ends before a too-large obstacle
   int waits_left_ = 0;
+  int head_joint_ = -1;  // the head_tilt joint, if the model has one
+  double head_target_ = 0.0, head_held_ = 0.0, head_rate_ = 1.0;
   bool finished_log_ = false;  // finish() was called
   std::unique_ptr<KinematicsData> kin_;
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -110,6 +111,21 @@ void RmrcController::set_state(const RobotState& state) {
   }
   state_ = state;
   measure();
+}
+
+void RmrcController::set_posture(int joint, double q) {
+  if (joint < 0 || joint >= model_.joint_count()) {
+    throw std::out_of_range("RmrcController::set_posture: joint " + std::to_string(joint) +
+                            " of " + std::to_string(model_.joint_count()));
+  }
+  const Joint& j = model_.joint(joint);
+  if (!(q >= j.soft_lower && q <= j.soft_upper)) {
+    std::ostringstream m;
+    m << "RmrcController::set_posture: " << j.name << " must be within its software limits ["
+      << j.soft_lower << ", " << j.soft_upper << "] rad, got " << q;
+    throw std::invalid_argument(m.str());
+  }
+  q_posture_[joint] = q;
 }
 
 void RmrcController::measure() {

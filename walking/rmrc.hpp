@@ -105,6 +105,11 @@ class RmrcController {
   void update_obstacle(geometry::ObstacleId id, std::vector<geometry::Ssv> ssvs_W);
   void remove_obstacle(geometry::ObstacleId id);
   const geometry::CollisionEnvironment& environment() const { return environment_; }
+  /// The null-space posture's angle of joint j [rad], from the next cycle on (the head looking
+  /// elsewhere, say). Allocates nothing. Throws std::out_of_range for a joint the model does
+  /// not have and std::invalid_argument for an angle outside the joint's software limits.
+  void set_posture(int joint, double q);
+  double posture(int joint) const { return q_posture_[joint]; }
   /// Forgets the RCA modification.
   void reset_rca() { rca_.reset(); }
 

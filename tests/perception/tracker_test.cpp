@@ -42,7 +42,7 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
   topt.fit = dopt.fit_options();
   TrackerOptions forgetful = topt;  // the same without keeping what is near the feet
   forgetful.keep_near_feet = 0.0;
-  ObstacleTracker tracker(topt), plain(forgetful);
+  ObstacleTracker tracker(topt), plain(forgetful), blind(forgetful);
   geometry::CollisionEnvironment env;
   env.add_segment("foot", {geometry::Ssv::line({0, 0, 0}, {0.2, 0, 0}, 0.03)});
   std::set<geometry::ObstacleId> added;
@@ -56,6 +56,9 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
     }
     const EnvironmentUpdate up = tracker.update(r);
     plain.update(r);
+    FrameObstacles no_depths = r;  // as without a pose: every frame counts as looking
+    no_depths.seen = SeenDepth{};
+    blind.update(no_depths);
     for (const auto& a : up.added) EXPECT_TRUE(added.insert(a.id).second);
     up.apply(env);
     EXPECT_EQ(env.obstacle_count(), static_cast<int>(tracker.environment().size()));
@@ -72,8 +75,11 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
     }
     return false;
   };
-  EXPECT_TRUE(has_box(final_env));             // ...and is still there, near the feet,
-  EXPECT_FALSE(has_box(plain.environment()));  // which a tracker that keeps nothing drops
+  EXPECT_TRUE(has_box(final_env));  // ...and is still there, near the feet,
+  // which a tracker that keeps nothing near the feet also keeps, the box being out of view (its
+  // misses count only where a frame looked at it), and drops where every frame counts.
+  EXPECT_TRUE(has_box(plain.environment()));
+  EXPECT_FALSE(has_box(blind.environment()));
   for (const auto& t : final_env) {
     EXPECT_GT(t.hits, 5);
     if (std::abs(t.box.center.x() - 1.2) < 0.1) {
@@ -502,6 +508,20 @@ TEST(SeenDepth, SeesPastWhatLiesInFrontOfEveryNeighbouringMeasurement) {
   s.z[static_cast<std::size_t>(24) * 64 + 32] = 0.0f;
   EXPECT_FALSE(s.sees_past(p, 0.02, 1.425e-3));
   EXPECT_FALSE(SeenDepth{}.sees_past(p, 0.02, 1.425e-3));
+}
+
+TEST(SeenDepth, SeesWhatIsInViewAndNotBehindANearerMeasurement) {
+  SeenDepth s = seen_everywhere(2.3f);
+  EXPECT_TRUE(s.sees({2.3, 0.1, 0.1}, 0.02, 1.425e-3));   // on the measured surface
+  EXPECT_TRUE(s.sees({1.0, 0.1, 0.1}, 0.02, 1.425e-3));   // in front of it
+  EXPECT_TRUE(s.sees({2.32, 0.1, 0.1}, 0.02, 1.425e-3));  // behind it within the margin
+  EXPECT_FALSE(s.sees({2.4, 0.1, 0.1}, 0.02, 1.425e-3));  // hidden behind it
+  EXPECT_FALSE(s.sees({-1.0, 0.1, 0.1}, 0.02, 1.425e-3));  // behind the camera
+  EXPECT_FALSE(s.sees({1.0, 5.0, 0.0}, 0.02, 1.425e-3));   // outside the image
+  const Eigen::Vector3d p(1.0, 0.0, 0.0);
+  s.z[static_cast<std::size_t>(24) * 64 + 32] = 0.0f;  // a dropout next to its projection
+  EXPECT_FALSE(s.sees(p, 0.02, 1.425e-3));
+  EXPECT_FALSE(SeenDepth{}.sees(p, 0.02, 1.425e-3));
 }
 
 // A 20 cm cube of 400 random points 2 m ahead and, with `with_unseen`, 11 unseen points on the

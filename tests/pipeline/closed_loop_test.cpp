@@ -130,6 +130,7 @@ TEST(ClosedLoop, Exp2WithPerceptionPassesThePrismInStepsBetweenTheFeetWithoutCon
   // its model down to the front face (the swing around that lands on the prism's back edge).
   ClosedLoopOptions newest_view = qvga();
   newest_view.tracker.carve_unseen = false;
+  newest_view.gaze = false;  // the head held at its tilt, as the views above were taken
   newest_view.max_time_s = 11.0;  // the model is made before the prism is reached
   const ClosedLoopResult n = walk("exp2", 10.0, newest_view);
   EXPECT_LT(perceived_x_range(n, 1.2).second, 1.245) << "the front face only";
@@ -154,6 +155,76 @@ TEST(ClosedLoop, CourseWithPerceptionCrossesTheBoxAndStopsSafelyBeforeThePrism) 
   EXPECT_FALSE(w.reached_goal);
   for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 2.755);
   EXPECT_GT(r.log.footsteps.back().target.x, 1.4);  // past the box
+}
+
+// The course at 15 Hz, the head looking down at what is near (ClosedLoopOptions::gaze): the
+// box is stepped over and, from the near views the gaze gives, the prism's model shrinks
+// enough for the legs to straddle it; both passed without contact. With the head held at its
+// tilt the robot stops before the prism (the views near it miss it, and it stays too deep).
+TEST(ClosedLoop, CourseWithPerceptionAt15HzCrossesBothObstaclesLookingDownAtThem) {
+  if (kSanitized) GTEST_SKIP() << "15 Hz frames along the whole course: Release builds only";
+  const ClosedLoopResult r = walk("course", 15.0);
+  expect_walked_through_without_contact(r);
+  ASSERT_EQ(r.decisions.size(), 2u);
+  for (const DecisionComparison& d : r.decisions) {
+    EXPECT_TRUE(d.same) << d.scene_id << ": " << d.perceived << " | " << d.truth;
+  }
+  // The head tilted below its held angle on the way (it looked down at the obstacles).
+  const int j = test::lola().joint_index("head_tilt");
+  double lowest = 0.0;
+  for (const walking::RobotState& s : r.log.states) lowest = std::min(lowest, s.q[j]);
+  EXPECT_LT(lowest, qvga().head_tilt - 0.2);
+
+  ClosedLoopOptions fixed = qvga();
+  fixed.gaze = false;
+  const ClosedLoopResult h = walk("course", 15.0, fixed);
+  ASSERT_TRUE(h.truth_checked);
+  EXPECT_EQ(h.truth.contact_cycles, 0) << h.truth.closest.link;
+  EXPECT_FALSE(h.log.report.reached_goal);
+}
+
+// The gaze's aim: the head held at its tilt with nothing near; tilted down, within its lowest
+// tilt, as an obstacle comes nearer; back up once the camera has passed it.
+TEST(ClosedLoop, TheGazeTiltsTheHeadDownAtTheNearestObstacleAhead) {
+  walking::RobotState s;
+  s.q = walking::nominal_posture(test::lola());
+  const int j = test::lola().joint_index("head_tilt");
+  const ClosedLoopOptions o = qvga();
+  s.q[j] = o.head_tilt;
+  walking::KinematicsData kin(test::lola());
+  walking::forward_kinematics(test::lola(), s, kin);
+  const Eigen::Isometry3d X_WC = head_camera_pose(test::lola(), kin);
+  const double cam_x = X_WC.translation().x();
+  const auto box_at = [](double x0, double y) {
+    geometry::GravityAlignedBox b;
+    b.center = Eigen::Vector3d(x0 + 0.05, y, 0.1);
+    b.size = Eigen::Vector3d(0.1, 0.3, 0.2);
+    return b;
+  };
+  EXPECT_DOUBLE_EQ(gaze_tilt(X_WC, o.head_tilt, o.intrinsics, {}, o), o.head_tilt);
+  double previous = o.head_tilt;
+  for (const double ahead : {1.2, 0.8, 0.5, 0.3, 0.1}) {
+    const std::vector<geometry::GravityAlignedBox> boxes{box_at(cam_x + ahead, 0.0)};
+    const double tilt = gaze_tilt(X_WC, o.head_tilt, o.intrinsics, boxes, o);
+    EXPECT_LE(tilt, previous + 1e-12) << ahead;
+    EXPECT_GE(tilt, o.gaze_lowest_tilt) << ahead;
+    previous = tilt;
+    // Where the head is tilted already, the aim is about the same (the camera, 0.1 m from the
+    // tilt axis, moves with the head: within 0.02 rad).
+    walking::RobotState t = s;
+    t.q[j] = tilt;
+    walking::KinematicsData k2(test::lola());
+    walking::forward_kinematics(test::lola(), t, k2);
+    EXPECT_NEAR(gaze_tilt(head_camera_pose(test::lola(), k2), tilt, o.intrinsics, boxes, o), tilt,
+                0.02)
+        << ahead;
+  }
+  EXPECT_LT(previous, o.head_tilt - 0.3);  // 10 cm ahead: looking far down
+  // Behind the camera, or beside the path: not looked at.
+  const std::vector<geometry::GravityAlignedBox> behind{box_at(cam_x - 0.3, 0.0)};
+  const std::vector<geometry::GravityAlignedBox> beside{box_at(cam_x + 0.5, 1.5)};
+  EXPECT_DOUBLE_EQ(gaze_tilt(X_WC, o.head_tilt, o.intrinsics, behind, o), o.head_tilt);
+  EXPECT_DOUBLE_EQ(gaze_tilt(X_WC, o.head_tilt, o.intrinsics, beside, o), o.head_tilt);
 }
 
 // exp1's box (0.08 x 0.35 x 0.161 m) sliding across the path 1.8 m ahead, from 0.6 m left of

@@ -408,6 +408,48 @@ TEST(OnlineWalk, CyclesAfterTakingFootstepsBackAllocateNothing) {
   EXPECT_EQ(steady, 0);
 }
 
+// look(): the held head tilt turns at OnlineWalkOptions::head_tilt_rate towards the target and
+// the head follows it in the null space, while the walk's tasks go on as without it (the
+// feet's and the CoM's task errors stay at the level of a walk with the head held), and the
+// cycles turning the head allocate nothing.
+TEST(OnlineWalk, TheHeadTurnsDownAtItsRateWhileTheWalkGoesOn) {
+  OnlineWalk held(test::lola(), test::lola_collision(), 1.5, 0.3, options());
+  OnlineWalk walk(test::lola(), test::lola_collision(), 1.5, 0.3, options());
+  const int j = test::lola().joint_index("head_tilt");
+  const double start = walk.head_tilt_held();
+  while (walk.time() < 1.0) {
+    ASSERT_TRUE(walk.step());
+    ASSERT_TRUE(held.step());
+  }
+  walk.look(-0.5);
+  EXPECT_DOUBLE_EQ(walk.head_tilt_target(), -0.5);
+  const double t0 = walk.time();
+  long allocations = 0;
+  while (walk.time() < t0 + 0.2 - 1e-9) {
+    const long before = test::allocation_count();
+    test::count_allocations(true);
+    const bool go = walk.step();
+    test::count_allocations(false);
+    ASSERT_TRUE(go);
+    if (!walk.planned_last_step()) allocations += test::allocation_count() - before;
+    ASSERT_TRUE(held.step());
+  }
+  EXPECT_EQ(allocations, 0);
+  // 0.2 s at 1 rad/s: 0.2 rad of the way.
+  EXPECT_NEAR(walk.head_tilt_held(), start - 0.2, 1e-9);
+  while (walk.time() < 2.5) {
+    ASSERT_TRUE(walk.step());
+    ASSERT_TRUE(held.step());
+  }
+  EXPECT_DOUBLE_EQ(walk.head_tilt_held(), -0.5);
+  // The null space has pulled the head most of the way, against the other costs it balances
+  // (walking, even the held head sags by about 0.04 rad): measured 93 %.
+  EXPECT_NEAR(walk.state().q[j] - held.state().q[j], -0.5 - start, 0.05);
+  EXPECT_LT(walk.report().max_task_error_m, held.report().max_task_error_m + 1e-4);
+  EXPECT_THROW(walk.look(-2.0), std::invalid_argument);  // beyond the joint's software limit
+  EXPECT_THROW(walk.look(std::nan("")), std::invalid_argument);
+}
+
 TEST(OnlineWalk, RefusesBadArguments) {
   EXPECT_THROW(OnlineWalk(test::lola(), test::lola_collision(), std::nan(""), 0.3, options()),
                std::invalid_argument);

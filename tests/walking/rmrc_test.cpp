@@ -88,6 +88,18 @@ TEST_F(Fixture, SettlesOntoAStandingReference) {
   EXPECT_GT(r.min_limit_margin, 0.0);
 }
 
+TEST_F(Fixture, SetPostureRefusesAJointItDoesNotHaveAndAnAngleBeyondTheLimits) {
+  RmrcController c(model, collision, options, initial, posture(model));
+  const int j = model.joint_index("head_tilt");
+  c.set_posture(j, -0.3);
+  EXPECT_DOUBLE_EQ(c.posture(j), -0.3);
+  EXPECT_THROW(c.set_posture(-1, 0.0), std::out_of_range);
+  EXPECT_THROW(c.set_posture(model.joint_count(), 0.0), std::out_of_range);
+  EXPECT_THROW(c.set_posture(j, model.joint(j).soft_lower - 0.01), std::invalid_argument);
+  EXPECT_THROW(c.set_posture(j, std::nan("")), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(c.posture(j), -0.3);
+}
+
 TEST_F(Fixture, TracksASwayingCentreOfMassAndALiftedFoot) {
   RmrcController c(model, collision, options, initial, posture(model));
   ASSERT_TRUE(c.settle(standing(0.85)).ok);
