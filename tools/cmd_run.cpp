@@ -140,7 +140,9 @@ int run(const RunArgs& a) {
         "  min clearance          %.4f m (ground truth; %s at t = %.3f s), %d cycles in "
         "contact, %d collisions\n",
         w.min_clearance_m, w.closest_link.c_str(), w.closest_t, w.contact_cycles, w.collisions);
-    std::printf("  min floor clearance    %.4f m\n", w.min_floor_clearance_m);
+    std::printf("  min floor clearance    %.4f m (swing solids; %s at t = %.3f s)\n",
+                w.min_floor_clearance_m, r.truth.closest_floor.link.c_str(),
+                r.truth.closest_floor.t);
   } else {
     std::printf("  no true scene (recording without scene.json): SSV clearance %.4f m\n",
                 w.ssv_min_clearance_m);

@@ -426,6 +426,7 @@ void OnlineWalk::replan(double t) {
     log_.report.reached_goal = !plan.stops_early;
     log_.report.ssta_stop_reason = plan.stop_reason;
     plan_stops_early_ = plan.stops_early;
+    stop_overrun_ = plan.stops_early ? plan.stop_overrun : 0.0;
     rec.adopted = true;
   } else {
     stop(conflict);
@@ -508,7 +509,13 @@ void OnlineWalk::queue(std::size_t i) {
 bool OnlineWalk::feed() {
   if (finished_) return false;
   if (next_pending_ >= pending_.size()) {
-    if (plan_stops_early_ && !stopped_ && waits_left_ > 0 && !committed_.empty()) {
+    // Feet that already stand inside the obstacle's margin (its model grew or came nearer after
+    // they were committed) do not mark time: a foot lifted there, its shank leaning over the
+    // model, is pushed away by RCA as far as the joints go (perception suite seed 54: the
+    // ankle's flexion at its hardware limit). The robot stands.
+    constexpr double kOverrun = 0.01;  // [m]
+    if (plan_stops_early_ && !stopped_ && waits_left_ > 0 && !committed_.empty() &&
+        stop_overrun_ <= kOverrun) {
       // Mark time in front of the obstacle: a step in place of the foot that would swing next.
       --waits_left_;
       Footstep s;

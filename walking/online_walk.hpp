@@ -168,6 +168,7 @@ class OnlineWalk {
   bool stopped_ = false;           // SSTA stopped the walk: no more re-plans
   bool plan_stops_early_ = false;  // the adopted plan ends before a too-large obstacle
   int waits_left_ = 0;
+  double stop_overrun_ = 0.0;  // SstaPlan::stop_overrun of the adopted plan
   int head_joint_ = -1;  // the head_tilt joint, if the model has one
   double head_target_ = 0.0, head_held_ = 0.0, head_rate_ = 1.0;
   bool finished_log_ = false;  // finish() was called

@@ -286,12 +286,18 @@ void Rca::apply(const KinematicsData& kin, const geometry::CollisionResult& coll
   X0.linear() = R0;
   X0.translation() = p0;
   // While returning, the quintic brings e_F to zero and the clamp must not lift it past zero
-  // (an overshoot): the floor itself then.
-  const double floor = std::min(returning_ ? 0.0 : options_.floor_margin, lowest(X0));
-  const double below = floor - lowest(X);
-  if (below > 0.0) {
-    e_[2] += below;
-    X.translation().z() += below;
+  // (an overshoot): there the margin lifts e_F's height only as far as zero, and the floor itself
+  // bounds the rest. (With only the floor as the bound while returning, the achieved foot,
+  // lagging a modified reference that descended and rolled, went 1.3 mm under the floor:
+  // perception suite seed 38.)
+  const double floor = std::min(options_.floor_margin, lowest(X0));
+  double lift = floor - lowest(X);
+  if (returning_) {
+    lift = std::max(std::min(lift, std::max(0.0, -e_[2])), std::min(0.0, lowest(X0)) - lowest(X));
+  }
+  if (lift > 0.0) {
+    e_[2] += lift;
+    X.translation().z() += lift;
     if (!returning_) de_[2] = std::max(de_[2], 0.0);
     ++report.floor_clamps;
   }

@@ -471,6 +471,7 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
       x_after += over_landing(x_after - x_before);
     }
     if (op.decision == ObstacleDecision::kTooLarge) {
+      plan.stop_overrun = std::max(0.0, x_path - x_before);
       approach(std::min(x_before, goal));
       plan.stops_early = true;
       plan.stop_reason = "obstacle " + std::to_string(g.ids.front()) + " is too large: " +

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <utility>
 #include <vector>
@@ -289,6 +290,37 @@ Obstacle box_8cm(double h) {
 
 // The highest 8 cm deep box stepped over: 22 cm (its SSV top 26 cm, SstaOptions::max_over_height);
 // 24 cm is too large and the robot stops in front of it.
+// A large round model beside the left foot's path whose centre is higher than the swing sole
+// (a perceived sphere's SSV reaching below the floor): RCA pushes the sole inward, down and
+// rolled. While the modification returns, the sole's lowest corner still keeps the floor margin
+// (or the ideal sole's height where lower), so the achieved foot, lagging, stays above the floor.
+TEST(Avoidance, ASoleRolledByAModelBesideItKeepsTheFloorMarginWhileReturning) {
+  WalkOptions o;
+  o.controller = rca_controller_options();
+  o.avoidance = Avoidance::kRca;
+  double lowest = 1e9, lowest_returning = 1e9;
+  for (double x : {0.55, 0.8, 1.05}) {
+    const Obstacle ball{1, {Ssv::point({x, 0.09 + 0.36, 0.15}, 0.3)}};
+    const WalkLog log = run_obstacle_walk(test::lola(), test::lola_collision(), 1.5, 0.3, {ball}, o);
+    ASSERT_TRUE(log.report.completed) << log.report.stop_reason;
+    for (const WalkSample& w : log.samples) {
+      if (w.double_support || !w.cycle.rca.active) continue;
+      for (int f = 0; f < 2; ++f) {
+        if (w.ideal.X_WF[f].translation().z() < 1e-4) continue;  // the stance sole
+        for (double sx : {-0.11, 0.11}) {
+          for (double sy : {-0.07, 0.07}) {
+            const double z = (w.achieved.X_WF[f] * Vector3d(sx, sy, 0)).z();
+            lowest = std::min(lowest, z);
+            if (w.cycle.rca.returning) lowest_returning = std::min(lowest_returning, z);
+          }
+        }
+      }
+    }
+  }
+  std::printf("lowest swing sole corner %.5f m, while returning %.5f m\n", lowest, lowest_returning);
+  EXPECT_GT(lowest, -0.5e-3);
+}
+
 TEST(Avoidance, StepsOverA22cmBoxAndStopsBeforeA24cmOne) {
   const WalkLog over = walk_with_rca(2.4, {box_8cm(0.22)});
   ASSERT_TRUE(over.report.completed) << over.report.stop_reason;
@@ -627,6 +659,26 @@ TEST(Ssta, FeetJustBehindTheStopBeforeABoxStepOverItWithTheDecidedStep) {
     ASSERT_LT(k, p.footsteps.size());
     EXPECT_LE(std::abs(p.footsteps[k].target.x - (x_stop - behind)), longest + 1e-12);
     EXPECT_NEAR(p.footsteps[k].target.x, fresh.footsteps[first_over].target.x - behind, 1e-12);
+  }
+}
+
+// A wall too high to pass: planned from behind its stop, the plan's stop_overrun is zero; from
+// feet already inside its safety margin and lean (the model grew towards them), it is how far
+// they stand past the stop, and the plan has no footstep forward.
+TEST(Ssta, FeetAlreadyPastTheStopBeforeATooLargeObstacleAreMeasured) {
+  const Obstacle wall{3, {Ssv::triangle({1.5, -0.6, 0.0}, {1.5, 0.6, 0.0}, {1.5, 0.6, 0.5}, 0.05),
+                          Ssv::triangle({1.5, -0.6, 0.0}, {1.5, 0.6, 0.5}, {1.5, -0.6, 0.5}, 0.05)}};
+  const SstaPlan fresh = plan_ssta(0.0, 3.0, 0.3, std::span(&wall, 1), limits());
+  ASSERT_TRUE(fresh.stops_early);
+  EXPECT_DOUBLE_EQ(fresh.stop_overrun, 0.0);
+  const double x_stop = fresh.footsteps.back().target.x;
+  for (double past : {0.02, 0.06}) {
+    SstaStart start;
+    start.feet = {FootPose{x_stop + past, 0.09, 0.0}, FootPose{x_stop + past, -0.09, 0.0}};
+    const SstaPlan p = plan_ssta(start, 3.0, 0.3, std::span(&wall, 1), limits());
+    ASSERT_TRUE(p.stops_early);
+    EXPECT_NEAR(p.stop_overrun, past, 1e-9);
+    for (const Footstep& f : p.footsteps) EXPECT_LE(f.target.x, x_stop + past + 1e-12);
   }
 }
 

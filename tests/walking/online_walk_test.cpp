@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 #include "tests/walking/walk_util.hpp"
 #include "walking/online_walk.hpp"
@@ -160,6 +161,48 @@ TEST(OnlineWalk, AModelThatKeepsChangingInFrontOfAStoppedRobotStillEndsTheWalk) 
   EXPECT_THAT(log.report.ssta_stop_reason, ::testing::HasSubstr("obstacle 1"));
   EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
   expect_finite(log);
+}
+
+// A wall too high to pass, the robot marking time in front of it (wait_steps): when its model
+// then comes 6 cm nearer, the feet stand inside its margin and the robot stops marking time
+// (a foot lifted there has its shank over the model); without the change it marks all its
+// waiting steps. Neither touches the model.
+TEST(OnlineWalk, FeetInsideAModelThatCameNearerDoNotMarkTime) {
+  const auto wall = [](double x) {
+    return Obstacle{1, {Ssv::line({x, -0.8, 0.25}, {x, 0.8, 0.25}, 0.25)}};
+  };
+  const auto walk_with = [&](bool nearer) {
+    OnlineWalkOptions online;
+    online.wait_steps = 4;
+    OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options(), online);
+    walk.set_obstacles({wall(1.8)});
+    const std::size_t planned = walk.pending().size() + walk.committed().size();
+    bool moved = false;
+    std::size_t at_change = 0;
+    while (walk.time() < 60.0) {
+      // Once the approach is committed and walked: the model comes nearer.
+      if (nearer && !moved && walk.committed().size() >= planned && !walk.swinging()) {
+        walk.set_obstacles({wall(1.74)});
+        moved = true;
+        at_change = walk.committed().size();
+      }
+      if (!walk.step()) break;
+    }
+    WalkLog log = walk.finish();
+    return std::make_tuple(std::move(log), planned, at_change);
+  };
+  const auto [kept, planned, unused] = walk_with(false);
+  const auto [nearer, planned2, at_change] = walk_with(true);
+  EXPECT_EQ(kept.footsteps.size(), planned + 4);  // four steps in place
+  ASSERT_GT(at_change, 0u);
+  EXPECT_LT(nearer.footsteps.size(), kept.footsteps.size());
+  EXPECT_LE(nearer.footsteps.size(), at_change + 1);  // at most the step under way then
+  for (const WalkLog* log : {&kept, &nearer}) {
+    EXPECT_TRUE(log->report.completed) << log->report.stop_reason;
+    EXPECT_FALSE(log->report.reached_goal);
+    EXPECT_EQ(log->report.ssv_contact_cycles, 0) << "min " << log->report.ssv_min_clearance_m;
+    expect_finite(*log);
+  }
 }
 
 // exp1's box sliding sideways into the path, its model updated every 0.1 s (as a tracker would):
