@@ -466,6 +466,29 @@ bool SeenDepth::sees_past(const Vector3d& p_W, double min_margin, double noise_s
   return true;
 }
 
+bool SeenDepth::sees_floor_past(const Vector3d& p_W, const FloorPlane& floor, double floor_band,
+                                double noise_sigma_per_z2) const {
+  if (z.empty() || !floor.found) return false;
+  const Vector3d p = X_CW * p_W;
+  if (!(p.z() > 1e-3)) return false;
+  const double u = fx * p.x() / p.z() + cx, v = fy * p.y() / p.z() + cy;
+  if (!(u >= 0.0 && v >= 0.0 && u < width - 1.0 && v < height - 1.0)) return false;
+  const double h_p = floor.height(p_W);
+  const Eigen::Isometry3d X_WC = X_CW.inverse();
+  const int gu = static_cast<int>(u), gv = static_cast<int>(v);
+  for (int dv = 0; dv <= 1; ++dv) {
+    for (int du = 0; du <= 1; ++du) {
+      const double zm = z[static_cast<std::size_t>(gv + dv) * width + (gu + du)];
+      if (!(zm > p.z())) return false;  // nothing measured, or nearer than p
+      const Vector3d q_C((gu + du - cx) / fx * zm, (gv + dv - cy) / fy * zm, zm);
+      const double h_q = floor.height(X_WC * q_C);
+      const double sigma = noise_sigma_per_z2 * zm * zm;
+      if (!(h_q < floor_band && h_q < h_p - std::max(0.005, 3.0 * sigma))) return false;
+    }
+  }
+  return true;
+}
+
 bool SeenDepth::sees(const Vector3d& p_W, double min_margin, double noise_sigma_per_z2) const {
   if (z.empty()) return false;
   const Vector3d p = X_CW * p_W;

@@ -58,6 +58,13 @@ struct SeenDepth {
   /// 3 sigma), sigma = noise_sigma_per_z2 z^2 at that depth. Next to a silhouette or a dropout,
   /// or behind what the frame measured, false.
   bool sees_past(const Eigen::Vector3d& p_W, double min_margin, double noise_sigma_per_z2) const;
+  /// True if the frame saw the floor past p: p projects inside the grid, and each of the 2 x 2
+  /// grid pixels around its projection measured a point on `floor` (lower above it than
+  /// max(5 mm, 3 sigma) below p's own height above it, and below floor_band), so that its ray
+  /// passed p and reached the floor. Near the floor sees_past cannot tell: the floor behind a
+  /// point 2 cm above it lies about as far along the ray as the depth noise.
+  bool sees_floor_past(const Eigen::Vector3d& p_W, const FloorPlane& floor, double floor_band,
+                       double noise_sigma_per_z2) const;
   /// True if the frame looked at p: p projects inside the grid and each of the 2 x 2 grid pixels
   /// around its projection measured a depth, none nearer than p's by more than max(min_margin,
   /// 3 sigma). Out of view, behind something nearer or in a dropout, false.

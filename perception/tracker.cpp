@@ -125,10 +125,14 @@ TrackedObstacle::Sighting sighting(double t, const DetectedObstacle& det) {
   return s;
 }
 
-// Drops the points the frame saw past (space carving); returns how many.
-std::size_t carve(std::vector<Vector3d>& unseen, const SeenDepth& seen, const TrackerOptions& o) {
+// Drops the points the frame saw past (space carving), or saw the floor past (with its floor);
+// returns how many.
+std::size_t carve(std::vector<Vector3d>& unseen, const SeenDepth& seen, const TrackerOptions& o,
+                  const FloorPlane* floor = nullptr) {
   return std::erase_if(unseen, [&](const Vector3d& p) {
-    return seen.sees_past(p, o.carve_margin, o.fit.noise_sigma_per_z2);
+    return seen.sees_past(p, o.carve_margin, o.fit.noise_sigma_per_z2) ||
+           (floor && o.carve_floor_band > 0.0 &&
+            seen.sees_floor_past(p, *floor, o.carve_floor_band, o.fit.noise_sigma_per_z2));
   });
 }
 
@@ -170,6 +174,7 @@ void TrackerOptions::validate() const {
   fit.validate();
   check("max_points", max_points, 10, 1e7);
   check("carve_margin", carve_margin, 0.0, 10.0);
+  check("carve_floor_band", carve_floor_band, 0.0, 0.2);
   check("carve_views", carve_views, 0, 300);
   check("fusion_cell", fusion_cell, 1e-3, 1.0);
   check("fusion_min_views", fusion_min_views, 1, 1000);
@@ -359,7 +364,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       std::vector<Vector3d> fresh = det.unseen;
       carve_by_recent_views(fresh, t.static_since);
       if (options_.carve_unseen) {
-        carve(t.unseen, frame.seen, options_);
+        carve(t.unseen, frame.seen, options_, &frame.floor);
         merge_cells(t.unseen, fresh, options_.max_points);
       } else {
         t.unseen = std::move(fresh);
@@ -444,7 +449,7 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       // near an obstacle the head camera sees the floor behind it once the obstacle itself has
       // left the view.
       if (!moving && options_.carve_unseen && !tr.unseen.empty() && frame.floor.found) {
-        if (carve(tr.unseen, frame.seen, options_) > 0) {
+        if (carve(tr.unseen, frame.seen, options_, &frame.floor) > 0) {
           refit(tr, frame.floor, options_.fit);
           if (tr.confirmed) up.changed.push_back(tr);
         }

@@ -100,6 +100,15 @@ struct TrackerOptions {
   /// [m] a view sees past a point if it measured beyond it by more than this (and three sigma
   /// of the depth noise there; SeenDepth::sees_past)
   double carve_margin = 0.02;
+  /// [m] > 0: a view also carves what lies on rays that reached the floor past it: measured
+  /// points lower above the frame's floor than this (and than the carved point by three sigma
+  /// of the depth noise; SeenDepth::sees_floor_past). Near the floor sees_past cannot carve:
+  /// the floor lies about as far behind a point 2 cm above it as the depth noise, so the
+  /// lowest unseen cells behind an obstacle stay. 0 (the default): off. Measured with 0.02
+  /// (`hurdle eval --count 100 --seed 1 --perception`): 24 of 40 passable crossed instead of
+  /// 22, 0 collided either way, but exp2 at 10 Hz then stops before the prism (too deep, 0.707
+  /// m) where it passes without: the model's shape choice turns on the points carved.
+  double carve_floor_band = 0.0;
   /// A static track's newest unseen points are kept only where none of the last carve_views
   /// frames since it became static (TrackedObstacle::static_since) saw past them (what one
   /// view's dropouts may hide, another view from elsewhere may have measured as empty: the

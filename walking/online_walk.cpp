@@ -11,7 +11,6 @@
 #include "walking/walk_internal.hpp"
 
 namespace hurdle::walking {
-
 namespace {
 
 WalkOptions prepared(const RobotModel& model, const WalkOptions& input) {
@@ -65,6 +64,7 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
       generator_(options_.pattern) {
   online.validate();
   waits_left_ = online.wait_steps;
+  wait_overrun_ = online.wait_overrun;
   const double head_tilt = online.head_tilt;
   geometry::check_in_range("OnlineWalk", "distance [m]", distance, 0.0, 1e4);
   geometry::check_in_range("OnlineWalk", "step_length [m]", step_length, 0.01,
@@ -155,6 +155,7 @@ void OnlineWalkOptions::validate() const {
   geometry::check_in_range("OnlineWalkOptions", "head_tilt [rad]", head_tilt, -3.2, 3.2);
   geometry::check_in_range("OnlineWalkOptions", "head_tilt_rate [rad/s]", head_tilt_rate, 1e-3,
                            6.0);
+  geometry::check_in_range("OnlineWalkOptions", "wait_overrun [m]", wait_overrun, 0.0, 10.0);
   if (wait_steps < 0 || wait_steps > 100) {
     throw std::invalid_argument("OnlineWalkOptions: wait_steps must be in [0, 100], got " +
                                 std::to_string(wait_steps));
@@ -509,13 +510,10 @@ void OnlineWalk::queue(std::size_t i) {
 bool OnlineWalk::feed() {
   if (finished_) return false;
   if (next_pending_ >= pending_.size()) {
-    // Feet that already stand inside the obstacle's margin (its model grew or came nearer after
-    // they were committed) do not mark time: a foot lifted there, its shank leaning over the
-    // model, is pushed away by RCA as far as the joints go (perception suite seed 54: the
-    // ankle's flexion at its hardware limit). The robot stands.
-    constexpr double kOverrun = 0.01;  // [m]
+    // Feet that stand well inside the obstacle's margin do not mark time
+    // (OnlineWalkOptions::wait_overrun): the robot stands.
     if (plan_stops_early_ && !stopped_ && waits_left_ > 0 && !committed_.empty() &&
-        stop_overrun_ <= kOverrun) {
+        stop_overrun_ <= wait_overrun_) {
       // Mark time in front of the obstacle: a step in place of the foot that would swing next.
       --waits_left_;
       Footstep s;

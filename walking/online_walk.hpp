@@ -59,6 +59,12 @@ struct OnlineWalkOptions {
   /// place, feet side by side) up to this many steps before it stops for good, so that a model
   /// that shrinks as the camera sees more of the obstacle can still let it on.
   int wait_steps = 0;
+  /// [m] ... but not when the feet already stand more than this past where the plan stops them
+  /// in front of the obstacle (SstaPlan::stop_overrun: its model grew or came nearer after they
+  /// were committed): a foot lifted there, its shank leaning over the model, is pushed away by
+  /// RCA as far as the joints go (perception suite seed 54: feet 9 cm past the stop before a
+  /// 0.49 m model, an ankle's flexion at its hardware limit). The robot stands.
+  double wait_overrun = 0.05;
   void validate() const;  ///< throws std::invalid_argument naming the bad field
 };
 
@@ -169,6 +175,7 @@ class OnlineWalk {
   bool plan_stops_early_ = false;  // the adopted plan ends before a too-large obstacle
   int waits_left_ = 0;
   double stop_overrun_ = 0.0;  // SstaPlan::stop_overrun of the adopted plan
+  double wait_overrun_ = 0.05;
   int head_joint_ = -1;  // the head_tilt joint, if the model has one
   double head_target_ = 0.0, head_held_ = 0.0, head_rate_ = 1.0;
   bool finished_log_ = false;  // finish() was called

@@ -510,6 +510,32 @@ TEST(SeenDepth, SeesPastWhatLiesInFrontOfEveryNeighbouringMeasurement) {
   EXPECT_FALSE(SeenDepth{}.sees_past(p, 0.02, 1.425e-3));
 }
 
+// The measured points lie on the plane x = 2.3 m; taken as the floor (its normal towards the
+// camera), rays that reached it carve what lies on them at least three sigma above it.
+TEST(SeenDepth, SeesTheFloorPastPointsAboveItOnRaysThatReachedIt) {
+  const SeenDepth s = seen_everywhere(2.3f);
+  FloorPlane floor;
+  floor.normal = -Eigen::Vector3d::UnitX();
+  floor.offset = 2.3;
+  floor.found = true;
+  // 3 sigma at 2.3 m: 2.26 cm.
+  EXPECT_TRUE(s.sees_floor_past({2.2, 0.1, 0.1}, floor, 0.02, 1.425e-3));     // 10 cm above it
+  EXPECT_TRUE(s.sees_floor_past({2.27, 0.1, 0.1}, floor, 0.02, 1.425e-3));    // 3 cm
+  EXPECT_FALSE(s.sees_floor_past({2.285, 0.1, 0.1}, floor, 0.02, 1.425e-3));  // 1.5 cm: noise
+  EXPECT_FALSE(s.sees_floor_past({2.4, 0.1, 0.1}, floor, 0.02, 1.425e-3));    // behind it
+  EXPECT_FALSE(s.sees_floor_past({1.0, 5.0, 0.0}, floor, 0.02, 1.425e-3));    // outside the image
+  FloorPlane above = floor;  // the measured points 5 cm above the floor: not floor
+  above.offset = 2.35;
+  EXPECT_FALSE(s.sees_floor_past({2.2, 0.1, 0.1}, above, 0.02, 1.425e-3));
+  FloorPlane none = floor;
+  none.found = false;
+  EXPECT_FALSE(s.sees_floor_past({2.2, 0.1, 0.1}, none, 0.02, 1.425e-3));
+  SeenDepth gap = s;  // a dropout next to the projection
+  gap.z[static_cast<std::size_t>(24) * 64 + 32] = 0.0f;
+  EXPECT_FALSE(gap.sees_floor_past({1.0, 0.0, 0.0}, floor, 0.02, 1.425e-3));
+  EXPECT_TRUE(s.sees_floor_past({1.0, 0.0, 0.0}, floor, 0.02, 1.425e-3));
+}
+
 TEST(SeenDepth, SeesWhatIsInViewAndNotBehindANearerMeasurement) {
   SeenDepth s = seen_everywhere(2.3f);
   EXPECT_TRUE(s.sees({2.3, 0.1, 0.1}, 0.02, 1.425e-3));   // on the measured surface
