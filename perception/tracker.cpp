@@ -433,9 +433,10 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       const bool near_feet =
           !moving && (tr.box.center - foot).head<2>().norm() < options_.keep_near_feet;
       // A miss only where the frame looked at the track's centre (in view, not behind
-      // something nearer): an obstacle out of view (the head turned away, or the image border)
-      // is not gone. Without depths (no pose) every frame counts.
-      const bool looked = frame.seen.empty() ||
+      // something nearer): a static obstacle out of view (the head turned away, or the image
+      // border) is not gone. Without depths (no pose) every frame counts, and so does every
+      // frame for a moving track, whose prediction would otherwise drift on for ever.
+      const bool looked = moving || frame.seen.empty() ||
                           frame.seen.sees(tr.box.center, options_.carve_margin,
                                           options_.fit.noise_sigma_per_z2);
       if (!near_feet && looked) ++tr.misses;

@@ -329,7 +329,8 @@ double gaze_tilt(const Eigen::Isometry3d& X_WC, double tilt_now, const datasets:
   const double pitch_now = std::asin(std::clamp(-X_WC.linear()(2, 2), -1.0, 1.0));
   const double half_fov = std::atan2(0.5 * K.height, K.fy);
   const double want = std::atan2(c.z(), ahead) - options.gaze_below * half_fov;
-  return std::clamp(tilt_now + pitch_now - want, options.gaze_lowest_tilt, options.head_tilt);
+  return std::min(std::max(tilt_now + pitch_now - want, options.gaze_lowest_tilt),
+                  options.head_tilt);
 }
 
 std::string describe(const walking::ObstaclePlan& p) {
@@ -457,6 +458,12 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
     walk.set_obstacles(std::move(obstacles));
   };
   const int head_joint = options.gaze ? model.joint_index("head_tilt") : -1;
+  if (head_joint >= 0 && options.gaze_lowest_tilt < model.joint(head_joint).soft_lower) {
+    throw std::invalid_argument(
+        "ClosedLoopOptions: gaze_lowest_tilt must be within head_tilt's software limits (>= " +
+        std::to_string(model.joint(head_joint).soft_lower) + " rad), got " +
+        std::to_string(options.gaze_lowest_tilt));
+  }
   const auto gaze = [&]() {
     if (head_joint < 0) return;
     const walking::KinematicsData& k = walk.kinematics();

@@ -133,9 +133,10 @@ struct SstaPlan {
   std::vector<ObstaclePlan> obstacles;
   bool stops_early = false;  ///< an obstacle is too large: the footsteps end before it
   std::string stop_reason;
-  /// [m] with stops_early: how far the starting feet already stand past where the plan stops
-  /// in front of that obstacle (inside its safety margin and lean: a model that grew or came
-  /// nearer; SSTA plans no step back); 0 if they stand behind it.
+  /// [m] with stops_early: how far the feet already stand past where the plan stops them in
+  /// front of that obstacle (inside its safety margin and lean: a model that grew or came
+  /// nearer; SSTA plans no step back): the starting feet's, or where the plan lands behind an
+  /// obstacle passed before it; 0 if they stand behind the stop.
   double stop_overrun = 0.0;
   double planning_time_ms = 0.0;
 };

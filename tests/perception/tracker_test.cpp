@@ -56,7 +56,8 @@ TEST(ObstacleTracker, CourseStableIdsKeptNearTheFeet) {
     }
     const EnvironmentUpdate up = tracker.update(r);
     plain.update(r);
-    FrameObstacles no_depths = r;  // as without a pose: every frame counts as looking
+    // As without a pose: every frame counts as looking (and none carves).
+    FrameObstacles no_depths = r;
     no_depths.seen = SeenDepth{};
     blind.update(no_depths);
     for (const auto& a : up.added) EXPECT_TRUE(added.insert(a.id).second);

@@ -361,6 +361,12 @@ TEST(ClosedLoop, RefusesBadOptions) {
   o = qvga();
   o.drop_probability = 2.0;
   EXPECT_THROW(walk("exp1", 30.0, o), std::invalid_argument);
+  o = qvga();
+  o.gaze_lowest_tilt = -0.95;  // within validate()'s range, beyond lola's head_tilt limit
+  EXPECT_THROW(walk("exp1", 30.0, o), std::invalid_argument);
+  o = qvga();
+  o.gaze_lowest_tilt = o.head_tilt + 0.1;  // above the held tilt
+  EXPECT_THROW(walk("exp1", 30.0, o), std::invalid_argument);
 }
 
 }  // namespace

@@ -288,13 +288,12 @@ Obstacle box_8cm(double h) {
   return {11, {Ssv::triangle(a, b, c, 0.04), Ssv::triangle(a, c, d, 0.04)}};
 }
 
-// The highest 8 cm deep box stepped over: 22 cm (its SSV top 26 cm, SstaOptions::max_over_height);
-// 24 cm is too large and the robot stops in front of it.
 // A large round model beside the left foot's path whose centre is higher than the swing sole
 // (a perceived sphere's SSV reaching below the floor): RCA pushes the sole inward, down and
-// rolled. While the modification returns, the sole's lowest corner still keeps the floor margin
-// (or the ideal sole's height where lower), so the achieved foot, lagging, stays above the floor.
-TEST(Avoidance, ASoleRolledByAModelBesideItKeepsTheFloorMarginWhileReturning) {
+// rolled. While the modification returns, the modified sole's lowest corner still keeps the
+// floor margin (or the ideal sole's height where lower), so the achieved foot, lagging, stays
+// above the floor (with only the floor as the bound while returning: 0.77 mm under it).
+TEST(Avoidance, ASoleRolledByAModelBesideItStaysAboveTheFloorWhileReturning) {
   WalkOptions o;
   o.controller = rca_controller_options();
   o.avoidance = Avoidance::kRca;
@@ -318,8 +317,13 @@ TEST(Avoidance, ASoleRolledByAModelBesideItKeepsTheFloorMarginWhileReturning) {
     }
   }
   std::printf("lowest swing sole corner %.5f m, while returning %.5f m\n", lowest, lowest_returning);
+  ASSERT_LT(lowest_returning, 1.0) << "RCA never acted while returning";
+  EXPECT_GT(lowest_returning, -0.5e-3);
   EXPECT_GT(lowest, -0.5e-3);
 }
+
+// The highest 8 cm deep box stepped over: 22 cm (its SSV top 26 cm, SstaOptions::max_over_height);
+// 24 cm is too large and the robot stops in front of it.
 
 TEST(Avoidance, StepsOverA22cmBoxAndStopsBeforeA24cmOne) {
   const WalkLog over = walk_with_rca(2.4, {box_8cm(0.22)});
