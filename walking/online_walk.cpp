@@ -135,7 +135,11 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
   double walk_time = options_.pattern.start_hold_time + options_.pattern.start_shift_time +
                      options_.pattern.end_time;
   for (const Footstep& f : pending_) walk_time += f.step_time;
-  walk_time += 8.0 * options_.ssta.overcome_step_time;  // re-plans may add steps
+  // Re-plans may add steps, and the robot may mark time in front of an obstacle: growing the
+  // log mid-walk copies it within one cycle (150 ms in a 34 s closed-loop course walk that
+  // outgrew a 30 s estimate).
+  walk_time += 16.0 * options_.ssta.overcome_step_time +
+               online.wait_steps * options_.limits.step_time;
   const std::size_t capacity = static_cast<std::size_t>(walk_time / options_.controller.dt) + 64;
   log_.samples.resize(capacity);
   log_.states.assign(capacity, controller_->state());
