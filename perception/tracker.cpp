@@ -436,9 +436,9 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       // something nearer): a static obstacle out of view (the head turned away, or the image
       // border) is not gone. Without depths (no pose) every frame counts, and so does every
       // frame for a moving track, whose prediction would otherwise drift on for ever.
-      const bool looked = moving || frame.seen.empty() ||
-                          frame.seen.sees(tr.box.center, options_.carve_margin,
-                                          options_.fit.noise_sigma_per_z2);
+      const bool looked =
+          moving || frame.seen.empty() ||
+          frame.seen.sees(tr.box.center, options_.carve_margin, options_.fit.noise_sigma_per_z2);
       if (!near_feet && looked) ++tr.misses;
       if (tr.misses >= options_.remove_after) {
         if (tr.confirmed) up.removed.push_back(tr.id);

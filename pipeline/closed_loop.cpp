@@ -454,7 +454,9 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
   std::vector<geometry::GravityAlignedBox> known;
   const auto deliver = [&](std::vector<walking::Obstacle> obstacles) {
     known.clear();
-    for (const walking::Obstacle& o : obstacles) known.push_back(geometry::gravity_aligned_box(o.ssvs_W));
+    for (const walking::Obstacle& o : obstacles) {
+      known.push_back(geometry::gravity_aligned_box(o.ssvs_W));
+    }
     walk.set_obstacles(std::move(obstacles));
   };
   const int head_joint = options.gaze ? model.joint_index("head_tilt") : -1;
@@ -467,8 +469,8 @@ ClosedLoopResult run_closed_loop(const datasets::Scene& scene, const walking::Ro
   const auto gaze = [&]() {
     if (head_joint < 0) return;
     const walking::KinematicsData& k = walk.kinematics();
-    walk.look(gaze_tilt(head_camera_pose(model, k), walk.state().q[head_joint],
-                        options.intrinsics, known, options));
+    walk.look(gaze_tilt(head_camera_pose(model, k), walk.state().q[head_joint], options.intrinsics,
+                        known, options));
   };
 
   // Planned length of the walk, for the progress bar.

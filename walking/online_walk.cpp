@@ -138,8 +138,8 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
   // Re-plans may add steps, and the robot may mark time in front of an obstacle: growing the
   // log mid-walk copies it within one cycle (150 ms in a 34 s closed-loop course walk that
   // outgrew a 30 s estimate).
-  walk_time += 16.0 * options_.ssta.overcome_step_time +
-               online.wait_steps * options_.limits.step_time;
+  walk_time +=
+      16.0 * options_.ssta.overcome_step_time + online.wait_steps * options_.limits.step_time;
   const std::size_t capacity = static_cast<std::size_t>(walk_time / options_.controller.dt) + 64;
   log_.samples.resize(capacity);
   log_.states.assign(capacity, controller_->state());
@@ -562,7 +562,8 @@ bool OnlineWalk::plan_ahead() {
 }
 
 void OnlineWalk::look(double head_tilt) {
-  if (head_joint_ < 0) throw std::invalid_argument("OnlineWalk::look: the model has no head_tilt joint");
+  if (head_joint_ < 0)
+    throw std::invalid_argument("OnlineWalk::look: the model has no head_tilt joint");
   const Joint& j = model_.joint(head_joint_);
   geometry::check_in_range("OnlineWalk::look", "head_tilt [rad] (the joint's software limits)",
                            head_tilt, j.soft_lower, j.soft_upper);

@@ -115,8 +115,8 @@ void RmrcController::set_state(const RobotState& state) {
 
 void RmrcController::set_posture(int joint, double q) {
   if (joint < 0 || joint >= model_.joint_count()) {
-    throw std::out_of_range("RmrcController::set_posture: joint " + std::to_string(joint) +
-                            " of " + std::to_string(model_.joint_count()));
+    throw std::out_of_range("RmrcController::set_posture: joint " + std::to_string(joint) + " of " +
+                            std::to_string(model_.joint_count()));
   }
   const Joint& j = model_.joint(joint);
   if (!(q >= j.soft_lower && q <= j.soft_upper)) {

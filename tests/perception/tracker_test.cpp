@@ -539,10 +539,10 @@ TEST(SeenDepth, SeesTheFloorPastPointsAboveItOnRaysThatReachedIt) {
 
 TEST(SeenDepth, SeesWhatIsInViewAndNotBehindANearerMeasurement) {
   SeenDepth s = seen_everywhere(2.3f);
-  EXPECT_TRUE(s.sees({2.3, 0.1, 0.1}, 0.02, 1.425e-3));   // on the measured surface
-  EXPECT_TRUE(s.sees({1.0, 0.1, 0.1}, 0.02, 1.425e-3));   // in front of it
-  EXPECT_TRUE(s.sees({2.32, 0.1, 0.1}, 0.02, 1.425e-3));  // behind it within the margin
-  EXPECT_FALSE(s.sees({2.4, 0.1, 0.1}, 0.02, 1.425e-3));  // hidden behind it
+  EXPECT_TRUE(s.sees({2.3, 0.1, 0.1}, 0.02, 1.425e-3));    // on the measured surface
+  EXPECT_TRUE(s.sees({1.0, 0.1, 0.1}, 0.02, 1.425e-3));    // in front of it
+  EXPECT_TRUE(s.sees({2.32, 0.1, 0.1}, 0.02, 1.425e-3));   // behind it within the margin
+  EXPECT_FALSE(s.sees({2.4, 0.1, 0.1}, 0.02, 1.425e-3));   // hidden behind it
   EXPECT_FALSE(s.sees({-1.0, 0.1, 0.1}, 0.02, 1.425e-3));  // behind the camera
   EXPECT_FALSE(s.sees({1.0, 5.0, 0.0}, 0.02, 1.425e-3));   // outside the image
   const Eigen::Vector3d p(1.0, 0.0, 0.0);

@@ -130,7 +130,7 @@ TEST(ClosedLoop, Exp2WithPerceptionPassesThePrismInStepsBetweenTheFeetWithoutCon
   // its model down to the front face (the swing around that lands on the prism's back edge).
   ClosedLoopOptions newest_view = qvga();
   newest_view.tracker.carve_unseen = false;
-  newest_view.gaze = false;  // the head held at its tilt, as the views above were taken
+  newest_view.gaze = false;       // the head held at its tilt, as the views above were taken
   newest_view.max_time_s = 11.0;  // the model is made before the prism is reached
   const ClosedLoopResult n = walk("exp2", 10.0, newest_view);
   EXPECT_LT(perceived_x_range(n, 1.2).second, 1.245) << "the front face only";

@@ -300,7 +300,8 @@ TEST(Avoidance, ASoleRolledByAModelBesideItStaysAboveTheFloorWhileReturning) {
   double lowest = 1e9, lowest_returning = 1e9;
   for (double x : {0.55, 0.8, 1.05}) {
     const Obstacle ball{1, {Ssv::point({x, 0.09 + 0.36, 0.15}, 0.3)}};
-    const WalkLog log = run_obstacle_walk(test::lola(), test::lola_collision(), 1.5, 0.3, {ball}, o);
+    const WalkLog log =
+        run_obstacle_walk(test::lola(), test::lola_collision(), 1.5, 0.3, {ball}, o);
     ASSERT_TRUE(log.report.completed) << log.report.stop_reason;
     for (const WalkSample& w : log.samples) {
       if (w.double_support || !w.cycle.rca.active) continue;
@@ -316,7 +317,8 @@ TEST(Avoidance, ASoleRolledByAModelBesideItStaysAboveTheFloorWhileReturning) {
       }
     }
   }
-  std::printf("lowest swing sole corner %.5f m, while returning %.5f m\n", lowest, lowest_returning);
+  std::printf("lowest swing sole corner %.5f m, while returning %.5f m\n", lowest,
+              lowest_returning);
   ASSERT_LT(lowest_returning, 1.0) << "RCA never acted while returning";
   EXPECT_GT(lowest_returning, -0.5e-3);
   EXPECT_GT(lowest, -0.5e-3);
@@ -670,8 +672,9 @@ TEST(Ssta, FeetJustBehindTheStopBeforeABoxStepOverItWithTheDecidedStep) {
 // feet already inside its safety margin and lean (the model grew towards them), it is how far
 // they stand past the stop, and the plan has no footstep forward.
 TEST(Ssta, FeetAlreadyPastTheStopBeforeATooLargeObstacleAreMeasured) {
-  const Obstacle wall{3, {Ssv::triangle({1.5, -0.6, 0.0}, {1.5, 0.6, 0.0}, {1.5, 0.6, 0.5}, 0.05),
-                          Ssv::triangle({1.5, -0.6, 0.0}, {1.5, 0.6, 0.5}, {1.5, -0.6, 0.5}, 0.05)}};
+  const Obstacle wall{3,
+                      {Ssv::triangle({1.5, -0.6, 0.0}, {1.5, 0.6, 0.0}, {1.5, 0.6, 0.5}, 0.05),
+                       Ssv::triangle({1.5, -0.6, 0.0}, {1.5, 0.6, 0.5}, {1.5, -0.6, 0.5}, 0.05)}};
   const SstaPlan fresh = plan_ssta(0.0, 3.0, 0.3, std::span(&wall, 1), limits());
   ASSERT_TRUE(fresh.stops_early);
   EXPECT_DOUBLE_EQ(fresh.stop_overrun, 0.0);
