@@ -449,61 +449,56 @@ void ObstacleDetector::Impl::keep_seen_depth(const datasets::Frame& frame, SeenD
   }
 }
 
-bool SeenDepth::sees_past(const Vector3d& p_W, double min_margin, double noise_sigma_per_z2) const {
-  if (z.empty()) return false;
-  const Vector3d p = X_CW * p_W;
+namespace {
+
+// Whether test(zm, z_p, gu, gv) holds at each of the 2 x 2 grid pixels (gu, gv) around p's
+// projection, zm the depth measured there and z_p p's own; false where p does not project
+// inside the grid (or lies behind the camera) or the frame has no depths.
+template <class Test>
+bool around_projection(const SeenDepth& s, const Vector3d& p_W, Test test) {
+  if (s.z.empty()) return false;
+  const Vector3d p = s.X_CW * p_W;
   if (!(p.z() > 1e-3)) return false;
-  const double u = fx * p.x() / p.z() + cx, v = fy * p.y() / p.z() + cy;
-  if (!(u >= 0.0 && v >= 0.0 && u < width - 1.0 && v < height - 1.0)) return false;
+  const double u = s.fx * p.x() / p.z() + s.cx, v = s.fy * p.y() / p.z() + s.cy;
+  if (!(u >= 0.0 && v >= 0.0 && u < s.width - 1.0 && v < s.height - 1.0)) return false;
   const int gu = static_cast<int>(u), gv = static_cast<int>(v);
   for (int dv = 0; dv <= 1; ++dv) {
     for (int du = 0; du <= 1; ++du) {
-      const double zm = z[static_cast<std::size_t>(gv + dv) * width + (gu + du)];
-      const double margin = std::max(min_margin, 3.0 * noise_sigma_per_z2 * zm * zm);
-      if (!(zm > p.z() + margin)) return false;
+      const double zm = s.z[static_cast<std::size_t>(gv + dv) * s.width + (gu + du)];
+      if (!test(zm, p.z(), gu + du, gv + dv)) return false;
     }
   }
   return true;
+}
+
+}  // namespace
+
+bool SeenDepth::sees_past(const Vector3d& p_W, double min_margin, double noise_sigma_per_z2) const {
+  return around_projection(*this, p_W, [&](double zm, double z_p, int, int) {
+    const double margin = std::max(min_margin, 3.0 * noise_sigma_per_z2 * zm * zm);
+    return zm > z_p + margin;
+  });
 }
 
 bool SeenDepth::sees_floor_past(const Vector3d& p_W, const FloorPlane& floor, double floor_band,
                                 double noise_sigma_per_z2) const {
-  if (z.empty() || !floor.found) return false;
-  const Vector3d p = X_CW * p_W;
-  if (!(p.z() > 1e-3)) return false;
-  const double u = fx * p.x() / p.z() + cx, v = fy * p.y() / p.z() + cy;
-  if (!(u >= 0.0 && v >= 0.0 && u < width - 1.0 && v < height - 1.0)) return false;
+  if (!floor.found) return false;
   const double h_p = floor.height(p_W);
   const Eigen::Isometry3d X_WC = X_CW.inverse();
-  const int gu = static_cast<int>(u), gv = static_cast<int>(v);
-  for (int dv = 0; dv <= 1; ++dv) {
-    for (int du = 0; du <= 1; ++du) {
-      const double zm = z[static_cast<std::size_t>(gv + dv) * width + (gu + du)];
-      if (!(zm > p.z())) return false;  // nothing measured, or nearer than p
-      const Vector3d q_C((gu + du - cx) / fx * zm, (gv + dv - cy) / fy * zm, zm);
-      const double h_q = floor.height(X_WC * q_C);
-      const double sigma = noise_sigma_per_z2 * zm * zm;
-      if (!(h_q < floor_band && h_q < h_p - std::max(0.005, 3.0 * sigma))) return false;
-    }
-  }
-  return true;
+  return around_projection(*this, p_W, [&](double zm, double z_p, int gu, int gv) {
+    if (!(zm > z_p)) return false;  // nothing measured, or nearer than p
+    const Vector3d q_C((gu - cx) / fx * zm, (gv - cy) / fy * zm, zm);
+    const double h_q = floor.height(X_WC * q_C);
+    const double sigma = noise_sigma_per_z2 * zm * zm;
+    return h_q < floor_band && h_q < h_p - std::max(0.005, 3.0 * sigma);
+  });
 }
 
 bool SeenDepth::sees(const Vector3d& p_W, double min_margin, double noise_sigma_per_z2) const {
-  if (z.empty()) return false;
-  const Vector3d p = X_CW * p_W;
-  if (!(p.z() > 1e-3)) return false;
-  const double u = fx * p.x() / p.z() + cx, v = fy * p.y() / p.z() + cy;
-  if (!(u >= 0.0 && v >= 0.0 && u < width - 1.0 && v < height - 1.0)) return false;
-  const int gu = static_cast<int>(u), gv = static_cast<int>(v);
-  for (int dv = 0; dv <= 1; ++dv) {
-    for (int du = 0; du <= 1; ++du) {
-      const double zm = z[static_cast<std::size_t>(gv + dv) * width + (gu + du)];
-      const double margin = std::max(min_margin, 3.0 * noise_sigma_per_z2 * zm * zm);
-      if (!(zm > 0.0) || zm < p.z() - margin) return false;
-    }
-  }
-  return true;
+  return around_projection(*this, p_W, [&](double zm, double z_p, int, int) {
+    const double margin = std::max(min_margin, 3.0 * noise_sigma_per_z2 * zm * zm);
+    return zm > 0.0 && zm >= z_p - margin;
+  });
 }
 
 // Stage 1: the strided grid in the camera frame; non-finite, non-positive and far depths are
