@@ -48,6 +48,7 @@ void RcaOptions::validate() const {
   check_in_range(o, "foot_length [m]", foot_length, 0.01, 1.0);
   check_in_range(o, "floor_margin [m]", floor_margin, 0.0, 0.1);
   check_in_range(o, "foot_width [m]", foot_width, 0.01, 1.0);
+  check_in_range(o, "max_reach", max_reach, 0.0, 1.0);
 }
 
 Rca::Rca(const RobotModel& model, const CollisionModel& collision, const RcaOptions& options,
@@ -78,6 +79,22 @@ Rca::Rca(const RobotModel& model, const CollisionModel& collision, const RcaOpti
     }
   }
   sole_ = {model.body_index("left_sole"), model.body_index("right_sole")};
+  // The leg's length from the joint origins of the nominal (zero) posture: the thigh's origin
+  // is the hip, the ankle link's the ankle, with the knee between.
+  {
+    RobotState zero;
+    zero.q = Eigen::VectorXd::Zero(model.joint_count());
+    KinematicsData k(model);
+    forward_kinematics(model, zero, k);
+    for (int f = 0; f < 2; ++f) {
+      const std::string side = sides[f];
+      hip_[f] = model.body_index(side + "thigh");
+      ankle_[f] = model.body_index(side + "ankle_link");
+      const int shank = model.body_index(side + "shank");
+      leg_length_[f] = (k.X_WB[shank].translation() - k.X_WB[hip_[f]].translation()).norm() +
+                       (k.X_WB[ankle_[f]].translation() - k.X_WB[shank].translation()).norm();
+    }
+  }
   half_length_ = 0.5 * options_.foot_length;
   half_width_ = 0.5 * options_.foot_width;
   grad_q_.setZero(model.dof());
@@ -269,6 +286,27 @@ void Rca::apply(const KinematicsData& kin, const geometry::CollisionResult& coll
   const double angle = e_.tail<3>().norm();
   if (angle > 1e-12) {
     X.linear() = Eigen::AngleAxisd(angle, e_.tail<3>() / angle).toRotationMatrix() * R0;
+  }
+  // The reach: the modified ankle (the achieved ankle's offset from the sole carried onto the
+  // modified sole) no farther from the hip than max_reach of the leg's length, or than the
+  // ideal ankle where that is farther; beyond, e_F's outward part is taken back along the hip
+  // to ankle direction.
+  if (options_.max_reach > 0.0) {
+    const Eigen::Vector3d hip = kin.X_WB[hip_[f]].translation();
+    const Eigen::Vector3d ankle_F =
+        kin.X_WB[sole_[f]].inverse() * kin.X_WB[ankle_[f]].translation();
+    const Eigen::Vector3d ideal = R0 * ankle_F + p0;
+    const Eigen::Vector3d ankle = X * ankle_F;
+    const double reach = std::max(options_.max_reach * leg_length_[f], (ideal - hip).norm());
+    const double d = (ankle - hip).norm();
+    if (d > reach && d > 1e-9) {
+      const Eigen::Vector3d u = (ankle - hip) / d;
+      e_.head<3>() -= (d - reach) * u;
+      X.translation() -= (d - reach) * u;
+      const double outward = de_.head<3>().dot(u);
+      if (outward > 0.0) de_.head<3>() -= outward * u;
+      ++report.reach_clamps;
+    }
   }
   // The floor: no corner of the modified sole below the lower of the ideal sole's lowest corner
   // and floor_margin (the ideal reference itself never goes below the floor).

@@ -67,6 +67,13 @@ struct RcaOptions {
   /// achieved foot lags the modified reference by up to about 1.5 mm when RCA pushes it down
   /// (measured on the random suite: a rolled swing sole's edge 1.5 mm under the floor without).
   double floor_margin = 0.005;
+  /// The swing leg's reach: the modification does not move the swing ankle farther from its
+  /// hip than this fraction of the leg's length (hip to knee to ankle, stretched), or than the
+  /// ideal reference does where that is farther. A trailing foot lifting off behind a long step
+  /// is near full stretch; RCA pushing it back from an obstacle in front of its toe straightened
+  /// the knee, and at that singularity the pelvis joints ran into their hardware limits within
+  /// 40 ms (perception suite seed 16). 0: off.
+  double max_reach = 0.98;
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 
@@ -86,6 +93,7 @@ struct RcaReport {
   Vector6d error = Vector6d::Zero();       ///< e_F after this cycle
   bool returning = false;                  ///< e_F follows the return quintic
   int floor_clamps = 0;                    ///< e_F was raised to keep the sole above the floor
+  int reach_clamps = 0;  ///< e_F was taken back to keep the swing ankle within the leg's reach
 };
 
 class Rca {
@@ -127,6 +135,8 @@ class Rca {
   std::array<std::vector<char>, 2> leg_segment_;  // per side: segment is on that leg
   std::array<std::vector<int>, 2> leg_joints_;    // per side: the leg's joint indices
   std::array<int, 2> sole_{};
+  std::array<int, 2> hip_{}, ankle_{};  // per side: the thigh's and the ankle's bodies
+  std::array<double, 2> leg_length_{};  // [m] hip to ankle, stretched
   double half_length_ = 0.11, half_width_ = 0.07;
 
   // State.

@@ -204,8 +204,12 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     }
     Footprint f = footprint(geometry::gravity_aligned_box(o.ssvs_W));
     const double corridor = half_w + 0.5 * fw + lm;
+    // Passed: behind the trailing foot's centre and ending before its toe. Feet that stepped
+    // over an obstacle whose model then grew towards them (a perceived model reaching under
+    // their heels) walk on; the first swing lifts away from it, RCA watching.
+    const bool passed = 0.5 * (f.x0 + f.x1) < trail_x && f.x1 < trail_x + 0.5 * fl;
     const bool in_path = f.y1 > -corridor && f.y0 < corridor && f.x1 > trail_x - 0.5 * fl &&
-                         f.x0 < goal + 0.5 * fl + m && f.top > 0.0;
+                         !passed && f.x0 < goal + 0.5 * fl + m && f.top > 0.0;
     if (!in_path) continue;
     f.ids = {o.id};
     f.ssvs = o.ssvs_W;

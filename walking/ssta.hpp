@@ -161,7 +161,8 @@ struct SstaStart {
 
 /// The same plan from `start` to feet side by side at x = goal_x [m]: the walk continues from the
 /// lead foot (staggered feet: the trailing foot, which swings next, steps past it), and an
-/// obstacle within the safety margin of the lead foot (or between the feet) is too large.
+/// obstacle within the safety margin of the lead foot (or between the feet) is too large; one
+/// whose centre lies behind the trailing foot's and that ends before its toe is passed.
 /// With feet side by side at x = s and the right foot next this is plan_ssta(s, goal_x - s, ...).
 /// Throws std::invalid_argument on bad arguments or when a footstep leaves the limits.
 SstaPlan plan_ssta(const SstaStart& start, double goal_x, double step_length,

@@ -170,6 +170,63 @@ TEST_F(RcaFixture, ProjectsIntoTheSwingFootOnlyAndPushesItAway) {
   EXPECT_GT(d1, d0);
 }
 
+// A trailing right leg near full stretch (a long step's lift-off) with an obstacle just in
+// front of its toe: RCA pushes the foot back and up. Its modification keeps the swing ankle
+// within RcaOptions::max_reach of the leg's length from the hip (or the ideal ankle's distance,
+// where farther); without that bound the push straightens the knee (at that singularity the
+// pelvis joints ran into their hardware limits on a perceived walk).
+TEST_F(RcaFixture, TheModificationKeepsTheSwingAnkleWithinTheLegsReach) {
+  RobotState trailing = state;
+  trailing.q = nominal_posture(model);
+  const int hip = model.joint_index("right_hip_flexion"), knee = model.joint_index("right_knee");
+  trailing.q[hip] = 0.45;
+  trailing.q[knee] = 0.30;
+  trailing.q[model.joint_index("right_ankle_flexion")] = -0.70;
+  const int thigh = model.body_index("right_thigh"), ankle = model.body_index("right_ankle_link"),
+            shank = model.body_index("right_shank"), sole = model.body_index("right_sole");
+  KinematicsData kin(model);
+  forward_kinematics(model, trailing, kin);
+  const double leg = (kin.X_WB[shank].translation() - kin.X_WB[thigh].translation()).norm() +
+                     (kin.X_WB[ankle].translation() - kin.X_WB[shank].translation()).norm();
+  const Vector3d ankle_F = kin.X_WB[sole].inverse() * kin.X_WB[ankle].translation();
+  const Vector3d toe = kin.X_WB[sole] * Vector3d(0.11, 0.0, 0.0);
+  const double d_ideal = (kin.X_WB[ankle].translation() - kin.X_WB[thigh].translation()).norm();
+  ASSERT_GT(d_ideal, 0.9 * leg);  // near full stretch
+  // A low bar across the foot's path 2 cm in front of its toe.
+  const std::vector<Ssv> bar = {Ssv::line({toe.x() + 0.07, toe.y() - 0.3, 0.05},
+                                          {toe.x() + 0.07, toe.y() + 0.3, 0.05}, 0.05)};
+  const auto farthest_ankle = [&](double max_reach, double* knee_min) {
+    ControllerOptions c;
+    c.rca.enabled = true;
+    c.rca.max_reach = max_reach;
+    RmrcController controller(model, collision, c, trailing, nominal_posture(model));
+    controller.add_obstacle(1, bar);
+    const TaskReference ideal = controller.achieved();
+    const SwingContext swing{index(Side::kRight), 0.1, 0.8};
+    double farthest = 0.0;
+    *knee_min = 1e9;
+    KinematicsData k(model);
+    for (int i = 0; i < 250; ++i) {
+      controller.step(ideal, swing);
+      forward_kinematics(model, controller.state(), k);
+      const Vector3d a = controller.modified_reference().X_WF[index(Side::kRight)] * ankle_F;
+      farthest = std::max(farthest, (a - k.X_WB[thigh].translation()).norm());
+      *knee_min = std::min(*knee_min, controller.state().q[knee]);
+    }
+    return farthest;
+  };
+  double knee_bounded = 0.0, knee_free = 0.0;
+  const double bounded = farthest_ankle(0.98, &knee_bounded);
+  const double free = farthest_ankle(0.0, &knee_free);
+  std::printf(
+      "leg %.3f m, ideal ankle %.4f m from the hip; modified: %.4f m (knee >= %.3f rad), "
+      "unbounded %.4f m (knee >= %.3f rad)\n",
+      leg, d_ideal, bounded, knee_bounded, free, knee_free);
+  EXPECT_GT(free, std::max(0.98 * leg, d_ideal) + 0.003) << "RCA did not push the foot outward";
+  EXPECT_LE(bounded, std::max(0.98 * leg, d_ideal) + 0.002);
+  EXPECT_GT(knee_bounded, knee_free);
+}
+
 // A walk of `distance` [m] in 0.3 m steps among `obstacles`, SSTA and RCA on (RCA's controller).
 WalkLog walk_with_rca(double distance, std::vector<Obstacle> obstacles,
                       const SstaOptions& ssta = {}) {
@@ -696,6 +753,28 @@ TEST(Ssta, AnObstacleAtTheStartingFeetIsMarked) {
   ASSERT_EQ(plan.obstacles.size(), 1u);
   EXPECT_EQ(plan.obstacles[0].decision, ObstacleDecision::kTooLarge);
   EXPECT_TRUE(plan.obstacles[0].at_start);
+}
+
+// Feet that stepped over an obstacle whose model then grew back towards them (its far end now
+// under their heels) walk on: the obstacle lies behind them. One reaching past the trailing
+// foot's centre or beyond its toe still stops them (as above).
+TEST(Ssta, AnObstacleBehindTheStartingFeetsCentresIsPassed) {
+  SstaStart start;
+  start.feet = {FootPose{1.644, 0.09, 0.0}, FootPose{1.644, -0.09, 0.0}};
+  start.next = Side::kRight;
+  // Reaching 7 cm under the heels (x 1.534), its centre 0.2 m behind the feet.
+  const Obstacle behind{4, {Ssv::line({1.36, -0.18, 0.05}, {1.50, -0.18, 0.05}, 0.075)}};
+  const SstaPlan passed = plan_ssta(start, 3.0, 0.3, std::span(&behind, 1), limits());
+  EXPECT_FALSE(passed.stops_early) << passed.stop_reason;
+  EXPECT_TRUE(passed.obstacles.empty());
+  ASSERT_FALSE(passed.footsteps.empty());
+  EXPECT_NEAR(passed.footsteps.back().target.x, 3.0, 1e-9);
+  // The same obstacle 0.2 m farther on, its centre under the feet: at them.
+  const Obstacle under{5, {Ssv::line({1.56, -0.18, 0.05}, {1.70, -0.18, 0.05}, 0.075)}};
+  const SstaPlan at = plan_ssta(start, 3.0, 0.3, std::span(&under, 1), limits());
+  ASSERT_EQ(at.obstacles.size(), 1u);
+  EXPECT_TRUE(at.obstacles[0].at_start);
+  EXPECT_TRUE(at.stops_early);
 }
 
 TEST(Ssta, ObstaclesOutsideThePathChangeNothingAndBadInputIsRefused) {
