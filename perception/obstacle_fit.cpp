@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +23,7 @@ void FitOptions::validate() const {
   check("foot_band", foot_band, 0.0, 10.0);
   check("cluster_tolerance", cluster_tolerance, 0.0, 10.0);
   check("max_ssvs", max_ssvs, 1, 3);
+  check("box_weight", box_weight, 0.0, 100.0);
 }
 
 double fit_margin(double range, const FitOptions& o) {
@@ -65,9 +67,26 @@ ObstacleFit fit_obstacle(const ObstaclePoints& in, const FloorPlane& floor, cons
   }
   const Vector3d up = o.slab ? floor.normal : Vector3d::Zero();
   const SsvFit fit = fit_ssvs(pts, out.margin, o.max_ssvs, out.overlap, up);
-  out.ssvs = fit.best().ssvs;
-  out.kind = fit.best().kind;
-  out.volume = fit.best().volume;
+  // The score: the SSVs' volume plus box_weight times their box's; a candidate with more SSVs
+  // than the best so far has to beat it by the same gain as in fit_ssvs.
+  const SsvCandidate* best = &fit.best();
+  if (o.box_weight > 0.0) {
+    constexpr double kSetGain = 0.8;
+    double best_score = std::numeric_limits<double>::infinity();
+    best = nullptr;
+    for (const SsvCandidate& c : fit.candidates) {
+      const double score =
+          c.volume + o.box_weight * geometry::gravity_aligned_box(c.ssvs).size.prod();
+      const double factor = best && c.ssvs.size() > best->ssvs.size() ? kSetGain : 1.0;
+      if (!best || score < factor * best_score) {
+        best = &c;
+        best_score = score;
+      }
+    }
+  }
+  out.ssvs = best->ssvs;
+  out.kind = best->kind;
+  out.volume = best->volume;
   return out;
 }
 

@@ -39,6 +39,11 @@ struct FitOptions {
   /// Fit the unseen points too (what the frame may hide). Off only to measure what the measured
   /// points alone give; the box never holds them.
   bool include_unseen = true;
+  /// The candidates compete on their SSVs' volume plus box_weight times the volume of the
+  /// SSVs' gravity-aligned box: SSTA decides on that box (too deep, too high, where the feet
+  /// stand), so a round SSV whose box overshoots the obstacle's by far loses to one that hugs
+  /// it. 0: the least SSV volume alone.
+  double box_weight = 1.0;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
