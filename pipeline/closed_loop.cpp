@@ -240,6 +240,11 @@ walking::WalkOptions ClosedLoopOptions::default_walk_options() {
 perception::TrackerOptions ClosedLoopOptions::default_tracker_options() {
   perception::TrackerOptions t;
   t.carve_unseen = true;
+  // A new view's unseen points only where none of the last 30 views saw past them: each view's
+  // dropouts around a round obstacle's outline otherwise reach far behind it, and the newest
+  // view's alone kept models too deep to pass (`hurdle eval --count 100 --seed 1 --perception`:
+  // 27 of 40 passable crossed with this and the box-weighted fit choice, 22 without either).
+  t.carve_views = 30;
   return t;
 }
 
