@@ -115,10 +115,9 @@ struct TrackerOptions {
   /// unknown space is the intersection of the views'). Frames without a pose (empty
   /// FrameObstacles::seen) do not count. A count of frames: 1 s at 30 Hz, 3 s at 10 Hz; each
   /// keeps its grid's depths (77 kB at 320x240, 307 kB at 640x480, stride 2). 0: the newest
-  /// view's unseen points as they come (the default). At most 300. Off by default: with
-  /// perception in the closed loop (`hurdle eval --perception`, seeds 36 and 46) 30 views made
-  /// two spheres' models passable that are stopped for without it, and walking around them a
-  /// swing solid scraped 1.4 mm into the floor.
+  /// view's unseen points as they come (the default). At most 300. The closed loop sets 30
+  /// (ClosedLoopOptions::default_tracker_options): every frame's dropouts around a sphere's
+  /// outline otherwise keep its model reaching into the path (perception suite seeds 36, 46).
   int carve_views = 0;
   /// Fuse the views of static tracks in a truncated signed distance grid (Curless and Levoy
   /// 1996, "A volumetric method for building complex models from range images"; KinectFusion's
