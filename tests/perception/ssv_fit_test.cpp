@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -10,6 +11,7 @@
 #include "geometry/bounding_box.hpp"
 #include "geometry/distance.hpp"
 #include "geometry/tessellation.hpp"
+#include "perception/obstacle_fit.hpp"
 #include "perception/ssv_fit.hpp"
 
 namespace hurdle::perception {
@@ -75,6 +77,60 @@ TEST(SsvFit, EveryCandidateEnclosesEveryPointAndTheLeastVolumeWins) {
 
 // The point candidate, solved on a subset and the points it left outside, is CGAL's minimal
 // sphere of all the points (surfaces, blobs and rods of up to 20,000 points).
+// fit_obstacle's choice among fit_ssvs' candidates: with box_weight 0 the least SSV volume (as
+// fit_ssvs chooses); with the box weighed, the least SSV volume plus the volume of the SSVs'
+// gravity-aligned box, a candidate with more SSVs winning only below 0.8 times (checked against
+// every candidate of fit_ssvs on the same points). On blobs with a trail of unseen points behind
+// them (what a frame's dropouts add) the weighed choice's boxes are smaller.
+TEST(SsvFit, FitObstacleWeighsTheBoxesOfTheCandidates) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> size(0.05, 0.4), trail(0.0, 0.5), h(0.07, 0.3);
+  FloorPlane floor;
+  floor.found = true;
+  int differ = 0;
+  double box0 = 0.0, box1 = 0.0;
+  const auto box_volume = [](const std::vector<geometry::Ssv>& ssvs) {
+    return geometry::gravity_aligned_box(ssvs).size.prod();
+  };
+  for (int k = 0; k < 40; ++k) {
+    const Vector3d extent(size(rng), size(rng), size(rng));
+    std::vector<Vector3d> measured = sample_box(rng, extent, 300), unseen;
+    for (Vector3d& p : measured) p.z() += 0.5 * extent.z() + 0.06;  // above the foot band
+    const double reach = trail(rng);
+    for (int i = 0; i < 60; ++i) {
+      unseen.emplace_back(0.5 * extent.x() + reach * i / 59.0, 0.0, h(rng));
+    }
+    const ObstaclePoints in{measured, {}, unseen, 2.0};
+    FitOptions weighed, plain;
+    plain.box_weight = 0.0;
+    const ObstacleFit f1 = fit_obstacle(in, floor, weighed), f0 = fit_obstacle(in, floor, plain);
+    std::vector<Vector3d> pts = measured;
+    pts.insert(pts.end(), unseen.begin(), unseen.end());
+    const SsvFit all = fit_ssvs(pts, f1.margin, weighed.max_ssvs, f1.overlap, floor.normal);
+    EXPECT_EQ(std::string(f0.kind), all.best().kind) << k;
+    EXPECT_DOUBLE_EQ(f0.volume, all.best().volume) << k;
+    const SsvCandidate* best = nullptr;
+    double best_score = 0.0;
+    for (const SsvCandidate& c : all.candidates) {
+      const double score = c.volume + box_volume(c.ssvs);
+      if (!best || score < (c.ssvs.size() > best->ssvs.size() ? 0.8 : 1.0) * best_score) {
+        best = &c;
+        best_score = score;
+      }
+    }
+    ASSERT_NE(best, nullptr);
+    EXPECT_EQ(std::string(f1.kind), best->kind) << k;
+    EXPECT_DOUBLE_EQ(f1.volume, best->volume) << k;
+    differ += std::string(f0.kind) != f1.kind;
+    box0 += box_volume(f0.ssvs);
+    box1 += box_volume(f1.ssvs);
+  }
+  std::printf("the box term changed %d of 40 choices; boxes %.4f m^3 weighed, %.4f m^3 plain\n",
+              differ, box1, box0);
+  EXPECT_GT(differ, 0) << "the box term never changed the choice";
+  EXPECT_LT(box1, box0);
+}
+
 TEST(SsvFit, ThePointCandidateIsTheMinimalSphereOfAllThePoints) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   using Traits = CGAL::Min_sphere_of_spheres_d_traits_3<K, double>;

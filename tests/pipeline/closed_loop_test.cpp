@@ -155,7 +155,11 @@ TEST(ClosedLoop, CourseWithPerceptionAt10HzCrossesTheBoxAndPassesOrStopsSafelyBe
     }
   }
   EXPECT_GT(r.log.footsteps.back().target.x, 1.4);  // past the box
-  if (!w.reached_goal) {
+  if (w.reached_goal) {
+    for (const DecisionComparison& d : r.decisions) {
+      EXPECT_TRUE(d.same) << d.scene_id << ": " << d.perceived << " | " << d.truth;
+    }
+  } else {
     EXPECT_THAT(w.ssta_stop_reason, testing::HasSubstr("too deep"));
     for (const walking::Footstep& f : r.log.footsteps) EXPECT_LT(f.target.x + 0.11, 2.755);
   }

@@ -207,7 +207,9 @@ TEST_F(RcaFixture, TheModificationKeepsTheSwingAnkleWithinTheLegsReach) {
     *knee_min = 1e9;
     KinematicsData k(model);
     for (int i = 0; i < 250; ++i) {
-      controller.step(ideal, swing);
+      const CycleReport& c = controller.step(ideal, swing);
+      // Held back towards the bar, the foot still keeps clear of it.
+      EXPECT_GT(c.rca.min_swing_obstacle_distance, 0.0) << max_reach << " at cycle " << i;
       forward_kinematics(model, controller.state(), k);
       const Vector3d a = controller.modified_reference().X_WF[index(Side::kRight)] * ankle_F;
       farthest = std::max(farthest, (a - k.X_WB[thigh].translation()).norm());
@@ -756,25 +758,29 @@ TEST(Ssta, AnObstacleAtTheStartingFeetIsMarked) {
 }
 
 // Feet that stepped over an obstacle whose model then grew back towards them (its far end now
-// under their heels) walk on: the obstacle lies behind them. One reaching past the trailing
-// foot's centre or beyond its toe still stops them (as above).
+// under their heels) walk on: it lies behind them. One centred ahead of the trailing foot's
+// centre, or reaching beyond its toe, still stops them (as above).
 TEST(Ssta, AnObstacleBehindTheStartingFeetsCentresIsPassed) {
   SstaStart start;
   start.feet = {FootPose{1.644, 0.09, 0.0}, FootPose{1.644, -0.09, 0.0}};
   start.next = Side::kRight;
-  // Reaching 7 cm under the heels (x 1.534), its centre 0.2 m behind the feet.
+  // x 1.285..1.575: 4 cm under the heels (1.534), its centre 0.21 m behind the feet's.
   const Obstacle behind{4, {Ssv::line({1.36, -0.18, 0.05}, {1.50, -0.18, 0.05}, 0.075)}};
   const SstaPlan passed = plan_ssta(start, 3.0, 0.3, std::span(&behind, 1), limits());
   EXPECT_FALSE(passed.stops_early) << passed.stop_reason;
   EXPECT_TRUE(passed.obstacles.empty());
   ASSERT_FALSE(passed.footsteps.empty());
   EXPECT_NEAR(passed.footsteps.back().target.x, 3.0, 1e-9);
-  // The same obstacle 0.2 m farther on, its centre under the feet: at them.
-  const Obstacle under{5, {Ssv::line({1.56, -0.18, 0.05}, {1.70, -0.18, 0.05}, 0.075)}};
-  const SstaPlan at = plan_ssta(start, 3.0, 0.3, std::span(&under, 1), limits());
-  ASSERT_EQ(at.obstacles.size(), 1u);
-  EXPECT_TRUE(at.obstacles[0].at_start);
-  EXPECT_TRUE(at.stops_early);
+  // x 1.485..1.775: its centre (1.63) behind the feet's, but reaching past the toes (1.754).
+  const Obstacle past_toe{5, {Ssv::line({1.56, -0.18, 0.05}, {1.70, -0.18, 0.05}, 0.075)}};
+  // x 1.565..1.735: ending before the toes, but centred (1.65) ahead of the feet's centres.
+  const Obstacle centred{6, {Ssv::line({1.64, -0.18, 0.05}, {1.66, -0.18, 0.05}, 0.075)}};
+  for (const Obstacle& o : {past_toe, centred}) {
+    const SstaPlan at = plan_ssta(start, 3.0, 0.3, std::span(&o, 1), limits());
+    ASSERT_EQ(at.obstacles.size(), 1u) << o.id;
+    EXPECT_TRUE(at.obstacles[0].at_start) << o.id;
+    EXPECT_TRUE(at.stops_early) << o.id;
+  }
 }
 
 TEST(Ssta, ObstaclesOutsideThePathChangeNothingAndBadInputIsRefused) {
