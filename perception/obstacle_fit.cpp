@@ -71,13 +71,12 @@ ObstacleFit fit_obstacle(const ObstaclePoints& in, const FloorPlane& floor, cons
   // than the best so far has to beat it by the same gain as in fit_ssvs.
   const SsvCandidate* best = &fit.best();
   if (o.box_weight > 0.0) {
-    constexpr double kSetGain = 0.8;
     double best_score = std::numeric_limits<double>::infinity();
     best = nullptr;
     for (const SsvCandidate& c : fit.candidates) {
       const double score =
           c.volume + o.box_weight * geometry::gravity_aligned_box(c.ssvs).size.prod();
-      const double factor = best && c.ssvs.size() > best->ssvs.size() ? kSetGain : 1.0;
+      const double factor = best && c.ssvs.size() > best->ssvs.size() ? kSsvSetGain : 1.0;
       if (!best || score < factor * best_score) {
         best = &c;
         best_score = score;

@@ -486,13 +486,12 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
   SsvFit fit;
   if (points.empty()) return fit;
   // Least volume, an extra SSV having to earn its place: a candidate with more SSVs wins only
-  // below kSetGain times the volume of the best with fewer (each SSV adds pairs to every
+  // below kSsvSetGain times the volume of the best with fewer (each SSV adds pairs to every
   // collision check, and a split that saves a few percent only follows the noise).
-  constexpr double kSetGain = 0.8;
   auto beats = [&](std::size_t ssvs, double volume) {
     if (fit.chosen < 0) return true;
     const SsvCandidate& best = fit.candidates[static_cast<std::size_t>(fit.chosen)];
-    const double factor = ssvs > best.ssvs.size() ? kSetGain : 1.0;
+    const double factor = ssvs > best.ssvs.size() ? kSsvSetGain : 1.0;
     return volume < factor * best.volume;
   };
   auto offer = [&](SsvCandidate c) {

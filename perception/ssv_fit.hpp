@@ -22,6 +22,11 @@ struct SsvCandidate {
 };
 
 /// The fit of a point set: every candidate fitted and the chosen one (least volume).
+/// A candidate with more SSVs than the best so far wins only below this times its score (each
+/// SSV adds pairs to every collision check, and a split that saves a few percent only follows
+/// the noise): fit_ssvs on volume, fit_obstacle on volume plus box.
+inline constexpr double kSsvSetGain = 0.8;
+
 struct SsvFit {
   std::vector<SsvCandidate> candidates;
   int chosen = -1;  ///< index into candidates; -1 for an empty point set

@@ -562,8 +562,9 @@ bool OnlineWalk::plan_ahead() {
 }
 
 void OnlineWalk::look(double head_tilt) {
-  if (head_joint_ < 0)
+  if (head_joint_ < 0) {
     throw std::invalid_argument("OnlineWalk::look: the model has no head_tilt joint");
+  }
   const Joint& j = model_.joint(head_joint_);
   geometry::check_in_range("OnlineWalk::look", "head_tilt [rad] (the joint's software limits)",
                            head_tilt, j.soft_lower, j.soft_upper);
