@@ -380,8 +380,17 @@ void OnlineWalk::replan(double t) {
       // front of them), or an unbegun one lands on or swings through an obstacle that moved or
       // grew: from the footsteps not yet begun there may be a way on. Otherwise the committed
       // footsteps stay (RCA guards their swings).
+      // Also when the way on from there is none either, but the committed footsteps would
+      // carry the feet into the margin of the obstacle they stop before while the unbegun ones
+      // can still stop in front of it: standing there, its margin kept, the robot may mark time
+      // (OnlineWalkOptions::wait_steps) while the camera sees more, and a model that shrinks
+      // lets it on (perception suite seed 36: six committed footsteps walked up beside a
+      // sphere's model that then reached into the path, and the robot stood for good).
       SstaPlan earlier;
-      if (plan_after(unstarted, &earlier).empty() && !earlier.stops_early) {
+      const bool overrun =
+          !conflict.empty() || (plan.stops_early && plan.stop_overrun > wait_overrun_);
+      if (plan_after(unstarted, &earlier).empty() &&
+          (!earlier.stops_early || (overrun && earlier.stop_overrun <= wait_overrun_))) {
         take_back();
         plan = std::move(earlier);
         conflict.clear();

@@ -12,20 +12,21 @@ namespace hurdle::walking {
 
 namespace {
 
-// An obstacle group's footprint as an axis-aligned rectangle of W (the rotated box's corners)
-// and its top.
+// An obstacle group's footprint as an axis-aligned rectangle of W and its top: the extent of
+// its SSVs along the walk (x) and across it (y). The paper's SSTA decides on the obstacle's
+// bounding box computed from its SSVs; the walk runs along x, so the box that matters is the
+// one aligned with it. The corners of the SSVs' least-area rotated box would overshoot it: a
+// sphere's or a rounded slab's box may take any yaw, and a square turned 45 degrees is 41 %
+// wider.
 struct Footprint {
   double x0, x1, y0, y1, top;
   std::vector<geometry::ObstacleId> ids;
   std::vector<geometry::Ssv> ssvs;
 };
 
-Footprint footprint(const geometry::GravityAlignedBox& b) {
-  const double c = std::cos(b.yaw), s = std::sin(b.yaw);
-  const double hx = 0.5 * b.size.x(), hy = 0.5 * b.size.y();
-  const double ex = std::abs(c) * hx + std::abs(s) * hy, ey = std::abs(s) * hx + std::abs(c) * hy;
-  return {b.center.x() - ex, b.center.x() + ex, b.center.y() - ey, b.center.y() + ey, b.top(), {},
-          {}};
+Footprint footprint(std::span<const geometry::Ssv> ssvs) {
+  const geometry::AxisAlignedBox b = geometry::axis_aligned_box(ssvs);
+  return {b.min.x(), b.max.x(), b.min.y(), b.max.y(), b.max.z(), {}, {}};
 }
 
 // The highest point of the SSVs over the lane y0 <= y <= y1 of W (the floor, 0, if none
@@ -202,7 +203,7 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
       throw std::invalid_argument("plan_ssta: obstacle " + std::to_string(o.id) +
                                   " has no SSVs");
     }
-    Footprint f = footprint(geometry::gravity_aligned_box(o.ssvs_W));
+    Footprint f = footprint(o.ssvs_W);
     const double corridor = half_w + 0.5 * fw + lm;
     // Passed: behind the trailing foot's centre and ending before its toe. Feet that stepped
     // over an obstacle whose model then grew towards them (a perceived model reaching under
@@ -552,12 +553,17 @@ SwingSupportPoints adapt_swing(const SwingSupportPoints& points, const SwingEdit
   SwingSupportPoints p = points;
   const Vector6d from = points.w.front(), to = points.w.back();
   if (edit.mode == SwingMode::kAround) {
-    // The whole shift where the sole is beside the box, half of it before and after (a foot far
-    // behind its stance foot reaches sideways badly).
+    // The whole shift where the sole is beside the box or within kBesideMargin of it along the
+    // walk, half of it before and after (a foot far behind its stance foot reaches sideways
+    // badly). The margin: the sole comes back between support points, and a heel that only just
+    // left the box's back swings inward over its edge (random suite seed 4025: a right heel
+    // 0.2 mm from a box's back edge, and in contact when that box was 5 mm shallower).
+    constexpr double kBesideMargin = 0.03;  // [m]
     const double half = 0.5 * foot_length;
     for (std::size_t i = 1; i + 1 < p.w.size(); ++i) {
       const double x = p.w[i](0);
-      const bool beside = x + half > edit.x_begin && x - half < edit.x_end;
+      const bool beside =
+          x + half > edit.x_begin - kBesideMargin && x - half < edit.x_end + kBesideMargin;
       p.w[i](1) += (beside ? 1.0 : 0.5) * edit.shift;
     }
     p.validate(std::min(from(2), to(2)));

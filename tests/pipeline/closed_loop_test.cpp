@@ -171,8 +171,9 @@ TEST(ClosedLoop, CourseWithPerceptionAt10HzCrossesTheBoxAndPassesOrStopsSafelyBe
 // The course at 30 Hz (the sensor's rate), the head looking down at what is near
 // (ClosedLoopOptions::gaze): the box is stepped over and, from the near views the gaze gives,
 // the prism's model shrinks enough for the legs to straddle it; both passed without contact.
-// With the head held at its tilt the robot stops before the prism (the views near it miss it,
-// and it stays too deep).
+// With the head held at its tilt the prism's model stays too deep for longer; the robot stops
+// in front of it with its margin kept, marks time and crosses once the model lets it (before
+// the unbegun footsteps were taken back on such a stop, it walked into the margin and stood).
 TEST(ClosedLoop, CourseWithPerceptionAt30HzCrossesBothObstaclesLookingDownAtThem) {
   if (kSanitized) GTEST_SKIP() << "30 Hz frames along the whole course: Release builds only";
   const ClosedLoopResult r = walk("course", 30.0);
@@ -192,7 +193,10 @@ TEST(ClosedLoop, CourseWithPerceptionAt30HzCrossesBothObstaclesLookingDownAtThem
   const ClosedLoopResult h = walk("course", 30.0, fixed);
   ASSERT_TRUE(h.truth_checked);
   EXPECT_EQ(h.truth.contact_cycles, 0) << h.truth.closest.link;
-  EXPECT_FALSE(h.log.report.reached_goal);
+  EXPECT_TRUE(h.log.report.reached_goal) << h.log.report.ssta_stop_reason;
+  for (const DecisionComparison& d : h.decisions) {
+    EXPECT_TRUE(d.same) << d.scene_id << ": " << d.perceived << " | " << d.truth;
+  }
 }
 
 // A 0.28 m sphere beside the path (the perception suite's seed 36): every frame's dropouts

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "geometry/bounding_box.hpp"
 #include "tests/walking/walk_util.hpp"
 #include "walking/collision_cost.hpp"
 #include "walking/rca.hpp"
@@ -539,13 +540,14 @@ TEST(Ssta, TheHighestBoxToStepOverIsLowerOnTheLongestSteps) {
   EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
-// A column 0.43 m high between the feet's paths, reaching 7 cm into the left one's, its front
+// A column 0.43 m high between the feet's paths, reaching 7 cm into the left one's (and 1 cm
+// short of the right one's lateral margin), its front
 // 4 cm beyond the safety margin of the left foothold at x = 1.2: the left foot steps beside it,
 // and that foothold too is shifted, since the stance leg leans forward over its sole into the
 // column's height (SstaOptions::shank_lean); a low column there leaves it where it was.
 TEST(Ssta, AStanceLegLeaningTowardsATallObstacleBesideThePathStandsBesideIt) {
   const auto column = [](double top) {
-    return Obstacle{13, {Ssv::line({1.42, 0.05, 0.04}, {1.42, 0.05, top - 0.04}, 0.04)}};
+    return Obstacle{13, {Ssv::line({1.415, 0.055, 0.035}, {1.415, 0.055, top - 0.035}, 0.035)}};
   };
   const auto left_y_at = [](const SstaPlan& plan, double x) {
     for (const Footstep& s : plan.footsteps) {
@@ -793,6 +795,27 @@ TEST(Ssta, ObstaclesOutsideThePathChangeNothingAndBadInputIsRefused) {
   EXPECT_THROW(plan_ssta(0.0, -1.0, 0.3, {}, limits()), std::invalid_argument);
   const Obstacle empty{6, {}};
   EXPECT_THROW(plan_ssta(0.0, 2.0, 0.3, std::span(&empty, 1), limits()), std::invalid_argument);
+}
+
+// SSTA decides on the extent of the SSVs along and across the walk: a capsule lying at 45
+// degrees beside the path (its lowest y 5 mm beyond the feet's corridor of 0.19 m) is not in
+// the way, though the corners of its least-area box, turned with it, would reach 7 mm into the
+// corridor.
+TEST(Ssta, TheFootprintIsTheExtentOfTheSsvsAlongAndAcrossTheWalk) {
+  const double r = 0.03;
+  const Obstacle diagonal{31, {Ssv::line({1.4, 0.225, 0.05}, {1.6, 0.425, 0.05}, r)}};
+  const geometry::GravityAlignedBox turned = geometry::gravity_aligned_box(diagonal.ssvs_W);
+  ASSERT_NEAR(std::abs(turned.yaw), M_PI / 4.0, 1e-6);
+  const double corner_y =
+      turned.center.y() - 0.5 * (turned.size.x() + turned.size.y()) / std::sqrt(2.0);
+  EXPECT_LT(corner_y, 0.19);
+  EXPECT_NEAR(geometry::axis_aligned_box(diagonal.ssvs_W).min.y(), 0.195, 1e-12);
+  const SstaPlan plan = plan_ssta(0.0, 3.0, 0.3, std::span(&diagonal, 1), limits());
+  EXPECT_TRUE(plan.obstacles.empty());
+  EXPECT_FALSE(plan.stops_early);
+  // Moved 1 cm nearer, it reaches into the corridor and is decided on.
+  const Obstacle nearer{32, {Ssv::line({1.4, 0.215, 0.05}, {1.6, 0.415, 0.05}, r)}};
+  EXPECT_EQ(plan_ssta(0.0, 3.0, 0.3, std::span(&nearer, 1), limits()).obstacles.size(), 1u);
 }
 
 TEST(Ssta, SwingOverRisesToTheHeightAndKeepsTheEnds) {

@@ -166,22 +166,24 @@ TEST(OnlineWalk, AModelThatKeepsChangingInFrontOfAStoppedRobotStillEndsTheWalk) 
 // A wall too high to pass, the robot marking time in front of it (wait_steps): when its model
 // then comes 6 cm nearer, the feet stand inside its margin and the robot stops marking time
 // (a foot lifted there has its shank over the model); without the change it marks all its
-// waiting steps. Neither touches the model.
+// waiting steps. Neither touches the model. (A model that comes nearer while the approach's
+// footsteps are still unbegun takes them back instead: the test after this one.)
 TEST(OnlineWalk, FeetInsideAModelThatCameNearerDoNotMarkTime) {
   const auto wall = [](double x) {
     return Obstacle{1, {Ssv::line({x, -0.8, 0.25}, {x, 0.8, 0.25}, 0.25)}};
   };
   const auto walk_with = [&](bool nearer) {
     OnlineWalkOptions online;
-    online.wait_steps = 4;
+    online.wait_steps = 8;
     OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options(), online);
     walk.set_obstacles({wall(1.8)});
     const std::size_t planned = walk.pending().size() + walk.committed().size();
     bool moved = false;
     std::size_t at_change = 0;
     while (walk.time() < 60.0) {
-      // Once the approach is committed and walked: the model comes nearer.
-      if (nearer && !moved && walk.committed().size() >= planned && !walk.swinging()) {
+      // Once the approach is walked (six footsteps of 1 s from t = 0; none of them left to
+      // take back) and the robot marks time: the model comes nearer.
+      if (nearer && !moved && walk.time() >= 7.5 && !walk.swinging()) {
         walk.set_obstacles({wall(1.74)});
         moved = true;
         at_change = walk.committed().size();
@@ -193,7 +195,7 @@ TEST(OnlineWalk, FeetInsideAModelThatCameNearerDoNotMarkTime) {
   };
   const auto [kept, planned, unused] = walk_with(false);
   const auto [nearer, planned2, at_change] = walk_with(true);
-  EXPECT_EQ(kept.footsteps.size(), planned + 4);  // four steps in place
+  EXPECT_EQ(kept.footsteps.size(), planned + 8);  // eight steps in place
   ASSERT_GT(at_change, 0u);
   EXPECT_LT(nearer.footsteps.size(), kept.footsteps.size());
   EXPECT_LE(nearer.footsteps.size(), at_change + 1);  // at most the step under way then
@@ -203,6 +205,41 @@ TEST(OnlineWalk, FeetInsideAModelThatCameNearerDoNotMarkTime) {
     EXPECT_EQ(log->report.ssv_contact_cycles, 0) << "min " << log->report.ssv_min_clearance_m;
     expect_finite(*log);
   }
+}
+
+// A wall too large to cross appearing just in front of the farthest committed foothold (its
+// front 1 cm ahead of that sole's toe, inside the 3 cm safety margin): from where the committed
+// footsteps end there is no way on, but the unbegun ones can still stop in front of it. They
+// are taken back: the robot stops with the margin kept and marks time there (wait_steps) as it
+// would before any obstacle found too large, rather than walking into the margin and standing.
+TEST(OnlineWalk, ATooLargeObstacleInTheMarginOfTheCommittedFootholdsTakesThemBack) {
+  OnlineWalkOptions online;
+  online.wait_steps = 2;
+  OnlineWalk walk(test::lola(), test::lola_collision(), 4.0, 0.3, options(), online);
+  while (walk.committed().size() < 5) ASSERT_TRUE(walk.step());
+  double last = 0.0;
+  for (const Footstep& f : walk.committed()) last = std::max(last, f.target.x);
+  const double fl = lola_step_limits().foot_length;
+  const double front = last + 0.5 * fl + 0.01;
+  const double r = 0.25;
+  walk.set_obstacles({Obstacle{1, {Ssv::line({front + r, -0.8, r}, {front + r, 0.8, r}, r)}}});
+  ASSERT_FALSE(walk.replans().empty());
+  EXPECT_TRUE(walk.replans().back().adopted) << walk.replans().back().conflict;
+  EXPECT_GT(walk.replans().back().withdrawn, 0);
+  while (walk.step()) {
+  }
+  const WalkLog log = walk.finish();
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_FALSE(log.report.reached_goal);
+  double farthest = 0.0;
+  for (const Footstep& f : log.footsteps) farthest = std::max(farthest, f.target.x);
+  EXPECT_LE(farthest + 0.5 * fl + SstaOptions{}.safety_margin, front + 1e-6);
+  // The two steps in place after the stop.
+  ASSERT_GE(log.footsteps.size(), 3u);
+  const auto n = log.footsteps.size();
+  EXPECT_NEAR(log.footsteps[n - 1].target.x, log.footsteps[n - 3].target.x, 1e-9);
+  EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
+  expect_finite(log);
 }
 
 // exp1's box sliding sideways into the path, its model updated every 0.1 s (as a tracker would):
