@@ -119,16 +119,12 @@ void write_walk_figures(const WalkLog& log, const std::string& dir) {
     p.pls.lab("x [m] (walking direction)", "y [m]",
               "Fig. 3: feet (left green, right black), obstacle boxes (red), TCP paths: ideal "
               "dashed, walked solid");
-    // The obstacles' gravity-aligned boxes (SSTA's view) and their SSV cores' footprints.
+    // The obstacles' bounding boxes as SSTA reads them: their SSVs' extent along and across
+    // the walk.
     for (const walking::Obstacle& o : log.obstacle_models) {
-      const geometry::GravityAlignedBox b = geometry::gravity_aligned_box(o.ssvs_W);
-      const double c = std::cos(b.yaw), s = std::sin(b.yaw);
-      std::vector<PLFLT> x, y;
-      for (const auto& [u, v] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-        const double dx = 0.5 * u * b.size.x(), dy = 0.5 * v * b.size.y();
-        x.push_back(b.center.x() + c * dx - s * dy);
-        y.push_back(b.center.y() + s * dx + c * dy);
-      }
+      const geometry::AxisAlignedBox b = geometry::axis_aligned_box(o.ssvs_W);
+      const std::vector<PLFLT> x{b.min.x(), b.max.x(), b.max.x(), b.min.x()};
+      const std::vector<PLFLT> y{b.min.y(), b.min.y(), b.max.y(), b.max.y()};
       p.polygon(x, y, kRed, kLightRed);
     }
     // Stance feet: every foothold (the start and each footstep's target).

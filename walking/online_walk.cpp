@@ -382,10 +382,11 @@ void OnlineWalk::replan(double t) {
       // footsteps stay (RCA guards their swings).
       // Also when the way on from there is none either, but the committed footsteps would
       // carry the feet into the margin of the obstacle they stop before while the unbegun ones
-      // can still stop in front of it: standing there, its margin kept, the robot may mark time
-      // (OnlineWalkOptions::wait_steps) while the camera sees more, and a model that shrinks
-      // lets it on (perception suite seed 36: six committed footsteps walked up beside a
-      // sphere's model that then reached into the path, and the robot stood for good).
+      // can still stop in front of it (within wait_overrun of their stop): standing there, the
+      // robot may mark time (OnlineWalkOptions::wait_steps) while the camera sees more, and a
+      // model that shrinks lets it on (perception suite seed 36: six committed footsteps
+      // walked up beside a sphere's model that then reached into the path, and the robot stood
+      // for good).
       SstaPlan earlier;
       const bool overrun =
           !conflict.empty() || (plan.stops_early && plan.stop_overrun > wait_overrun_);

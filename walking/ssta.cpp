@@ -15,9 +15,10 @@ namespace {
 // An obstacle group's footprint as an axis-aligned rectangle of W and its top: the extent of
 // its SSVs along the walk (x) and across it (y). The paper's SSTA decides on the obstacle's
 // bounding box computed from its SSVs; the walk runs along x, so the box that matters is the
-// one aligned with it. The corners of the SSVs' least-area rotated box would overshoot it: a
-// sphere's or a rounded slab's box may take any yaw, and a square turned 45 degrees is 41 %
-// wider.
+// one aligned with it. The corners of the SSVs' least-area turned box overshoot that extent
+// wherever the box is turned against the walk: for a model of several SSVs (a perceived
+// obstacle's slab or set) the least-area box may take any yaw, and the corners of a square
+// footprint turned 45 degrees span 41 % more.
 struct Footprint {
   double x0, x1, y0, y1, top;
   std::vector<geometry::ObstacleId> ids;
@@ -553,17 +554,17 @@ SwingSupportPoints adapt_swing(const SwingSupportPoints& points, const SwingEdit
   SwingSupportPoints p = points;
   const Vector6d from = points.w.front(), to = points.w.back();
   if (edit.mode == SwingMode::kAround) {
-    // The whole shift where the sole is beside the box or within kBesideMargin of it along the
-    // walk, half of it before and after (a foot far behind its stance foot reaches sideways
-    // badly). The margin: the sole comes back between support points, and a heel that only just
-    // left the box's back swings inward over its edge (random suite seed 4025: a right heel
-    // 0.2 mm from a box's back edge, and in contact when that box was 5 mm shallower).
-    constexpr double kBesideMargin = 0.03;  // [m]
+    // The whole shift where the sole is beside the box or its heel within kBehindMargin past
+    // the box's back, half of it before and after (a foot far behind its stance foot reaches
+    // sideways badly). The margin behind: the sole comes back inward between support points,
+    // and a heel that has only just passed the box's back swings inward over its edge (random
+    // suite seed 4025: a right heel 0.2 mm from a box's back edge, in contact once SSTA read
+    // the box's footprint as its SSVs' own extent).
+    constexpr double kBehindMargin = 0.03;  // [m]
     const double half = 0.5 * foot_length;
     for (std::size_t i = 1; i + 1 < p.w.size(); ++i) {
       const double x = p.w[i](0);
-      const bool beside =
-          x + half > edit.x_begin - kBesideMargin && x - half < edit.x_end + kBesideMargin;
+      const bool beside = x + half > edit.x_begin && x - half < edit.x_end + kBehindMargin;
       p.w[i](1) += (beside ? 1.0 : 0.5) * edit.shift;
     }
     p.validate(std::min(from(2), to(2)));

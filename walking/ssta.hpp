@@ -2,7 +2,8 @@
 
 /// @file
 /// Step sequence and heuristic trajectory adaption (SSTA, the paper, section III-B): once per
-/// step, from each obstacle's gravity-aligned box, decide whether one foot steps beside it, both
+/// step, from each obstacle's bounding box (its SSVs' extent along and across the walk and their
+/// top), decide whether one foot steps beside it, both
 /// feet overcome it (stance feet a safety margin in front of and behind it; each swing foot over
 /// it or around it, by the box's aspect ratio) or it is too large, in which case the robot stops
 /// before it. Then place the footsteps and shift the swing feet's supporting points: raised to

@@ -172,7 +172,7 @@ TEST(ClosedLoop, CourseWithPerceptionAt10HzCrossesTheBoxAndPassesOrStopsSafelyBe
 // (ClosedLoopOptions::gaze): the box is stepped over and, from the near views the gaze gives,
 // the prism's model shrinks enough for the legs to straddle it; both passed without contact.
 // With the head held at its tilt the prism's model stays too deep for longer; the robot stops
-// in front of it with its margin kept, marks time and crosses once the model lets it (before
+// in front of it, marks time and crosses once the model lets it (before
 // the unbegun footsteps were taken back on such a stop, it walked into the margin and stood).
 TEST(ClosedLoop, CourseWithPerceptionAt30HzCrossesBothObstaclesLookingDownAtThem) {
   if (kSanitized) GTEST_SKIP() << "30 Hz frames along the whole course: Release builds only";
@@ -194,6 +194,7 @@ TEST(ClosedLoop, CourseWithPerceptionAt30HzCrossesBothObstaclesLookingDownAtThem
   ASSERT_TRUE(h.truth_checked);
   EXPECT_EQ(h.truth.contact_cycles, 0) << h.truth.closest.link;
   EXPECT_TRUE(h.log.report.reached_goal) << h.log.report.ssta_stop_reason;
+  ASSERT_EQ(h.decisions.size(), 2u);
   for (const DecisionComparison& d : h.decisions) {
     EXPECT_TRUE(d.same) << d.scene_id << ": " << d.perceived << " | " << d.truth;
   }

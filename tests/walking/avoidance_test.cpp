@@ -818,6 +818,35 @@ TEST(Ssta, TheFootprintIsTheExtentOfTheSsvsAlongAndAcrossTheWalk) {
   EXPECT_EQ(plan_ssta(0.0, 3.0, 0.3, std::span(&nearer, 1), limits()).obstacles.size(), 1u);
 }
 
+// A swing around a box takes its whole shift at the supporting points where the sole is beside
+// the box or its heel less than 3 cm past the box's back, half of it elsewhere (before the box
+// too: a toe 1 cm short of its front gets half); the ends stay where they were.
+TEST(Ssta, SwingAroundHoldsItsShiftUntilTheHeelIsClearOfTheBoxsBack) {
+  const SwingSupportPoints p = make_swing_points(
+      Vector6d::Zero(), (Vector6d() << 0.48, 0, 0, 0, 0, 0).finished(), 0.05, 1.2);
+  ASSERT_GE(p.w.size(), 4u);
+  const double half = 0.11, shift = 0.1;
+  const std::size_t first = 1, last = p.w.size() - 2;
+  const auto shifted = [&](double x_begin, double x_end) {
+    SwingEdit e;
+    e.mode = SwingMode::kAround;
+    e.shift = shift;
+    e.x_begin = x_begin;
+    e.x_end = x_end;
+    const SwingSupportPoints a = adapt_swing(p, e, 2.0 * half);
+    EXPECT_TRUE(a.w.front().isApprox(p.w.front()));
+    EXPECT_TRUE(a.w.back().isApprox(p.w.back()));
+    std::vector<double> dy;
+    for (std::size_t i = 0; i < p.w.size(); ++i) dy.push_back(a.w[i](1) - p.w[i](1));
+    return dy;
+  };
+  const double x_last = p.w[last](0), x_first = p.w[first](0);
+  EXPECT_NEAR(shifted(-1.0, x_last - half - 0.01)[last], shift, 1e-12);         // heel 1 cm past
+  EXPECT_NEAR(shifted(-1.0, x_last - half - 0.04)[last], 0.5 * shift, 1e-12);   // 4 cm past
+  EXPECT_NEAR(shifted(x_first + half + 0.01, 1.0)[first], 0.5 * shift, 1e-12);  // toe short
+  EXPECT_NEAR(shifted(x_first + half - 0.01, 1.0)[first], shift, 1e-12);        // toe over
+}
+
 TEST(Ssta, SwingOverRisesToTheHeightAndKeepsTheEnds) {
   SwingSupportPoints p = make_swing_points(Vector6d::Zero(), (Vector6d() << 0.48, 0, 0, 0, 0, 0).finished(),
                                            0.05, 1.2);

@@ -196,7 +196,7 @@ TEST(OnlineWalk, FeetInsideAModelThatCameNearerDoNotMarkTime) {
   const auto [kept, planned, unused] = walk_with(false);
   const auto [nearer, planned2, at_change] = walk_with(true);
   EXPECT_EQ(kept.footsteps.size(), planned + 8);  // eight steps in place
-  ASSERT_GT(at_change, 0u);
+  ASSERT_GT(at_change, planned);  // the model came nearer while the robot marked time
   EXPECT_LT(nearer.footsteps.size(), kept.footsteps.size());
   EXPECT_LE(nearer.footsteps.size(), at_change + 1);  // at most the step under way then
   for (const WalkLog* log : {&kept, &nearer}) {
@@ -207,11 +207,13 @@ TEST(OnlineWalk, FeetInsideAModelThatCameNearerDoNotMarkTime) {
   }
 }
 
-// A wall too large to cross appearing just in front of the farthest committed foothold (its
-// front 1 cm ahead of that sole's toe, inside the 3 cm safety margin): from where the committed
-// footsteps end there is no way on, but the unbegun ones can still stop in front of it. They
-// are taken back: the robot stops with the margin kept and marks time there (wait_steps) as it
-// would before any obstacle found too large, rather than walking into the margin and standing.
+// A 0.5 m wall, too large to cross, appearing just in front of the farthest committed foothold
+// (its front 1 cm ahead of that sole's toe): the stance feet must stand the safety margin and
+// their legs' lean over the wall (3 + 10.5 cm) in front of it, so the committed footsteps would
+// end 12.5 cm past that stop, more than wait_overrun, and there is no way on from there; the
+// unbegun ones can still stop in front of it. They are taken back: the robot stops where SSTA
+// puts it and marks time there (wait_steps) as before any obstacle found too large, rather than
+// walking into the margin and standing.
 TEST(OnlineWalk, ATooLargeObstacleInTheMarginOfTheCommittedFootholdsTakesThemBack) {
   OnlineWalkOptions online;
   online.wait_steps = 2;
@@ -233,11 +235,13 @@ TEST(OnlineWalk, ATooLargeObstacleInTheMarginOfTheCommittedFootholdsTakesThemBac
   EXPECT_FALSE(log.report.reached_goal);
   double farthest = 0.0;
   for (const Footstep& f : log.footsteps) farthest = std::max(farthest, f.target.x);
-  EXPECT_LE(farthest + 0.5 * fl + SstaOptions{}.safety_margin, front + 1e-6);
-  // The two steps in place after the stop.
-  ASSERT_GE(log.footsteps.size(), 3u);
-  const auto n = log.footsteps.size();
-  EXPECT_NEAR(log.footsteps[n - 1].target.x, log.footsteps[n - 3].target.x, 1e-9);
+  const SstaOptions o;
+  const double lean = o.shank_lean * (2.0 * r - o.lean_height);
+  EXPECT_LE(farthest + 0.5 * fl + o.safety_margin + lean, front + 1e-6);
+  // At the stop: the two feet side by side, then the two steps in place.
+  int at_stop = 0;
+  for (const Footstep& f : log.footsteps) at_stop += std::abs(f.target.x - farthest) < 1e-9;
+  EXPECT_GE(at_stop, 4);
   EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
   expect_finite(log);
 }
