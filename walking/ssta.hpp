@@ -3,12 +3,12 @@
 /// @file
 /// Step sequence and heuristic trajectory adaption (SSTA, the paper, section III-B): once per
 /// step, from each obstacle's bounding box (its SSVs' extent along and across the walk and their
-/// top), decide whether one foot steps beside it, both
-/// feet overcome it (stance feet a safety margin in front of and behind it; each swing foot over
-/// it or around it, by the box's aspect ratio) or it is too large, in which case the robot stops
-/// before it. Then place the footsteps and shift the swing feet's supporting points: raised to
-/// the box's height for a foot going over, shifted sideways by the overlap for a foot going
-/// around. The result only approximately avoids the obstacles; RCA does the rest.
+/// top), decide whether one foot steps beside it, both feet overcome it (stance feet a safety
+/// margin in front of and behind it; each swing foot over it or around it, by the box's aspect
+/// ratio) or it is too large, in which case the robot stops before it. Then place the footsteps
+/// and shift the swing feet's supporting points: raised to the box's height for a foot going
+/// over, shifted sideways by the overlap for a foot going around. The result only approximately
+/// avoids the obstacles; RCA does the rest.
 ///
 /// Straight walks along +x of W from feet side by side at x = start_x (the paper's experiments).
 
