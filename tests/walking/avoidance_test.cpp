@@ -541,8 +541,8 @@ TEST(Ssta, TheHighestBoxToStepOverIsLowerOnTheLongestSteps) {
 }
 
 // A column 0.43 m high between the feet's paths, reaching 7 cm into the left one's (and 1 cm
-// short of the right one's lateral margin), its front
-// 4 cm beyond the safety margin of the left foothold at x = 1.2: the left foot steps beside it,
+// short of the right one's lateral margin), its front 4 cm beyond the safety margin of the left
+// foothold at x = 1.2: the left foot steps beside it,
 // and that foothold too is shifted, since the stance leg leans forward over its sole into the
 // column's height (SstaOptions::shank_lean); a low column there leaves it where it was.
 TEST(Ssta, AStanceLegLeaningTowardsATallObstacleBesideThePathStandsBesideIt) {

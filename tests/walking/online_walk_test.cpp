@@ -58,6 +58,21 @@ void expect_finite(const WalkLog& log) {
   }
 }
 
+// After an environment change that must take committed footsteps back: the last re-plan was
+// adopted and withdrew some; the walk then runs to its end and completes.
+WalkLog expect_taken_back_then_finish(OnlineWalk& walk) {
+  EXPECT_FALSE(walk.replans().empty());
+  if (!walk.replans().empty()) {
+    EXPECT_TRUE(walk.replans().back().adopted) << walk.replans().back().conflict;
+    EXPECT_GT(walk.replans().back().withdrawn, 0);
+  }
+  while (walk.step()) {
+  }
+  WalkLog log = walk.finish();
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  return log;
+}
+
 TEST(OnlineWalk, ObstaclesKnownFromTheStartWalkAsRunObstacleWalk) {
   const std::vector<Obstacle> obstacles{exp1_model(1.2)};
   const WalkLog expected =
@@ -225,13 +240,7 @@ TEST(OnlineWalk, ATooLargeObstacleInTheMarginOfTheCommittedFootholdsTakesThemBac
   const double front = last + 0.5 * fl + 0.01;
   const double r = 0.25;
   walk.set_obstacles({Obstacle{1, {Ssv::line({front + r, -0.8, r}, {front + r, 0.8, r}, r)}}});
-  ASSERT_FALSE(walk.replans().empty());
-  EXPECT_TRUE(walk.replans().back().adopted) << walk.replans().back().conflict;
-  EXPECT_GT(walk.replans().back().withdrawn, 0);
-  while (walk.step()) {
-  }
-  const WalkLog log = walk.finish();
-  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  const WalkLog log = expect_taken_back_then_finish(walk);
   EXPECT_FALSE(log.report.reached_goal);
   double farthest = 0.0;
   for (const Footstep& f : log.footsteps) farthest = std::max(farthest, f.target.x);
@@ -442,13 +451,7 @@ TEST(OnlineWalk, TakingFootstepsBackAtAnyCycleAroundAPhaseStartKeepsTheWalkWhole
     Obstacle second = exp1_model(x);
     second.id = 2;
     ASSERT_NO_THROW(walk.set_obstacles({grown, second}));
-    ASSERT_FALSE(walk.replans().empty());
-    EXPECT_TRUE(walk.replans().back().adopted) << walk.replans().back().conflict;
-    EXPECT_GT(walk.replans().back().withdrawn, 0);
-    while (walk.step()) {
-    }
-    const WalkLog log = walk.finish();
-    EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+    const WalkLog log = expect_taken_back_then_finish(walk);
     EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
     expect_finite(log);
   }
