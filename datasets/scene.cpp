@@ -1,6 +1,8 @@
 #include "datasets/scene.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <random>
 #include <set>
@@ -98,18 +100,59 @@ Vector3d vec3(const json& j, const std::string& source, const std::string& field
 
 constexpr double kMaxCoordinate = 1e4;  // [m]
 constexpr double kMaxSize = 100.0;      // [m]
+constexpr std::size_t kMaxInlineVertices = 1'000'000;
+
+// A mesh written into the scene file ("vertices": [[x, y, z], ...], "triangles": [[i, j, k],
+// ...], indices from 0): what scene_to_json writes for a mesh that has no file.
+TriangleMesh inline_mesh(const json& o, const std::string& source, const std::string& at) {
+  const json& v = o["vertices"];
+  if (!v.is_array() || v.size() < 3 || v.size() > kMaxInlineVertices) {
+    schema_error(source, at + ".vertices",
+                 "an array of 3 to " + std::to_string(kMaxInlineVertices) + " points [x, y, z]", v);
+  }
+  if (!o.contains("triangles"))
+    schema_error(source, at + ".triangles", "a value for a mesh", json());
+  const json& t = o["triangles"];
+  if (!t.is_array() || t.empty() || t.size() > 2 * kMaxInlineVertices) {
+    schema_error(source, at + ".triangles", "a non-empty array of index triples [i, j, k]", t);
+  }
+  TriangleMesh m;
+  m.vertices.reserve(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    m.vertices.push_back(vec3(v[i], source, at + ".vertices[" + std::to_string(i) + "]",
+                              -kMaxCoordinate, kMaxCoordinate));
+  }
+  m.triangles.reserve(t.size());
+  const auto last = static_cast<std::int64_t>(v.size()) - 1;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const json& tri = t[i];
+    std::array<int, 3> idx{};
+    bool ok = tri.is_array() && tri.size() == 3;
+    for (std::size_t k = 0; ok && k < 3; ++k) {
+      ok = tri[k].is_number_integer() && tri[k].get<std::int64_t>() >= 0 &&
+           tri[k].get<std::int64_t>() <= last;
+      if (ok) idx[k] = static_cast<int>(tri[k].get<std::int64_t>());
+    }
+    if (!ok) {
+      schema_error(source, at + ".triangles[" + std::to_string(i) + "]",
+                   "three vertex indices in [0, " + std::to_string(last) + "]", tri);
+    }
+    m.triangles.push_back(idx);
+  }
+  return m;
+}
 
 SceneObstacle parse_obstacle(const json& o, const std::string& source, const std::string& at,
                              const std::filesystem::path& base_dir) {
   if (!o.is_object()) schema_error(source, at, "an object", o);
-  static const std::set<std::string> known = {"id",     "shape", "size",     "radius",
-                                              "height", "file",  "scale",    "position",
-                                              "yaw",    "rpy",   "velocity", "move_from"};
+  static const std::set<std::string> known = {
+      "id",        "shape", "size",     "radius", "height", "file",     "vertices",
+      "triangles", "scale", "position", "yaw",    "rpy",    "velocity", "move_from"};
   for (const auto& [key, value] : o.items()) {
     if (!known.count(key)) {
       schema_error(source, at + "." + key,
-                   "one of the fields id, shape, size, radius, height, file, scale, position, yaw, "
-                   "rpy, velocity, move_from",
+                   "one of the fields id, shape, size, radius, height, file, vertices, triangles, "
+                   "scale, position, yaw, rpy, velocity, move_from",
                    value);
     }
   }
@@ -140,15 +183,19 @@ SceneObstacle parse_obstacle(const json& o, const std::string& source, const std
     ob.shape.size = {r, r, r};
   } else if (shape == "mesh") {
     ob.shape.kind = ShapeKind::kMesh;
-    const json& f = require("file");
-    if (!f.is_string()) schema_error(source, at + ".file", "a path to an OBJ or PLY file", f);
-    ob.shape.mesh_file = base_dir / f.get<std::string>();
     const double scale =
         o.contains("scale") ? number(o["scale"], source, at + ".scale", 1e-6, 1e6) : 1.0;
-    try {
-      ob.shape.mesh_O = read_mesh(ob.shape.mesh_file);
-    } catch (const std::exception& e) {
-      throw std::invalid_argument("scene '" + source + "': " + at + ".file: " + e.what());
+    if (o.contains("file") || !o.contains("vertices")) {
+      const json& f = require("file");
+      if (!f.is_string()) schema_error(source, at + ".file", "a path to an OBJ or PLY file", f);
+      ob.shape.mesh_file = base_dir / f.get<std::string>();
+      try {
+        ob.shape.mesh_O = read_mesh(ob.shape.mesh_file);
+      } catch (const std::exception& e) {
+        throw std::invalid_argument("scene '" + source + "': " + at + ".file: " + e.what());
+      }
+    } else {
+      ob.shape.mesh_O = inline_mesh(o, source, at);
     }
     for (auto& v : ob.shape.mesh_O.vertices) v *= scale;
   } else {
@@ -376,7 +423,15 @@ std::string scene_to_json(const Scene& scene) {
         jo["radius"] = o.shape.size.x();
         break;
       case ShapeKind::kMesh:
-        jo["file"] = std::filesystem::absolute(o.shape.mesh_file).string();
+        if (!o.shape.mesh_file.empty()) {
+          jo["file"] = std::filesystem::absolute(o.shape.mesh_file).string();
+        } else {  // a mesh made in memory (a random scene's rock): written out
+          json vertices = json::array(), triangles = json::array();
+          for (const Vector3d& v : o.shape.mesh_O.vertices) vertices.push_back(vec_json(v));
+          for (const auto& t : o.shape.mesh_O.triangles) triangles.push_back({t[0], t[1], t[2]});
+          jo["vertices"] = std::move(vertices);
+          jo["triangles"] = std::move(triangles);
+        }
         break;
     }
     jo["position"] = vec_json(o.X_WO.translation());

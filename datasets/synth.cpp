@@ -28,7 +28,12 @@ void SynthOptions::validate() const {
 SynthSummary synthesize(const SynthOptions& options,
                         const std::function<void(int, int)>& progress) {
   options.validate();
-  const Scene scene = load_scene(options.scene);
+  return synthesize(load_scene(options.scene), options, progress);
+}
+
+SynthSummary synthesize(const Scene& scene, const SynthOptions& options,
+                        const std::function<void(int, int)>& progress) {
+  options.validate();
   bool moving = false;
   for (const auto& o : scene.obstacles) moving = moving || !o.v_W.isZero();
   const SensorModel sensor = options.noise ? SensorModel::kinect() : SensorModel::off();
@@ -59,7 +64,6 @@ SynthSummary synthesize(const SynthOptions& options,
   writer.finish(scene_to_json(scene));
   return summary;
 }
-
 
 const char* to_string(Adversarial kind) {
   switch (kind) {

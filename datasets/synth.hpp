@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "datasets/frame.hpp"
+#include "datasets/scene.hpp"
 #include "datasets/sensor_model.hpp"
 
 namespace hurdle::datasets {
@@ -36,6 +37,10 @@ struct SynthSummary {
 
 /// Renders and writes the dataset; `progress(done, total)` is called after each frame.
 SynthSummary synthesize(const SynthOptions& options,
+                        const std::function<void(int, int)>& progress = {});
+
+/// The same for a scene already loaded (options.scene is not read).
+SynthSummary synthesize(const Scene& scene, const SynthOptions& options,
                         const std::function<void(int, int)>& progress = {});
 
 /// Frames built to be hard for perception (a 30 Hz camera needs its worst case, not its median),

@@ -657,9 +657,19 @@ std::string closed_loop_json(const ClosedLoopResult& r, const std::string& walk_
   }
   nlohmann::json perceived = nlohmann::json::array();
   for (const PerceivedObstacle& o : r.perceived.obstacles) {
+    nlohmann::json ssvs = nlohmann::json::array();  // as hurdle perceive writes them
+    for (const geometry::Ssv& s : o.ssvs_W) {
+      nlohmann::json vertices = nlohmann::json::array();
+      for (int i = 0; i < s.vertex_count(); ++i) {
+        vertices.push_back({s.vertex(i).x(), s.vertex(i).y(), s.vertex(i).z()});
+      }
+      ssvs.push_back({{"type", geometry::to_string(s.type())},
+                      {"vertices", std::move(vertices)},
+                      {"radius", s.radius()}});
+    }
     perceived.push_back({{"id", o.id},
                          {"kind", o.kind},
-                         {"ssvs", o.ssvs_W.size()},
+                         {"ssvs", std::move(ssvs)},
                          {"box",
                           {{"center", {o.box.center.x(), o.box.center.y(), o.box.center.z()}},
                            {"size", {o.box.size.x(), o.box.size.y(), o.box.size.z()}},

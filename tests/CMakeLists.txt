@@ -82,7 +82,7 @@ hurdle_add_tests(pipeline
 add_subdirectory(fuzz)
 
 # The hurdle tool as a user runs it: exit codes and messages.
-foreach(case walk bad-input)
+foreach(case walk bad-input synth-eval)
   add_test(NAME tools.Cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh $<TARGET_FILE:hurdle> ${case})
 endforeach()

@@ -8,6 +8,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "pipeline/evaluation.hpp"
+
 namespace hurdle::tools {
 
 namespace {
@@ -55,6 +57,11 @@ unsigned parse_seed(const std::string& digits, const std::string& name) {
                                 "integer seed");
   }
   return static_cast<unsigned>(std::stoul(digits));
+}
+
+datasets::Scene scene_of(const std::string& name) {
+  return name.rfind("eval:", 0) == 0 ? pipeline::evaluation_scene(parse_seed(name.substr(5), name))
+                                     : datasets::load_scene(name);
 }
 
 void run_command(const std::function<int()>& body) {

@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "datasets/scene.hpp"
+
 namespace hurdle::tools {
 
 /// A one-line progress bar on stderr: `done` of `total` `unit`s, shown with `decimals`
@@ -26,6 +28,10 @@ std::pair<int, int> parse_shard(const std::string& s);
 /// The seed of a scene name "eval:SEED" (`digits` is what follows "eval:", `name` the whole
 /// name for the message); throws std::invalid_argument unless it is 1 to 9 decimal digits.
 unsigned parse_seed(const std::string& digits, const std::string& name);
+
+/// The scene a --scene option names: "eval:SEED" is the evaluation suite's scene of that seed
+/// (hurdle eval's rows), anything else a built-in scene or a scene file (datasets::load_scene).
+datasets::Scene scene_of(const std::string& name);
 
 /// Runs a subcommand's body from its CLI11 callback and ends parsing with CLI::RuntimeError
 /// carrying its exit code, which CLI::App::exit returns without printing. An exception from

@@ -75,10 +75,7 @@ int run(const RunArgs& a) {
     r = pipeline::run_dataset_walk(a.dataset, model, collision, options,
                                    [](int d, int t) { progress_bar_of(d, t, "frames"); });
   } else {
-    // eval:SEED is the evaluation suite's scene of that seed (hurdle eval's rows).
-    scene = a.scene.rfind("eval:", 0) == 0
-                ? pipeline::evaluation_scene(parse_seed(a.scene.substr(5), a.scene))
-                : datasets::load_scene(a.scene);
+    scene = scene_of(a.scene);
     r = pipeline::run_closed_loop(scene, model, collision, options, [](double t, double total) {
       progress_bar_of(t, total, "s walked", 1, false);
     });

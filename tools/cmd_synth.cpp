@@ -22,7 +22,7 @@ int run(SynthArgs& a) {
   datasets::SynthOptions& synth = a.synth;
   synth.out = a.out;
   synth.noise = a.noise == "kinect";
-  const auto s = datasets::synthesize(synth, progress_bar);
+  const auto s = datasets::synthesize(scene_of(synth.scene), synth, progress_bar);
   std::cout << "wrote " << s.frames << " frames of scene '" << s.scene_name << "' (" << s.obstacles
             << " obstacles, " << synth.intrinsics.width << "x" << synth.intrinsics.height
             << ", noise " << a.noise << ", "
@@ -42,7 +42,9 @@ void add_synth_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "synth", "Render a scene along the head-camera path into a TUM-layout dataset");
   cmd->add_option("--scene", args->synth.scene,
-                  "Built-in scene (flat, exp1, exp2, course, random:SEED) or scene JSON file")
+                  "Built-in scene (flat, exp1, exp2, course, random:SEED), eval:SEED (hurdle "
+                  "eval's scene of "
+                  "that seed) or scene JSON file")
       ->required();
   cmd->add_option("--out", args->out, "Dataset folder to write")->required();
   cmd->add_option("--frames", args->synth.frames, "Number of frames")->capture_default_str();

@@ -36,11 +36,7 @@ struct WalkArgs {
 int run(const WalkArgs& a) {
   namespace w = hurdle::walking;
   double distance = a.distance;
-  // eval:SEED is the evaluation suite's scene of that seed (hurdle eval's rows).
-  const datasets::Scene scene =
-      a.scene.rfind("eval:", 0) == 0
-          ? pipeline::evaluation_scene(parse_seed(a.scene.substr(5), a.scene))
-          : datasets::load_scene(a.scene);
+  const datasets::Scene scene = scene_of(a.scene);
   if (a.steps < 1 || a.steps > 1000) {
     throw std::invalid_argument("walk: --steps must be in [1, 1000], got " +
                                 std::to_string(a.steps));

@@ -182,6 +182,28 @@ TEST(Scene, MeshFilesObjAndPly) {
       << "ply\nformat ascii 1.0\nelement vertex 3\nelement face 1\nend_header\n0 0 0\n";
   std::ofstream(dir / "binary.ply") << "ply\nformat binary_little_endian 1.0\nend_header\n";
   EXPECT_THAT(mesh_error(dir / "empty.obj"), HasSubstr("has no triangles"));
+  // A mesh written into the scene file itself (what scene_to_json writes for one made in
+  // memory) reads back exactly; bad indices and missing triangles are named.
+  Scene inline_scene;
+  SceneObstacle rock;
+  rock.id = 2;
+  rock.shape.kind = ShapeKind::kMesh;
+  rock.shape.mesh_O = box;
+  rock.shape.mesh_O.vertices[0] += Eigen::Vector3d(0.1234567890123, 1e-9, 0.0);
+  inline_scene.obstacles.push_back(rock);
+  const Scene inline_back = parse_scene(scene_to_json(inline_scene), "inline.json", dir);
+  ASSERT_EQ(inline_back.obstacles.size(), 1u);
+  EXPECT_EQ(inline_back.obstacles[0].shape.mesh_O.vertices, rock.shape.mesh_O.vertices);
+  EXPECT_EQ(inline_back.obstacles[0].shape.mesh_O.triangles, rock.shape.mesh_O.triangles);
+  EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "mesh",
+      "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "triangles": [[0, 1, 3]]}]})"),
+              HasSubstr("obstacles[0].triangles[0]: expected three vertex indices in [0, 2]"));
+  EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "mesh",
+      "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}]})"),
+              HasSubstr("obstacles[0].triangles: expected a value for a mesh"));
+  EXPECT_THAT(parse_error(R"({"obstacles": [{"id": 1, "shape": "mesh", "vertices": [[0, 0, 0]],
+      "triangles": [[0, 0, 0]]}]})"),
+              HasSubstr("obstacles[0].vertices: expected an array of 3 to"));
   EXPECT_THAT(mesh_error(dir / "bad.obj"), HasSubstr("line 4: vertex index 8 out of range [0, 3)"));
   EXPECT_THAT(mesh_error(dir / "short.ply"), HasSubstr("file ends after 1 of 3 vertices"));
   EXPECT_THAT(mesh_error(dir / "binary.ply"), HasSubstr("only ASCII PLY"));

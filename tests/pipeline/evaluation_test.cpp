@@ -68,6 +68,24 @@ TEST(Evaluation, ScenesAreSeededAndOfEveryShape) {
   EXPECT_EQ(kinds.size(), 5u) << "box, prism, cylinder, sphere and mesh";
 }
 
+// hurdle synth writes a scene's file beside its frames (and hurdle run --dataset reads it):
+// a suite scene's rock, made in memory, is written into it and reads back as it was.
+TEST(Evaluation, ScenesWithRocksRoundTripThroughTheSceneFile) {
+  int rocks = 0;
+  for (unsigned seed = 1; seed <= 60; ++seed) {
+    const datasets::Scene a = evaluation_scene(seed);
+    const datasets::Scene b = datasets::parse_scene(datasets::scene_to_json(a), "eval", ".");
+    ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+    for (std::size_t i = 0; i < a.obstacles.size(); ++i) {
+      rocks += a.obstacles[i].shape.kind == datasets::ShapeKind::kMesh;
+      EXPECT_EQ(a.obstacles[i].shape.mesh_O.vertices, b.obstacles[i].shape.mesh_O.vertices);
+      EXPECT_EQ(a.obstacles[i].shape.mesh_O.triangles, b.obstacles[i].shape.mesh_O.triangles);
+      EXPECT_LE((a.obstacles[i].X_WO.matrix() - b.obstacles[i].X_WO.matrix()).norm(), 1e-12);
+    }
+  }
+  EXPECT_GT(rocks, 0);
+}
+
 // The walk meets the models, the label the truth: the models must hold every point of the true
 // surfaces (area-uniform samples from Embree, not only the vertices: a layered box's faces lie
 // between its slabs' SSVs).

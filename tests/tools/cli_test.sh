@@ -44,6 +44,16 @@ case "$case_name" in
     # A malformed option: CLI11's message and its code for a failed check (105).
     expect 105 "avoidance: sideways not in" -- "$hurdle" walk --avoidance sideways
     ;;
+  synth-eval)
+    # hurdle eval's scenes by seed: 44 has a rock made in memory, written into scene.json,
+    # which perceive reads back with the dataset.
+    expect 0 "wrote 2 frames of scene 'eval:44' \(2 obstacles" -- \
+      "$hurdle" synth --scene eval:44 --frames 2 --out "$work/eval44"
+    grep -q '"triangles"' "$work/eval44/scene.json" || { echo "FAIL: no inline mesh"; exit 1; }
+    expect 0 "environment: " -- "$hurdle" perceive "$work/eval44"
+    expect 1 "^hurdle: scene 'eval:x': expected eval:SEED" -- \
+      "$hurdle" synth --scene eval:x --out "$work/bad"
+    ;;
   *)
     echo "cli_test.sh: unknown case '$case_name'"
     exit 2
