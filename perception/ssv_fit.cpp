@@ -1,6 +1,7 @@
 #include "perception/ssv_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -246,10 +247,11 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
 // A slab: a rectangle (two triangle-SSVs of one radius) perpendicular to one axis of the points'
 // gravity-aligned box about `up`, at the middle of their extent along it. A point at distance
 // d_k from the rectangle's plane and d_h beside the rectangle (in its plane) is covered by the
-// radius sqrt(d_h^2 + d_k^2) + margin: pulling the edges in by s shrinks the core's area and
-// perimeter and grows the radius; the inset of least volume (Steiner's formula of the
-// rectangle's SSV, exact for the union of the two triangles) is chosen among 0-2 times the
-// half thickness, on at most kSearch of the points, and the radius then taken over all of them.
+// radius sqrt(d_h^2 + d_k^2) + margin: pulling an edge in shrinks the core's area and perimeter
+// and may grow the radius; the insets of least volume (Steiner's formula of the rectangle's SSV,
+// exact for the union of the two triangles) are chosen among 0-2 times the half thickness, all
+// four edges alike and then each edge on its own, on at most kSearch of the points, and the
+// radius then taken over all of them.
 SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vector3d& up_in) {
   const Vector3d up = up_in.normalized();
   const Vector3d a = up.unitOrthogonal(), b = up.cross(a);
@@ -294,46 +296,69 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
   }
   constexpr std::size_t kSearch = 2048;
   const std::size_t stride = (q.size() + kSearch - 1) / kSearch;
-  // The largest distance of the points (every stride-th) from the rectangle perpendicular to
-  // axis k at the middle, its edges pulled in by s from the box's.
-  auto reach = [&](int k, double s, std::size_t step) {
+  // The largest distance of the points (every step-th) from the rectangle perpendicular to
+  // axis k at the middle, its edges pulled in from the box's: e = {i low, i high, j low, j high}.
+  using Insets = std::array<double, 4>;
+  auto reach = [&](int k, const Insets& e, std::size_t step) {
     const int i = (k + 1) % 3, j = (k + 2) % 3;
     const double mid = 0.5 * (lo[k] + hi[k]);
-    const double si = std::min(s, 0.5 * (hi[i] - lo[i])), sj = std::min(s, 0.5 * (hi[j] - lo[j]));
     double r2 = 0.0;
     for (std::size_t n = 0; n < q.size(); n += step) {
       const Vector3d& p = q[n];
-      const double di = std::max({0.0, lo[i] + si - p[i], p[i] - (hi[i] - si)});
-      const double dj = std::max({0.0, lo[j] + sj - p[j], p[j] - (hi[j] - sj)});
+      const double di = std::max({0.0, lo[i] + e[0] - p[i], p[i] - (hi[i] - e[1])});
+      const double dj = std::max({0.0, lo[j] + e[2] - p[j], p[j] - (hi[j] - e[3])});
       const double dk = p[k] - mid;
       r2 = std::max(r2, di * di + dj * dj + dk * dk);
     }
     return std::sqrt(r2);
   };
-  auto volume = [&](int k, double s, double r) {
+  auto volume = [&](int k, const Insets& e, double r) {
     const int i = (k + 1) % 3, j = (k + 2) % 3;
-    const double wi = std::max(0.0, hi[i] - lo[i] - 2.0 * s);
-    const double wj = std::max(0.0, hi[j] - lo[j] - 2.0 * s);
+    const double wi = std::max(0.0, hi[i] - lo[i] - e[0] - e[1]);
+    const double wj = std::max(0.0, hi[j] - lo[j] - e[2] - e[3]);
     return 2.0 * wi * wj * r + M_PI * (wi + wj) * r * r + 4.0 / 3.0 * M_PI * r * r * r;
   };
+  // Per axis k: the best inset of all four edges alike, then of each edge on its own (a thin
+  // upright board's top edge pulled in by about its half thickness keeps the radius and ends
+  // the SSV near the board's top; its bottom edge and long sides gain nothing from it).
   int best_k = 2;
-  double best_s = 0.0, best_volume = std::numeric_limits<double>::infinity();
+  Insets best_e{};
+  double best_volume = std::numeric_limits<double>::infinity();
+  constexpr double kInsets[] = {0.0, 0.125, 0.25, 0.375, 0.5, 0.75, 1.0, 1.5, 2.0};
   for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
     const double half = 0.5 * (hi[k] - lo[k]);
-    for (const double f : {0.0, 0.125, 0.25, 0.375, 0.5, 0.75, 1.0, 1.5, 2.0}) {
-      const double s = f * half;
-      const double v = volume(k, s, reach(k, s, stride) + margin);
-      if (v < best_volume) {
-        best_volume = v;
-        best_k = k;
-        best_s = s;
+    // No edge pulled in past the middle of its side.
+    const Insets cap{0.5 * (hi[i] - lo[i]), 0.5 * (hi[i] - lo[i]), 0.5 * (hi[j] - lo[j]),
+                     0.5 * (hi[j] - lo[j])};
+    Insets e_k{};
+    double v_k = std::numeric_limits<double>::infinity();
+    auto consider = [&](Insets e) {
+      for (int n = 0; n < 4; ++n) e[n] = std::min(e[n], cap[n]);
+      const double v = volume(k, e, reach(k, e, stride) + margin);
+      if (v < v_k) {
+        v_k = v;
+        e_k = e;
       }
+    };
+    for (const double f : kInsets) consider({f * half, f * half, f * half, f * half});
+    for (int n = 0; n < 4; ++n) {
+      const Insets start = e_k;
+      for (const double f : kInsets) {
+        Insets e = start;
+        e[n] = f * half;
+        consider(e);
+      }
+    }
+    if (v_k < best_volume) {
+      best_volume = v_k;
+      best_k = k;
+      best_e = e_k;
     }
   }
   const int k = best_k, i = (k + 1) % 3, j = (k + 2) % 3;
-  const double r = reach(k, best_s, 1) + margin;
-  const double si = std::min(best_s, 0.5 * (hi[i] - lo[i]));
-  const double sj = std::min(best_s, 0.5 * (hi[j] - lo[j]));
+  const Insets& e = best_e;
+  const double r = reach(k, e, 1) + margin;
   auto corner = [&](double ci, double cj) {
     Vector3d c;
     c[i] = ci;
@@ -341,8 +366,8 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
     c[k] = 0.5 * (lo[k] + hi[k]);
     return Vector3d(R * c);
   };
-  const Vector3d c00 = corner(lo[i] + si, lo[j] + sj), c10 = corner(hi[i] - si, lo[j] + sj),
-                 c11 = corner(hi[i] - si, hi[j] - sj), c01 = corner(lo[i] + si, hi[j] - sj);
+  const Vector3d c00 = corner(lo[i] + e[0], lo[j] + e[2]), c10 = corner(hi[i] - e[1], lo[j] + e[2]),
+                 c11 = corner(hi[i] - e[1], hi[j] - e[3]), c01 = corner(lo[i] + e[0], hi[j] - e[3]);
   SsvCandidate out;
   out.kind = "slab";
   out.ssvs = {geometry::Ssv::triangle(c00, c10, c11, r), geometry::Ssv::triangle(c00, c11, c01, r)};

@@ -54,8 +54,9 @@ struct SsvFit {
 /// - a slab, given the vertical `up` (non-zero, and max_ssvs >= 2): a rectangle cut in two
 ///   triangle-SSVs of one radius, perpendicular to one axis of the points' gravity-aligned box
 ///   (the footprint's least-area rectangle about `up`, and `up` itself), at the middle of the
-///   points' extent along that axis; its edges are pulled in from the box's by the inset, among
-///   0-2 times the slab's half thickness, that gives the least volume, the radius being the
+///   points' extent along that axis; its edges are pulled in from the box's by the insets, each
+///   among 0-2 times the slab's half thickness (all four alike, then each edge on its own), that
+///   give the least volume, the radius being the
 ///   largest distance of a point from the rectangle plus the margin. A flat box is enclosed with
 ///   a radius of about half its height. Counted as two SSVs, its volume is the exact volume of
 ///   their union (the rectangle's SSV).

@@ -232,9 +232,7 @@ void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>&
   // neighbours differ by at most one cell side in a projective distance; more is the clamp of
   // two surfaces' bands meeting, not a surface.
   std::vector<Vector3d> out;
-  const int need =
-      std::max(options_.fusion_min_views,
-               static_cast<int>(std::ceil(options_.fusion_min_view_fraction * t.views)));
+  const int need = fusion_need(t);
   auto value = [&](const FusionCell& c, double& f) {
     if (c.views < need || !(c.weight > 0.0f)) return false;
     f = c.sdf_weighted / c.weight;
@@ -284,6 +282,63 @@ std::vector<TrackedObstacle> ObstacleTracker::environment() const {
     if (t.confirmed) out.push_back(t);
   }
   return out;
+}
+
+int ObstacleTracker::fusion_need(const TrackedObstacle& t) const {
+  return std::max(options_.fusion_min_views,
+                  static_cast<int>(std::ceil(options_.fusion_min_view_fraction * t.views)));
+}
+
+bool ObstacleTracker::fused_value(const FusionGrid& grid, const Eigen::Vector3i& cell, int need,
+                                  double& f) {
+  const auto it = grid.find(cell_key(cell));
+  if (it == grid.end() || it->second.views < need || !(it->second.weight > 0.0f)) return false;
+  f = it->second.sdf_weighted / it->second.weight;
+  return true;
+}
+
+// Walks each unseen point's ray back towards the camera through the fused cells (half a cell
+// per sample, at most kWalk): the first fused cell decides. Fused in front of the surface by
+// more than a cell side at the point itself: the views measured past it, carved. Fused behind
+// the surface (negative): the walk goes on, and a fused cell in front of the surface nearer the
+// camera means the ray crossed the surface before the point, carved. A walk that leaves the
+// point through unfused cells and then meets free space keeps the point: the ray passed no
+// surface the views agree on (the space behind an obstacle beyond its truncation band).
+void ObstacleTracker::carve_by_fused_surface(std::vector<Vector3d>& unseen,
+                                             const TrackedObstacle& t,
+                                             const Vector3d& camera_W) const {
+  const auto g = grids_.find(t.id);
+  if (g == grids_.end() || !t.fused || unseen.empty() || !in_cell_range(camera_W)) return;
+  const FusionGrid& grid = g->second;
+  const double h = options_.fusion_cell;
+  const int need = fusion_need(t);
+  constexpr double kWalk = 0.5;  // [m] along the ray: bounds the work per point
+  auto carved = [&](const Vector3d& p) {
+    if (!in_cell_range(p)) return false;
+    const Vector3d ray = camera_W - p;
+    const double length = std::min(ray.norm(), kWalk);
+    if (!(length > 0.0)) return false;
+    const Vector3d d = ray.normalized();
+    bool behind = false;  // passed a fused cell behind the surface
+    std::int64_t previous = -1;
+    for (double s = 0.0; s <= length; s += 0.5 * h) {
+      const Eigen::Vector3i c = ((p + s * d) / h).array().floor().cast<int>();
+      const std::int64_t key = cell_key(c);
+      if (key == previous) continue;
+      previous = key;
+      double f = 0.0;
+      if (!fused_value(grid, c, need, f)) continue;
+      if (f < 0.0) {
+        behind = true;
+      } else if (behind) {
+        return true;  // crossed the surface before reaching p
+      } else {
+        return s == 0.0 && f > h;  // p's own cell is free space in front of the surface
+      }
+    }
+    return false;
+  };
+  unseen.erase(std::remove_if(unseen.begin(), unseen.end(), carved), unseen.end());
 }
 
 void ObstacleTracker::carve_by_recent_views(std::vector<Vector3d>& unseen, double since) const {
@@ -363,6 +418,9 @@ EnvironmentUpdate ObstacleTracker::update(const FrameObstacles& frame) {
       t.strip = det.strip;
       std::vector<Vector3d> fresh = det.unseen;
       carve_by_recent_views(fresh, t.static_since);
+      if (options_.fuse && options_.carve_fused) {
+        carve_by_fused_surface(fresh, t, frame.X_WC.translation());
+      }
       if (options_.carve_unseen) {
         carve(t.unseen, frame.seen, options_, &frame.floor);
         merge_cells(t.unseen, fresh, options_.max_points);

@@ -134,6 +134,14 @@ struct TrackerOptions {
   /// Nor are cells fused from fewer than this fraction of the views fused so far: a surface the
   /// camera walks by stays in view for many frames, a noise tail's cells are updated now and then.
   double fusion_min_view_fraction = 0.1;
+  /// A fused static track's newest unseen points are also dropped where the fused surface says
+  /// they cannot be what the view missed: in front of it (the point's cell fused as free space,
+  /// at least one cell side before the surface), or behind it along the point's own ray (the
+  /// ray from the camera crosses the fused surface before it reaches the point: a sensor's
+  /// dropout is a surface it did not measure, and this ray's surface is that crossing or
+  /// nearer). A grazing face's dropouts otherwise fill the ray's whole stretch from the
+  /// obstacle's top to the floor, in front of the face and behind it.
+  bool carve_fused = true;
   void validate() const;
 };
 
@@ -162,6 +170,15 @@ class ObstacleTracker {
   using FusionGrid = std::unordered_map<std::int64_t, FusionCell>;
   void fuse_view(TrackedObstacle& t, const std::vector<Eigen::Vector3d>& points_W,
                  const Eigen::Vector3d& camera_W);
+
+  /// Drops the unseen points of a fused track that its grid places in front of its surface or
+  /// behind it along their rays from `camera_W` (carve_fused).
+  void carve_by_fused_surface(std::vector<Eigen::Vector3d>& unseen, const TrackedObstacle& t,
+                              const Eigen::Vector3d& camera_W) const;
+  /// The weighted mean signed distance of a cell fused from at least `need` views.
+  static bool fused_value(const FusionGrid& grid, const Eigen::Vector3i& cell, int need, double& f);
+  /// The views a cell needs to count (fusion_min_views, fusion_min_view_fraction).
+  int fusion_need(const TrackedObstacle& t) const;
 
   /// Drops the points that a recent view since `since` [s] saw past (carve_views).
   void carve_by_recent_views(std::vector<Eigen::Vector3d>& unseen, double since) const;

@@ -38,7 +38,7 @@ TEST(AdversarialFrames, EachGivesAResultWithFiniteSsvs) {
 }
 
 // A wall 0.4 m in front of the camera and a surface of every pixel: one cluster each, fitted on
-// cells (the note says so), every sampled pixel's point inside the SSVs.
+// cells (the note says so), every sampled pixel's point above the floor cut inside the SSVs.
 TEST(AdversarialFrames, OneHugeClusterIsFittedOnCellsAndHoldsEveryPoint) {
   DetectorOptions options;
   ObstacleDetector detector(options);
@@ -57,6 +57,9 @@ TEST(AdversarialFrames, OneHugeClusterIsFittedOnCellsAndHoldsEveryPoint) {
         if (!(z > 0.0) || z > options.max_range) continue;
         const Eigen::Vector3d p_W =
             *frame.X_WC * datasets::back_project(frame.intrinsics, u, v, z);
+        // At or below the floor cut (the floor z = 0 of the pose, none being found) a pixel is
+        // floor, not the cluster's.
+        if (r.floor.height(p_W) <= options.min_height) continue;
         double d = 1e9;
         for (const geometry::Ssv& s : ob.ssvs) {
           d = std::min(d, geometry::distance(geometry::Ssv::point(p_W, 0.0), s).distance);

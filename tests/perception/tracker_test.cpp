@@ -395,6 +395,55 @@ TEST(ObstacleTracker, FusedViewsAverageTheDepthNoise) {
   EXPECT_GT(union_depth, 4.0 * raw_rms);
 }
 
+// A fused face's newest unseen points (TrackerOptions::carve_fused): one in front of the face
+// (its cell fused as free space) and one behind it on its ray from the camera (the ray crossed
+// the face first) are dropped; one behind the face's bottom edge on a ray that passes below
+// it, and one beside it, where no view fused anything, are kept. With carve_fused off all
+// four stay.
+TEST(ObstacleTracker, UnseenPointsThatTheFusedSurfaceContradictsAreCarved) {
+  const Vector3d camera(0.0, 0.0, 1.0);
+  const double kFace = 2.0;                          // [m] the face's x
+  auto on_ray = [&](double y, double z, double x) {  // the point at x on the ray to (kFace, y, z)
+    const Vector3d p(kFace, y, z);
+    return Vector3d(camera + (x / kFace) * (p - camera));
+  };
+  const Vector3d in_front = on_ray(0.0, 0.25, kFace - 0.02);
+  const Vector3d behind = on_ray(0.02, 0.25, kFace + 0.08);
+  const Vector3d below = on_ray(-0.05, 0.04, kFace + 0.05);
+  const Vector3d beside(kFace + 0.05, 0.6, 0.25);
+  auto run = [&](bool carve_fused) {
+    TrackerOptions options;
+    options.carve_fused = carve_fused;
+    ObstacleTracker tracker(options);
+    for (int v = 0; v < 12; ++v) {
+      FrameObstacles f;
+      f.timestamp = v / 30.0;
+      f.X_WC.translation() = camera;
+      DetectedObstacle ob;
+      for (double y = -0.15; y <= 0.15; y += 0.008) {
+        for (double z = 0.1; z <= 0.4; z += 0.008) ob.cloud.emplace_back(kFace, y, z);
+      }
+      if (v == 11) ob.unseen = {in_front, behind, below, beside};
+      ob.points = static_cast<int>(ob.cloud.size());
+      std::vector<geometry::Ssv> pts;
+      for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
+      ob.box = geometry::gravity_aligned_box(pts);
+      ob.ssvs = {geometry::Ssv::point(ob.box.center, 0.4)};
+      ob.range = 2.3;
+      f.obstacles = {ob};
+      tracker.update(f);
+    }
+    EXPECT_EQ(tracker.tracks().size(), 1u);
+    EXPECT_TRUE(tracker.tracks().at(0).fused);
+    return tracker.tracks().at(0).unseen;
+  };
+  const std::vector<Vector3d> carved = run(true);
+  ASSERT_EQ(carved.size(), 2u);
+  EXPECT_TRUE(carved[0].isApprox(below)) << carved[0].transpose();
+  EXPECT_TRUE(carved[1].isApprox(beside)) << carved[1].transpose();
+  EXPECT_EQ(run(false).size(), 4u);
+}
+
 // Points far from the origin (a corrupt pose, a source other than the detector) stay out of the
 // cell maps: their cell indices would overflow an int. Far ranges bound the fusion band, so a
 // view at 500 m costs what one at 7 m does.
@@ -660,6 +709,7 @@ TEST(ObstacleTracker, NewUnseenPointsAreCarvedByTheRecentViewsSinceTheTrackBegan
   };
   TrackerOptions defaults;
   defaults.carve_views = 30;
+  defaults.carve_fused = false;  // the fused surface's carving on its own below
   // 2.20, 2.23 and 2.26 lie nearer than 2.3 m less the margin (2.26 cm): carved by 0.2's view
   // in its own frame and in the next, which cannot see past them itself.
   EXPECT_EQ(run(defaults, false), (std::vector<std::size_t>{11, 11, 8, 8}));
