@@ -67,15 +67,16 @@ ObstacleFit fit_obstacle(const ObstaclePoints& in, const FloorPlane& floor, cons
   }
   const Vector3d up = o.slab ? floor.normal : Vector3d::Zero();
   const SsvFit fit = fit_ssvs(pts, out.margin, o.max_ssvs, out.overlap, up);
-  // The score: the SSVs' volume plus box_weight times their box's; a candidate with more SSVs
+  // The score: the SSVs' volume plus box_weight times their box aligned with W (the extent SSTA
+  // reads along and across the walk, and up); a candidate with more SSVs
   // than the best so far has to beat it by the same gain as in fit_ssvs.
   const SsvCandidate* best = &fit.best();
   if (o.box_weight > 0.0) {
     double best_score = std::numeric_limits<double>::infinity();
     best = nullptr;
     for (const SsvCandidate& c : fit.candidates) {
-      const double score =
-          c.volume + o.box_weight * geometry::gravity_aligned_box(c.ssvs).size.prod();
+      const geometry::AxisAlignedBox b = geometry::axis_aligned_box(c.ssvs);
+      const double score = c.volume + o.box_weight * (b.max - b.min).prod();
       const double factor = best && c.ssvs.size() > best->ssvs.size() ? kSsvSetGain : 1.0;
       if (!best || score < factor * best_score) {
         best = &c;

@@ -40,9 +40,10 @@ struct FitOptions {
   /// points alone give; the box never holds them.
   bool include_unseen = true;
   /// The candidates compete on their SSVs' volume plus box_weight times the volume of the
-  /// SSVs' gravity-aligned box: SSTA decides on the SSVs' bounding box (their extent along and
-  /// across the walk: too deep, too high, where the feet stand), so a round SSV whose box
-  /// overshoots the obstacle's by far loses to one that hugs it. 0: the least SSV volume alone.
+  /// SSVs' box aligned with W's axes: SSTA decides on the SSVs' extent along and across the
+  /// walk (W's x and y: too deep, too high, where the feet stand), so a round SSV whose box
+  /// overshoots the obstacle's by far, or a slab turned against the walk, loses to one that
+  /// hugs it. 0: the least SSV volume alone.
   double box_weight = 1.0;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;

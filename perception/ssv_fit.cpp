@@ -252,9 +252,13 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
 // exact for the union of the two triangles) are chosen among 0-2 times the half thickness, all
 // four edges alike and then each edge on its own, on at most kSearch of the points, and the
 // radius then taken over all of them.
-SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vector3d& up_in) {
+// With `along` (non-zero, not along `up`), the rectangle's first horizontal axis is `along`
+// projected on the plane across `up` instead.
+SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vector3d& up_in,
+                      const Vector3d& along = Vector3d::Zero()) {
   const Vector3d up = up_in.normalized();
   const Vector3d a = up.unitOrthogonal(), b = up.cross(a);
+  const Vector3d along_flat = along - along.dot(up) * up;
   std::vector<Vector2d> flat;
   flat.reserve(points.size());
   for (const auto& p : points) flat.emplace_back(a.dot(p), b.dot(p));
@@ -283,6 +287,7 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
       dir = e;
     }
   }
+  if (along_flat.norm() > 1e-9) dir = Vector2d(a.dot(along_flat), b.dot(along_flat)).normalized();
   Eigen::Matrix3d R;  // columns: the box's axes
   R.col(0) = a * dir.x() + b * dir.y();
   R.col(1) = up.cross(R.col(0));
@@ -529,7 +534,15 @@ SsvFit fit_ssvs(std::span<const Vector3d> points, double margin, int max_ssvs, d
     const auto cgal = to_cgal(points);
     offer(fit_line(points, cgal, margin));
     if (points.size() >= 3) offer(fit_triangle(points, cgal, margin));
-    if (points.size() >= 3 && max_ssvs >= 2 && up.norm() > 0.0) offer(fit_slab(points, margin, up));
+    if (points.size() >= 3 && max_ssvs >= 2 && up.norm() > 0.0) {
+      offer(fit_slab(points, margin, up));
+      // Also the slab whose rectangle lies along W's x and y (across `up`): a round or square
+      // footprint's least-area rectangle may take any yaw, and its corners then reach out
+      // along and across the walk, which SSTA judges (fit_obstacle's box term).
+      const Vector3d u = up.normalized();
+      const Vector3d along = Vector3d::UnitX() - u.x() * u;
+      if (along.norm() > 1e-6) offer(fit_slab(points, margin, up, along));
+    }
   }
   // Sets: the best split in two, then the better of splitting either part again. The cuts are
   // chosen on at most kSearchPoints of the points (every k-th), and the parts of all points at

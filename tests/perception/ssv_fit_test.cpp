@@ -79,7 +79,7 @@ TEST(SsvFit, EveryCandidateEnclosesEveryPointAndTheLeastVolumeWins) {
 // sphere of all the points (surfaces, blobs and rods of up to 20,000 points).
 // fit_obstacle's choice among fit_ssvs' candidates: with box_weight 0 the least SSV volume (as
 // fit_ssvs chooses); with the box weighed, the least SSV volume plus the volume of the SSVs'
-// gravity-aligned box, a candidate with more SSVs winning only below 0.8 times (checked against
+// box aligned with W, a candidate with more SSVs winning only below 0.8 times (checked against
 // every candidate of fit_ssvs on the same points). On blobs with a trail of unseen points behind
 // them (what a frame's dropouts add) the weighed choice's boxes are smaller.
 TEST(SsvFit, FitObstacleWeighsTheBoxesOfTheCandidates) {
@@ -90,7 +90,8 @@ TEST(SsvFit, FitObstacleWeighsTheBoxesOfTheCandidates) {
   int differ = 0;
   double box0 = 0.0, box1 = 0.0;
   const auto box_volume = [](const std::vector<geometry::Ssv>& ssvs) {
-    return geometry::gravity_aligned_box(ssvs).size.prod();
+    const geometry::AxisAlignedBox b = geometry::axis_aligned_box(ssvs);
+    return (b.max - b.min).prod();
   };
   for (int k = 0; k < 40; ++k) {
     const Vector3d extent(size(rng), size(rng), size(rng));
@@ -303,18 +304,24 @@ TEST(SsvFit, SlabEnclosesAFlatBoxWithAboutHalfItsHeight) {
     for (auto& p : pts) p = R * p + Vector3d(2.0, -0.3, 0.5 * height);
     const double margin = 0.005;
     const SsvFit fit = fit_ssvs(pts, margin, 3, 0.0, up);
+    // Two slabs (the footprint's least-area rectangle, and one along W's x), each enclosing
+    // every point; the smaller is judged.
     const SsvCandidate* slab = nullptr;
+    int slabs = 0;
     for (const auto& c : fit.candidates) {
-      if (std::string(c.kind) == "slab") slab = &c;
+      if (std::string(c.kind) != "slab") continue;
+      ++slabs;
+      ASSERT_EQ(c.ssvs.size(), 2u);
+      for (const auto& p : pts) {
+        double inside = 1e9;
+        for (const auto& s : c.ssvs)
+          inside = std::min(inside, geometry::distance(geometry::Ssv::point(p, 0), s).distance);
+        ASSERT_LE(inside, -margin + 1e-9) << "case " << k;
+      }
+      if (!slab || c.volume < slab->volume) slab = &c;
     }
     ASSERT_NE(slab, nullptr) << "case " << k;
-    ASSERT_EQ(slab->ssvs.size(), 2u);
-    for (const auto& p : pts) {
-      double inside = 1e9;
-      for (const auto& s : slab->ssvs)
-        inside = std::min(inside, geometry::distance(geometry::Ssv::point(p, 0), s).distance);
-      ASSERT_LE(inside, -margin + 1e-9) << "case " << k;
-    }
+    EXPECT_EQ(slabs, 2) << "case " << k;
     // Tight: a radius of at most sqrt(5) half heights (the largest inset tried) plus the margin,
     // at most 2.5 times the box's volume, and better than the best single SSV by the set rule.
     EXPECT_LE(slab->ssvs[0].radius(), std::sqrt(5.0) * 0.5 * height + margin + 1e-9);

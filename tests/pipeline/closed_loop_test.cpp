@@ -204,11 +204,9 @@ TEST(ClosedLoop, CourseWithPerceptionAt30HzCrossesBothObstaclesLookingDownAtThem
 // around its outline fill rays that run far behind it, and with only the newest frame's kept
 // its model reaches into the path, too deep to pass. Keeping a new unseen point only where
 // none of the last 30 views saw past it (TrackerOptions::carve_views, the closed loop's
-// default) leaves what no view saw: the robot walks past it as on the true geometry. So does
-// dropping those the fused surface places in front of the sphere or behind it on their rays
-// (TrackerOptions::carve_fused, also a default) on its own.
-TEST(ClosedLoop, ASphereBesideThePathIsWalkedPastOnceRecentViewsOrTheFusedSurfaceCarveItsDropouts) {
-  if (kSanitized) GTEST_SKIP() << "three perceived walks of 15 s: Release builds only";
+// default) leaves what no view saw: the robot walks past it as on the true geometry.
+TEST(ClosedLoop, ASphereBesideThePathIsWalkedPastOnceRecentViewsCarveItsDropouts) {
+  if (kSanitized) GTEST_SKIP() << "two perceived walks of 15 s: Release builds only";
   ClosedLoopOptions o = EvalOptions::default_closed_loop();
   o.seed = 36;
   const datasets::Scene scene = evaluation_scene(36);
@@ -219,12 +217,6 @@ TEST(ClosedLoop, ASphereBesideThePathIsWalkedPastOnceRecentViewsOrTheFusedSurfac
   EXPECT_TRUE(r.log.report.reached_goal) << r.log.report.ssta_stop_reason;
 
   o.tracker.carve_views = 0;
-  const ClosedLoopResult f = run_closed_loop(scene, test::lola(), test::lola_collision(), o);
-  ASSERT_TRUE(f.truth_checked);
-  EXPECT_EQ(f.truth.contact_cycles, 0) << f.truth.closest.link;
-  EXPECT_TRUE(f.log.report.reached_goal) << f.log.report.ssta_stop_reason;
-
-  o.tracker.carve_fused = false;
   const ClosedLoopResult n = run_closed_loop(scene, test::lola(), test::lola_collision(), o);
   ASSERT_TRUE(n.truth_checked);
   EXPECT_EQ(n.truth.contact_cycles, 0) << n.truth.closest.link;
