@@ -250,8 +250,8 @@ SsvCandidate fit_triangle(std::span<const Vector3d> points, const std::vector<K:
 // radius sqrt(d_h^2 + d_k^2) + margin: pulling an edge in shrinks the core's area and perimeter
 // and may grow the radius; the insets of least volume (Steiner's formula of the rectangle's SSV,
 // exact for the union of the two triangles) are chosen among 0-2 times the half thickness, all
-// four edges alike and then each edge on its own, on at most kSearch of the points, and the
-// radius then taken over all of them.
+// four edges alike and then, on the best axis, each edge on its own, on at most kSearch of the
+// points, and the radius then taken over all of them.
 // With `along` (non-zero, not along `up`), the rectangle's first horizontal axis is `along`
 // projected on the plane across `up` instead.
 SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vector3d& up_in,
@@ -323,42 +323,40 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
     const double wj = std::max(0.0, hi[j] - lo[j] - e[2] - e[3]);
     return 2.0 * wi * wj * r + M_PI * (wi + wj) * r * r + 4.0 / 3.0 * M_PI * r * r * r;
   };
-  // Per axis k: the best inset of all four edges alike, then of each edge on its own (a thin
-  // upright board's top edge pulled in by about its half thickness keeps the radius and ends
-  // the SSV near the board's top; its bottom edge and long sides gain nothing from it).
+  // Per axis k the best inset of all four edges alike; then, on the best axis, of each edge on
+  // its own (a thin upright board's top edge pulled in by about its half thickness keeps the
+  // radius and ends the SSV near the board's top; its bottom edge and long sides gain nothing
+  // from it).
   int best_k = 2;
   Insets best_e{};
   double best_volume = std::numeric_limits<double>::infinity();
   constexpr double kInsets[] = {0.0, 0.125, 0.25, 0.375, 0.5, 0.75, 1.0, 1.5, 2.0};
-  for (int k = 0; k < 3; ++k) {
+  auto consider = [&](int k, Insets e) {
     const int i = (k + 1) % 3, j = (k + 2) % 3;
-    const double half = 0.5 * (hi[k] - lo[k]);
     // No edge pulled in past the middle of its side.
-    const Insets cap{0.5 * (hi[i] - lo[i]), 0.5 * (hi[i] - lo[i]), 0.5 * (hi[j] - lo[j]),
-                     0.5 * (hi[j] - lo[j])};
-    Insets e_k{};
-    double v_k = std::numeric_limits<double>::infinity();
-    auto consider = [&](Insets e) {
-      for (int n = 0; n < 4; ++n) e[n] = std::min(e[n], cap[n]);
-      const double v = volume(k, e, reach(k, e, stride) + margin);
-      if (v < v_k) {
-        v_k = v;
-        e_k = e;
-      }
-    };
-    for (const double f : kInsets) consider({f * half, f * half, f * half, f * half});
+    const double ci = 0.5 * (hi[i] - lo[i]), cj = 0.5 * (hi[j] - lo[j]);
+    e = {std::min(e[0], ci), std::min(e[1], ci), std::min(e[2], cj), std::min(e[3], cj)};
+    const double v = volume(k, e, reach(k, e, stride) + margin);
+    if (v < best_volume) {
+      best_volume = v;
+      best_k = k;
+      best_e = e;
+    }
+  };
+  for (int k = 0; k < 3; ++k) {
+    const double half = 0.5 * (hi[k] - lo[k]);
+    for (const double f : kInsets) consider(k, {f * half, f * half, f * half, f * half});
+  }
+  {
+    const int k = best_k;
+    const double half = 0.5 * (hi[k] - lo[k]);
     for (int n = 0; n < 4; ++n) {
-      const Insets start = e_k;
+      const Insets start = best_e;
       for (const double f : kInsets) {
         Insets e = start;
         e[n] = f * half;
-        consider(e);
+        consider(k, e);
       }
-    }
-    if (v_k < best_volume) {
-      best_volume = v_k;
-      best_k = k;
-      best_e = e_k;
     }
   }
   const int k = best_k, i = (k + 1) % 3, j = (k + 2) % 3;

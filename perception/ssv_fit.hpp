@@ -55,11 +55,12 @@ struct SsvFit {
 ///   triangle-SSVs of one radius, perpendicular to one axis of the points' gravity-aligned box
 ///   (the footprint's least-area rectangle about `up`, and `up` itself), at the middle of the
 ///   points' extent along that axis; its edges are pulled in from the box's by the insets, each
-///   among 0-2 times the slab's half thickness (all four alike, then each edge on its own), that
-///   give the least volume, the radius being the
-///   largest distance of a point from the rectangle plus the margin. A flat box is enclosed with
-///   a radius of about half its height. Counted as two SSVs, its volume is the exact volume of
-///   their union (the rectangle's SSV).
+///   among 0-2 times the slab's half thickness (all four alike, then on the best axis each edge
+///   on its own), that give the least volume, the radius being the largest distance of a point
+///   from the rectangle plus the margin. A second slab is offered with the box's horizontal
+///   axes along W's x and y (projected across `up`) instead of the least-area rectangle's. A flat
+///   box is enclosed with a radius of about half its height. Counted as two SSVs, its volume is the
+///   exact volume of their union (the rectangle's SSV).
 /// Any point set works:
 /// one point, collinear or coplanar points give degenerate but valid cores. Throws
 /// std::invalid_argument on non-finite points, margin or overlap, or max_ssvs outside 1-3.
