@@ -259,10 +259,14 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
   const Vector3d up = up_in.normalized();
   const Vector3d a = up.unitOrthogonal(), b = up.cross(a);
   const Vector3d along_flat = along - along.dot(up) * up;
-  std::vector<Vector2d> flat;
-  flat.reserve(points.size());
-  for (const auto& p : points) flat.emplace_back(a.dot(p), b.dot(p));
-  const std::vector<Vector2d> hull = geometry::convex_hull_2d(std::move(flat));
+  const bool given = along_flat.norm() > 1e-9 * std::max(1.0, along.norm());
+  std::vector<Vector2d> hull;
+  if (!given) {
+    std::vector<Vector2d> flat;
+    flat.reserve(points.size());
+    for (const auto& p : points) flat.emplace_back(a.dot(p), b.dot(p));
+    hull = geometry::convex_hull_2d(std::move(flat));
+  }
   // The footprint's least-area rectangle has a side along an edge of its hull.
   Vector2d dir(1.0, 0.0);
   double best_area = std::numeric_limits<double>::infinity();
@@ -287,7 +291,7 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
       dir = e;
     }
   }
-  if (along_flat.norm() > 1e-9) dir = Vector2d(a.dot(along_flat), b.dot(along_flat)).normalized();
+  if (given) dir = Vector2d(a.dot(along_flat), b.dot(along_flat)).normalized();
   Eigen::Matrix3d R;  // columns: the box's axes
   R.col(0) = a * dir.x() + b * dir.y();
   R.col(1) = up.cross(R.col(0));

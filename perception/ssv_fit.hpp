@@ -57,8 +57,10 @@ struct SsvFit {
 ///   points' extent along that axis; its edges are pulled in from the box's by the insets, each
 ///   among 0-2 times the slab's half thickness (all four alike, then on the best axis each edge
 ///   on its own), that give the least volume, the radius being the largest distance of a point
-///   from the rectangle plus the margin. A second slab is offered with the box's horizontal
-///   axes along W's x and y (projected across `up`) instead of the least-area rectangle's. A flat
+///   from the rectangle plus the margin; no edge is pulled in past the middle of its side. A
+///   second slab is offered with the box's horizontal axes along the points' frame's x and y
+///   (W's, for points in W; x projected across `up`, none where `up` is along x) instead of the
+///   least-area rectangle's; both are of kind "slab". A flat
 ///   box is enclosed with a radius of about half its height. Counted as two SSVs, its volume is the
 ///   exact volume of their union (the rectangle's SSV).
 /// Any point set works:

@@ -298,10 +298,13 @@ bool ObstacleTracker::fused_value(const FusionGrid& grid, const Eigen::Vector3i&
 }
 
 // Walks each unseen point's ray back towards the camera through the fused cells (half a cell
-// per sample, at most kWalk): the first fused cell decides. Fused in front of the surface by
-// more than a cell side at the point itself: the views measured past it, carved. Fused behind
-// the surface (negative): the walk goes on, and a fused cell in front of the surface nearer the
-// camera means the ray crossed the surface before the point, carved. A walk that leaves the
+// per sample, at most kWalk and 128 samples): the first fused cell decides. Fused in front of
+// the surface by more than a cell side at the point itself: the views measured past it,
+// carved. Fused behind the surface (negative): the walk goes on, and a fused cell in front of
+// the surface nearer the camera means the ray crossed the surface before the point, carved
+// (cells between them that too few views reached count as the surface's, seen less often;
+// keeping the point where the step from the last cell behind is larger than fuse_view takes
+// for a surface stopped the closed loop's exp2 in front of its prism). A walk that leaves the
 // point through unfused cells and then meets free space keeps the point: the ray passed no
 // surface the views agree on (the space behind an obstacle beyond its truncation band).
 void ObstacleTracker::carve_by_fused_surface(std::vector<Vector3d>& unseen,
@@ -316,7 +319,8 @@ void ObstacleTracker::carve_by_fused_surface(std::vector<Vector3d>& unseen,
   auto carved = [&](const Vector3d& p) {
     if (!in_cell_range(p)) return false;
     const Vector3d ray = camera_W - p;
-    const double length = std::min(ray.norm(), kWalk);
+    // At most 128 samples, as fuse_view's band: bounded work per point at any cell side.
+    const double length = std::min({ray.norm(), kWalk, 64.0 * h});
     if (!(length > 0.0)) return false;
     const Vector3d d = ray.normalized();
     bool behind = false;  // passed a fused cell behind the surface

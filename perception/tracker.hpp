@@ -136,11 +136,12 @@ struct TrackerOptions {
   double fusion_min_view_fraction = 0.1;
   /// A fused static track's newest unseen points are also dropped where the fused surface says
   /// they cannot be what the view missed: in front of it (the point's cell fused as free space,
-  /// at least one cell side before the surface), or behind it along the point's own ray (the
+  /// more than one cell side before the surface), or behind it along the point's own ray (the
   /// ray from the camera crosses the fused surface before it reaches the point: a sensor's
   /// dropout is a surface it did not measure, and this ray's surface is that crossing or
-  /// nearer). A grazing face's dropouts otherwise fill the ray's whole stretch from the
-  /// obstacle's top to the floor, in front of the face and behind it.
+  /// nearer). Only the last 0.5 m of each ray before the point is looked at (points farther
+  /// behind a surface are kept). A grazing face's dropouts otherwise fill the ray's whole
+  /// stretch from the obstacle's top to the floor, in front of the face and behind it.
   bool carve_fused = true;
   void validate() const;
 };

@@ -59,7 +59,7 @@ TEST(AdversarialFrames, OneHugeClusterIsFittedOnCellsAndHoldsEveryPoint) {
             *frame.X_WC * datasets::back_project(frame.intrinsics, u, v, z);
         // At or below the floor cut (the floor z = 0 of the pose, none being found) a pixel is
         // floor, not the cluster's.
-        if (r.floor.height(p_W) <= options.min_height) continue;
+        if (r.floor.height(p_W) <= options.min_height + 1e-6) continue;
         double d = 1e9;
         for (const geometry::Ssv& s : ob.ssvs) {
           d = std::min(d, geometry::distance(geometry::Ssv::point(p_W, 0.0), s).distance);

@@ -60,6 +60,20 @@ TEST(SsvFit, EveryCandidateEnclosesEveryPointAndTheLeastVolumeWins) {
     const SsvFit slabs_pruned = fit_ssvs(pts, margin, 3, 0.0, Vector3d::UnitZ());
     EXPECT_STREQ(slabs_pruned.best().kind, slabs.best().kind) << "case " << k;
     EXPECT_DOUBLE_EQ(slabs_pruned.best().volume, slabs.best().volume) << "case " << k;
+    // Both slabs (the least-area one and the one along x) on the turned boxes: every point at
+    // least `margin` inside too.
+    int slab_count = 0;
+    for (const auto& c : slabs.candidates) {
+      if (std::string(c.kind) != "slab") continue;
+      ++slab_count;
+      for (const auto& p : pts) {
+        double inside = 1e9;
+        for (const auto& s : c.ssvs)
+          inside = std::min(inside, geometry::distance(geometry::Ssv::point(p, 0), s).distance);
+        ASSERT_LE(inside, -margin + 1e-9) << "slab, case " << k;
+      }
+    }
+    EXPECT_EQ(slab_count, 2) << "case " << k;
     for (const auto& c : fit.candidates) {
       for (const auto& p : pts) ASSERT_TRUE(encloses(c, p)) << c.kind << " case " << k;
       EXPECT_GT(c.volume, 0.0);
@@ -252,16 +266,20 @@ TEST(SsvFit, DegenerateClustersAndBadInput) {
                                                    {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}},
                                                    {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}},
                                                    {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}}};
-  for (const auto& pts : sets) {
-    const SsvFit fit = fit_ssvs(pts, 0.01);
-    ASSERT_GE(fit.chosen, 0);
-    for (const auto& c : fit.candidates) {
-      for (const auto& s : c.ssvs) {
-        for (int i = 0; i < s.vertex_count(); ++i) ASSERT_TRUE(s.vertex(i).allFinite());
-        ASSERT_TRUE(std::isfinite(s.radius()));
+  // Also with `up`: the slabs (vertical and collinear points, a single point) too.
+  for (const Vector3d& up : {Vector3d(0, 0, 0), Vector3d(0, 0, 1), Vector3d(1, 0, 0)}) {
+    for (const auto& pts : sets) {
+      const SsvFit fit = fit_ssvs(pts, 0.01, 3, 0.0, up);
+      ASSERT_GE(fit.chosen, 0);
+      for (const auto& c : fit.candidates) {
+        for (const auto& s : c.ssvs) {
+          for (int i = 0; i < s.vertex_count(); ++i) ASSERT_TRUE(s.vertex(i).allFinite());
+          ASSERT_TRUE(std::isfinite(s.radius()));
+        }
+        EXPECT_TRUE(std::isfinite(c.volume)) << c.kind;
+        for (const auto& p : pts)
+          ASSERT_TRUE(encloses(c, p)) << c.kind << " with " << pts.size() << " points";
       }
-      for (const auto& p : pts)
-        ASSERT_TRUE(encloses(c, p)) << c.kind << " with " << pts.size() << " points";
     }
   }
   EXPECT_EQ(fit_ssvs(std::vector<Vector3d>{}, 0.01).chosen, -1);
@@ -322,7 +340,7 @@ TEST(SsvFit, SlabEnclosesAFlatBoxWithAboutHalfItsHeight) {
     }
     ASSERT_NE(slab, nullptr) << "case " << k;
     EXPECT_EQ(slabs, 2) << "case " << k;
-    // Tight: a radius of at most sqrt(5) half heights (the largest inset tried) plus the margin,
+    // Tight: a radius of at most sqrt(5) half heights plus the margin,
     // at most 2.5 times the box's volume, and better than the best single SSV by the set rule.
     EXPECT_LE(slab->ssvs[0].radius(), std::sqrt(5.0) * 0.5 * height + margin + 1e-9);
     EXPECT_LE(slab->volume, 2.5 * size.x() * size.y() * height) << "case " << k;

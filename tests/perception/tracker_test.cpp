@@ -709,11 +709,11 @@ TEST(ObstacleTracker, NewUnseenPointsAreCarvedByTheRecentViewsSinceTheTrackBegan
   };
   TrackerOptions defaults;
   defaults.carve_views = 30;
-  defaults.carve_fused = false;  // the fused surface's carving on its own below
+  defaults.carve_fused = false;  // the fused surface's carving has its own test
   // 2.20, 2.23 and 2.26 lie nearer than 2.3 m less the margin (2.26 cm): carved by 0.2's view
   // in its own frame and in the next, which cannot see past them itself.
   EXPECT_EQ(run(defaults, false), (std::vector<std::size_t>{11, 11, 8, 8}));
-  TrackerOptions no_history;
+  TrackerOptions no_history = defaults;
   no_history.carve_views = 0;
   EXPECT_EQ(run(no_history, false), (std::vector<std::size_t>{11, 11, 11, 11}));
   EXPECT_EQ(run(defaults, true), (std::vector<std::size_t>{11, 11, 11, 11}))
