@@ -60,9 +60,9 @@ struct SsvFit {
 ///   from the rectangle plus the margin; no edge is pulled in past the middle of its side. A
 ///   second slab is offered with the box's horizontal axes along the points' frame's x and y
 ///   (W's, for points in W; x projected across `up`, none where `up` is along x) instead of the
-///   least-area rectangle's; both are of kind "slab". A flat
-///   box is enclosed with a radius of about half its height. Counted as two SSVs, its volume is the
-///   exact volume of their union (the rectangle's SSV).
+///   least-area rectangle's; both are of kind "slab". A flat box is enclosed with a radius of
+///   about half its height. Counted as two SSVs, its volume is the exact volume of their union
+///   (the rectangle's SSV).
 /// Any point set works:
 /// one point, collinear or coplanar points give degenerate but valid cores. Throws
 /// std::invalid_argument on non-finite points, margin or overlap, or max_ssvs outside 1-3.

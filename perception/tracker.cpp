@@ -233,21 +233,16 @@ void ObstacleTracker::fuse_view(TrackedObstacle& t, const std::vector<Vector3d>&
   // two surfaces' bands meeting, not a surface.
   std::vector<Vector3d> out;
   const int need = fusion_need(t);
-  auto value = [&](const FusionCell& c, double& f) {
-    if (c.views < need || !(c.weight > 0.0f)) return false;
-    f = c.sdf_weighted / c.weight;
-    return true;
-  };
   for (const auto& [key, a] : grid) {
     double fa = 0.0;
-    if (!value(a, fa)) continue;
+    if (!fused_value(a, need, fa)) continue;
     const Vector3d ca = (a.index.cast<double>().array() + 0.5).matrix() * h;
     for (int axis = 0; axis < 3; ++axis) {
       Eigen::Vector3i nb = a.index;
       ++nb[axis];
       const auto it = grid.find(cell_key(nb));
       double fb = 0.0;
-      if (it == grid.end() || !value(it->second, fb)) continue;
+      if (it == grid.end() || !fused_value(it->second, need, fb)) continue;
       if ((fa >= 0.0) == (fb >= 0.0) || std::abs(fa - fb) > 3.0 * h) continue;
       Vector3d x = ca;
       x[axis] += h * fa / (fa - fb);
@@ -289,12 +284,16 @@ int ObstacleTracker::fusion_need(const TrackedObstacle& t) const {
                   static_cast<int>(std::ceil(options_.fusion_min_view_fraction * t.views)));
 }
 
+bool ObstacleTracker::fused_value(const FusionCell& c, int need, double& f) {
+  if (c.views < need || !(c.weight > 0.0f)) return false;
+  f = c.sdf_weighted / c.weight;
+  return true;
+}
+
 bool ObstacleTracker::fused_value(const FusionGrid& grid, const Eigen::Vector3i& cell, int need,
                                   double& f) {
   const auto it = grid.find(cell_key(cell));
-  if (it == grid.end() || it->second.views < need || !(it->second.weight > 0.0f)) return false;
-  f = it->second.sdf_weighted / it->second.weight;
-  return true;
+  return it != grid.end() && fused_value(it->second, need, f);
 }
 
 // Walks each unseen point's ray back towards the camera through the fused cells (half a cell

@@ -176,7 +176,9 @@ class ObstacleTracker {
   /// behind it along their rays from `camera_W` (carve_fused).
   void carve_by_fused_surface(std::vector<Eigen::Vector3d>& unseen, const TrackedObstacle& t,
                               const Eigen::Vector3d& camera_W) const;
-  /// The weighted mean signed distance of a cell fused from at least `need` views.
+  /// The weighted mean signed distance of a cell fused from at least `need` views (false: the
+  /// cell is not fused, or not in the grid).
+  static bool fused_value(const FusionCell& cell, int need, double& f);
   static bool fused_value(const FusionGrid& grid, const Eigen::Vector3i& cell, int need, double& f);
   /// The views a cell needs to count (fusion_min_views, fusion_min_view_fraction).
   int fusion_need(const TrackedObstacle& t) const;

@@ -66,12 +66,7 @@ TEST(SsvFit, EveryCandidateEnclosesEveryPointAndTheLeastVolumeWins) {
     for (const auto& c : slabs.candidates) {
       if (std::string(c.kind) != "slab") continue;
       ++slab_count;
-      for (const auto& p : pts) {
-        double inside = 1e9;
-        for (const auto& s : c.ssvs)
-          inside = std::min(inside, geometry::distance(geometry::Ssv::point(p, 0), s).distance);
-        ASSERT_LE(inside, -margin + 1e-9) << "slab, case " << k;
-      }
+      for (const auto& p : pts) ASSERT_TRUE(encloses(c, p, -margin + 1e-9)) << "slab, case " << k;
     }
     EXPECT_EQ(slab_count, 2) << "case " << k;
     for (const auto& c : fit.candidates) {
@@ -330,12 +325,7 @@ TEST(SsvFit, SlabEnclosesAFlatBoxWithAboutHalfItsHeight) {
       if (std::string(c.kind) != "slab") continue;
       ++slabs;
       ASSERT_EQ(c.ssvs.size(), 2u);
-      for (const auto& p : pts) {
-        double inside = 1e9;
-        for (const auto& s : c.ssvs)
-          inside = std::min(inside, geometry::distance(geometry::Ssv::point(p, 0), s).distance);
-        ASSERT_LE(inside, -margin + 1e-9) << "case " << k;
-      }
+      for (const auto& p : pts) ASSERT_TRUE(encloses(c, p, -margin + 1e-9)) << "case " << k;
       if (!slab || c.volume < slab->volume) slab = &c;
     }
     ASSERT_NE(slab, nullptr) << "case " << k;

@@ -333,6 +333,17 @@ TEST(ObstacleTracker, SlowObstacleVelocityIsMeasured) {
   EXPECT_NEAR(env[0].velocity.x(), 0.0, 0.03);
 }
 
+// A detection of a face about 2 m ahead from its cloud: the point count, the cloud's box, a
+// sphere around it and the range.
+void finish_face_detection(DetectedObstacle& ob) {
+  ob.points = static_cast<int>(ob.cloud.size());
+  std::vector<geometry::Ssv> pts;
+  for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
+  ob.box = geometry::gravity_aligned_box(pts);
+  ob.ssvs = {geometry::Ssv::point(ob.box.center, 0.4)};
+  ob.range = 2.3;
+}
+
 // The fusion itself, without the detector: a flat face 2 m ahead seen in 20 views, each with the
 // Kinect's depth noise along its rays (sigma = 1.425e-3 r^2, 0.6 cm here). The fused surface lies
 // within a fraction of the noise of the true plane, and its box is thin; the union of cells keeps
@@ -363,12 +374,7 @@ TEST(ObstacleTracker, FusedViewsAverageTheDepthNoise) {
         ob.cloud.push_back(q);
       }
     }
-    ob.points = static_cast<int>(ob.cloud.size());
-    std::vector<geometry::Ssv> pts;
-    for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
-    ob.box = geometry::gravity_aligned_box(pts);
-    ob.ssvs = {geometry::Ssv::point(ob.box.center, 0.4)};
-    ob.range = 2.3;
+    finish_face_detection(ob);
     f.obstacles = {ob};
     fused.update(f);
     merged.update(f);
@@ -424,12 +430,7 @@ TEST(ObstacleTracker, UnseenPointsThatTheFusedSurfaceContradictsAreCarved) {
         for (double z = 0.1; z <= 0.4; z += 0.008) ob.cloud.emplace_back(kFace, y, z);
       }
       if (v == 11) ob.unseen = {in_front, behind, below, beside};
-      ob.points = static_cast<int>(ob.cloud.size());
-      std::vector<geometry::Ssv> pts;
-      for (const auto& p : ob.cloud) pts.push_back(geometry::Ssv::point(p, 0.0));
-      ob.box = geometry::gravity_aligned_box(pts);
-      ob.ssvs = {geometry::Ssv::point(ob.box.center, 0.4)};
-      ob.range = 2.3;
+      finish_face_detection(ob);
       f.obstacles = {ob};
       tracker.update(f);
     }
