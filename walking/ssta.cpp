@@ -499,6 +499,25 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
     if (op.swing[index(other(next))] == SwingMode::kOver && op.swing[index(next)] != SwingMode::kOver) {
       next = other(next);
     }
+    // A foot going around an obstacle that the other foot walks past leads too: trailing the
+    // other foot's step past it, it would lift off about a step behind its stance foot, the
+    // shank leaning forward over the obstacle in its lane (1000-scene suite, seed 824: RCA held
+    // the shank off a 0.36 m rock and the ankle's flexion reached its hardware limit).
+    if (op.swing[index(other(next))] == SwingMode::kAround &&
+        op.swing[index(next)] == SwingMode::kNone) {
+      next = other(next);
+    }
+    // Feet straddling it: the one whose swing leaves its (widened) foothold's line the farther
+    // goes second, so that it passes the obstacle beside and behind its stance foot. Leading,
+    // it passed 0.24 m ahead of the stance foot and 0.37 m beside it, and the swing hip's
+    // adduction reached its hardware limit (seed 4001's suite: 4770, 4903); the paper's
+    // Experiment 2 straddles as wide, its wider swing second.
+    if (op.passage_steps == 1 && straddles(op)) {
+      const auto excursion = [&](Side s) {
+        return std::abs(op.shift[index(s)] - straddle[i][index(s)]);
+      };
+      if (excursion(next) > excursion(other(next))) next = other(next);
+    }
     // Both feet to x_after; an obstacle passed in several steps: side by side at each of
     // passage_steps stops on the way, the swings beside it on the widened footholds' line.
     for (int k = 1; k <= op.passage_steps; ++k) {

@@ -155,6 +155,23 @@ TEST(Evaluation, TheSuitesFormerCollisionsStopSafelyOrCross) {
   }
 }
 
+// The scenes of the 1000-scene suites whose walks stopped at a joint's hardware limit (no
+// contact) before SSTA chose which foot passes an obstacle first: seed 824 (the right foot
+// around a 0.36 m rock in its lane, trailing; the ankle's flexion), 4770 and 4903 (straddled
+// boxes, the wider swing leading; the swing hip's adduction). Each now crosses or stops safely,
+// on the true geometry.
+TEST(Evaluation, TheSuitesFormerHardwareLimitStopsCrossOrStopSafely) {
+  const EvalOptions options;
+  for (const unsigned seed : {824u, 4770u, 4903u}) {
+    const SceneResult r =
+        evaluate_scene(evaluation_scene(seed), seed, robot().model, robot().collision, options);
+    EXPECT_TRUE(r.outcome == Outcome::kCrossed || r.outcome == Outcome::kStoppedSafely)
+        << seed << ": " << to_string(r.outcome) << ", " << r.reason;
+    EXPECT_EQ(r.contact_cycles, 0) << seed;
+    EXPECT_GT(r.min_clearance_m, 0.01) << seed;
+  }
+}
+
 TEST(Evaluation, SeededSuiteHasNoCollisionAndStopsBeforeEveryImpassableScene) {
   EvalOptions options;
   options.count = kSuiteScenes;

@@ -700,6 +700,77 @@ TEST(Ssta, WhenBothFeetWouldStepOverTheOneThatCanGoesAround) {
       << b.obstacles[0].reason;
 }
 
+namespace {
+
+// The foot that swings first past obstacle 0 of the plan (the first footstep edited for it).
+Side first_past(const SstaPlan& plan) {
+  for (std::size_t k = 0; k < plan.footsteps.size(); ++k) {
+    if (plan.edits[k].obstacle == 0) return plan.footsteps[k].swing;
+  }
+  ADD_FAILURE() << "no footstep passes the obstacle";
+  return Side::kLeft;
+}
+
+}  // namespace
+
+// A column 0.30 m high in the right sole's lane only, too wide for the right foot to step
+// beside (shift 0.14 m): the right foot goes around it, the left walks past. The foot going
+// around swings first, from beside the left foot: trailing the left foot's step past the
+// column, it would lift off about 0.5 m behind it, its shank leaning forward over the column
+// (the 1000-scene suite's seed 824: RCA held the shank off a 0.36 m rock and the ankle's
+// flexion reached its hardware limit). Both parities of the approach's steps.
+TEST(Ssta, AFootGoingAroundAnObstacleInItsLaneAloneSwingsFirst) {
+  for (const double x : {1.5, 1.8}) {
+    const Obstacle column{25, {Ssv::line({x, -0.09, 0.04}, {x, -0.09, 0.26}, 0.04)}};
+    const SstaPlan plan = plan_ssta(0.0, 3.5, 0.3, std::span(&column, 1), limits());
+    ASSERT_EQ(plan.obstacles.size(), 1u);
+    const ObstaclePlan& op = plan.obstacles[0];
+    ASSERT_EQ(op.decision, ObstacleDecision::kOvercome) << op.reason;
+    EXPECT_EQ(op.swing[index(Side::kRight)], SwingMode::kAround);
+    EXPECT_EQ(op.swing[index(Side::kLeft)], SwingMode::kNone);
+    EXPECT_EQ(first_past(plan), Side::kRight) << "column at x = " << x;
+  }
+  const Obstacle column{25, {Ssv::line({1.5, -0.09, 0.04}, {1.5, -0.09, 0.26}, 0.04)}};
+  const WalkLog log = walk_with_rca(3.0, {column});
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_TRUE(log.report.reached_goal);
+  EXPECT_GT(log.report.min_clearance_m, 0.0);
+  expect_sane(log);
+}
+
+// A column 0.28 m high between the feet, off-centre (y from -0.13 to 0.04 m): both feet go
+// around it, the left by 0.05 m, the right by 0.14 m, and the footholds in front of and
+// behind it stand 0.05 m wider. The left foot's swing then keeps to its foothold's line, the
+// right one's leaves its line by 0.09 m more, 0.37 m beside the left foot. The foot leaving
+// its line the farther swings second, beside the column while behind its stance foot: swinging
+// first, it passed the column 0.24 m ahead of the stance foot and 0.37 m beside it, where the
+// swing hip's adduction reached its hardware limit (the 1000-scene suite of seed 4001: 4770,
+// 4903; the paper's Experiment 2 straddles its prism as wide, the wide swing behind).
+TEST(Ssta, OfTwoFeetStraddlingAnObstacleTheOneSwingingWiderGoesSecond) {
+  const auto column = [](double x) {
+    return Obstacle{26,
+                    {Ssv::line({x, -0.09, 0.04}, {x, -0.09, 0.24}, 0.04),
+                     Ssv::line({x, 0.0, 0.04}, {x, 0.0, 0.24}, 0.04)}};
+  };
+  for (const double x : {1.5, 1.8}) {
+    const Obstacle o = column(x);
+    const SstaPlan plan = plan_ssta(0.0, 3.5, 0.3, std::span(&o, 1), limits());
+    ASSERT_EQ(plan.obstacles.size(), 1u);
+    const ObstaclePlan& op = plan.obstacles[0];
+    ASSERT_EQ(op.decision, ObstacleDecision::kOvercome) << op.reason;
+    ASSERT_EQ(op.swing[0], SwingMode::kAround);
+    ASSERT_EQ(op.swing[1], SwingMode::kAround);
+    EXPECT_NEAR(op.shift[index(Side::kLeft)], 0.05, 1e-9);
+    EXPECT_NEAR(op.shift[index(Side::kRight)], -0.14, 1e-9);
+    EXPECT_EQ(first_past(plan), Side::kLeft) << "column at x = " << x;
+  }
+  const WalkLog log = walk_with_rca(3.0, {column(1.5)});
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_TRUE(log.report.reached_goal);
+  EXPECT_GT(log.report.min_clearance_m, 0.0);
+  expect_sane(log);
+}
+
 // Feet that stand a fraction of a millimetre behind where SSTA would stop them before a box
 // (committed footsteps left them there) step over it from where they stand: the steps over are
 // no longer than from the stop SSTA would choose, so a step at the longest allowed stays
