@@ -234,6 +234,9 @@ walking::WalkOptions ClosedLoopOptions::default_walk_options() {
   // carving): exp2's prism, 0.30 m high, is modelled 0.34 m deep and 0.345 m high, too deep to
   // step past at once; between the feet paths it is passed in steps, the legs straddling it.
   w.ssta.max_straddle_height = 0.40;
+  // It waits in front of an obstacle too large to pass, marking time, 3 cm farther back (the
+  // knees of lifted feet clear of RCA's reach; SstaOptions::stop_margin).
+  w.ssta.stop_margin = 0.03;
   return w;
 }
 

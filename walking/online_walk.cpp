@@ -44,6 +44,10 @@ double overlap_by(double a0, double a1, double b0, double b1) {
 // true clearance).
 constexpr double kLandingSlack = 0.02;
 
+// [m] a footstep that moves its foot no farther than kInPlace is a step in place; one that moves
+// it less than kCreep creeps (see OnlineWalk::replan).
+constexpr double kInPlace = 0.005, kCreep = 0.03;
+
 std::string metres(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.3f m", v);
@@ -398,6 +402,38 @@ void OnlineWalk::replan(double t) {
       }
     }
   }
+  // Legs already within RCA's activation distance of the model of the obstacle they stop before
+  // take no more creeping steps up to it (steps moving a foot less than kCreep): a model that
+  // keeps changing moves the stop by a centimetre or so every few frames, and each such step,
+  // committed while the model stood farther, swung when it had come nearer, RCA pushing the
+  // swing away from it as far as the joints go (perception suite seeds 54 and 65: feet inching
+  // up to a 0.5 m model, a swing ankle's flexion at its hardware limit). The committed ones not
+  // yet begun are taken back (from where the feet they leave stand side by side) and the plan's
+  // are dropped (below); the robot marks time there or stands.
+  const bool creep_stop = conflict.empty() && plan.stops_early && near_stop(plan);
+  const auto creeps = [&](const std::array<FootPose, 2>& feet, const Footstep& f) {
+    const FootPose& was = feet[index(f.swing)];
+    const double d = std::hypot(f.target.x - was.x, f.target.y - was.y);
+    return d > kInPlace && d < kCreep && std::abs(f.target.yaw - was.yaw) <= 0.01;
+  };
+  if (creep_stop && rec.withdrawn == 0) {
+    std::size_t first = committed_.size();
+    while (first > unstarted && committed_edits_[first - 1].obstacle < 0 &&
+           creeps(start_feet(first - 1), committed_[first - 1])) {
+      --first;
+    }
+    while (first < committed_.size()) {
+      const std::array<FootPose, 2> f = start_feet(first);
+      if (std::abs(f[0].x - f[1].x) < 1e-6) break;
+      ++first;
+    }
+    if (first < committed_.size()) {
+      apply_edits(first);
+      rec.withdrawn = static_cast<int>(committed_.size() - first);
+      withdraw(first);
+      refreshed.resize(first);
+    }
+  }
   if (conflict.empty()) {
     apply_edits(committed_.size());
     committed_edits_ = std::move(refreshed);
@@ -410,8 +446,9 @@ void OnlineWalk::replan(double t) {
       for (std::size_t i = 0; i < plan.footsteps.size(); ++i) {
         const Footstep& f = plan.footsteps[i];
         const FootPose& was = feet[index(f.swing)];
-        moves[i] = std::hypot(f.target.x - was.x, f.target.y - was.y) > 0.005 ||
+        moves[i] = std::hypot(f.target.x - was.x, f.target.y - was.y) > kInPlace ||
                    std::abs(f.target.yaw - was.yaw) > 0.01;
+        if (creep_stop && creeps(feet, f)) moves[i] = false;
         feet[index(f.swing)] = f.target;
       }
       while (!plan.footsteps.empty() && !moves[plan.footsteps.size() - 1]) {
@@ -506,6 +543,19 @@ void OnlineWalk::stop(const std::string& reason) {
   }
   pending_.push_back(close);
   pending_edits_.push_back(SwingEdit{});
+}
+
+bool OnlineWalk::near_stop(const SstaPlan& plan) const {
+  if (!plan.stops_early || recorded_ == 0) return false;
+  const WalkSample& w = log_.samples[recorded_ - 1];
+  if (w.min_obstacle_distance >= options_.controller.rca.obstacle.activation_distance) {
+    return false;
+  }
+  for (const ObstaclePlan& op : plan.obstacles) {
+    if (op.decision != ObstacleDecision::kTooLarge) continue;
+    return std::find(op.ids.begin(), op.ids.end(), w.closest_obstacle) != op.ids.end();
+  }
+  return false;
 }
 
 void OnlineWalk::queue(std::size_t i) {

@@ -175,6 +175,9 @@ class OnlineWalk {
   bool plan_stops_early_ = false;  // the adopted plan ends before a too-large obstacle
   int waits_left_ = 0;
   double stop_overrun_ = 0.0;  // SstaPlan::stop_overrun of the adopted plan
+  // The last cycle's least robot-obstacle distance lies within RCA's activation distance, and
+  // its obstacle is the one `plan` stops before.
+  bool near_stop(const SstaPlan& plan) const;
   double wait_overrun_ = 0.05;
   int head_joint_ = -1;  // the head_tilt joint, if the model has one
   double head_target_ = 0.0, head_held_ = 0.0, head_rate_ = 1.0;

@@ -117,6 +117,8 @@ void SstaOptions::validate() const {
   check_in_range(o, "max_beside_shift [m]", max_beside_shift, 0.0, 0.5);
   check_in_range(o, "max_overcome_step [m]", max_overcome_step, 0.05, 2.0);
   check_in_range(o, "max_straddle_height [m]", max_straddle_height, 0.0, 2.0);
+  check_in_range(o, "stop_margin [m]", stop_margin, 0.0, 0.5);
+  check_in_range(o, "stop_margin_height [m]", stop_margin_height, 0.0, 2.0);
   check_in_range(o, "overcome_step_time [s]", overcome_step_time, 0.3, 10.0);
   check_in_range(o, "over_pitch [rad]", over_pitch, 0.0, 0.6);
   check_in_range(o, "shank_lean", shank_lean, 0.0, 2.0);
@@ -477,11 +479,14 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
       x_after += over_landing(x_after - x_before);
     }
     if (op.decision == ObstacleDecision::kTooLarge) {
+      const double back = g.top >= options.stop_margin_height ? options.stop_margin : 0.0;
+      x_before -= back;
       plan.stop_overrun = std::max(0.0, x_path - x_before);
       approach(std::min(x_before, goal));
       plan.stops_early = true;
-      plan.stop_reason = "obstacle " + std::to_string(g.ids.front()) + " is too large: " +
-                         op.reason + "; the robot stops " + metres(m) + " in front of it";
+      plan.stop_reason = "obstacle " + std::to_string(g.ids.front()) +
+                         " is too large: " + op.reason + "; the robot stops " + metres(m + back) +
+                         " in front of it";
       break;
     }
     if (x_before > goal) break;  // the walk ends before it

@@ -91,6 +91,14 @@ struct SstaOptions {
   /// model 0.34 m deep and 0.345 m high, the space behind it unseen) the feet pass it in two
   /// steps 0.356 m apart without contact (4.3 cm true clearance).
   double max_straddle_height = 0.0;
+  /// [m] In front of an obstacle too large to pass whose top reaches stop_margin_height [m] (the
+  /// knees: about 0.47 m in the nominal posture) the robot stops this much farther back than the
+  /// safety margin and its legs' lean. 0 (the default): no farther. The closed loop sets 0.03:
+  /// there the robot marks time while the camera sees more, each lifted foot bringing its knee
+  /// forward, and at the margin and lean in front of 0.5 m models RCA pushed a lifted foot back
+  /// off the model until the ankle's flexion reached its hardware limit (perception suite seeds
+  /// 54 and 65).
+  double stop_margin = 0.0, stop_margin_height = 0.45;
   void validate() const;              ///< throws std::invalid_argument naming the field
   /// The highest box top a swing foot goes over on a step of `step` [m].
   double over_height_limit(double step) const;

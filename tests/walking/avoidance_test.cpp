@@ -436,6 +436,17 @@ TEST(Ssta, TooLargeObstacleStopsTheRobotInFrontOfItAndSaysWhy) {
   EXPECT_THAT(plan.stop_reason, HasSubstr("obstacle 3"));
   const double front = plan.obstacles[0].box.center.x() - 0.5 * plan.obstacles[0].box.size.x();
   for (const Footstep& s : plan.footsteps) EXPECT_LE(s.target.x + 0.11, front - 0.03 + 1e-9);
+  // With a stop margin (the closed loop's) the feet stand that much farther back, and say so.
+  SstaOptions back;
+  back.stop_margin = 0.03;
+  const SstaPlan farther = plan_ssta(0.0, 3.0, 0.3, std::span(&wall, 1), limits(), back);
+  ASSERT_FALSE(plan.footsteps.empty());
+  ASSERT_FALSE(farther.footsteps.empty());
+  EXPECT_NEAR(farther.footsteps.back().target.x, plan.footsteps.back().target.x - 0.03, 1e-9);
+  EXPECT_THAT(plan.stop_reason, HasSubstr("stops 0.03 m in front of it"));
+  EXPECT_THAT(farther.stop_reason, HasSubstr("stops 0.06 m in front of it"));
+  back.stop_margin = -0.01;
+  EXPECT_THROW(back.validate(), std::invalid_argument);
   // And walked: the robot stands in front of it, no contact.
   const WalkLog log = walk_with_rca(3.0, {wall});
   EXPECT_TRUE(log.report.completed) << log.report.stop_reason;

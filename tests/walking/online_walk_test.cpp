@@ -6,7 +6,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <tuple>
 
 #include "tests/walking/walk_util.hpp"
@@ -220,6 +222,62 @@ TEST(OnlineWalk, FeetInsideAModelThatCameNearerDoNotMarkTime) {
     EXPECT_EQ(log->report.ssv_contact_cycles, 0) << "min " << log->report.ssv_min_clearance_m;
     expect_finite(*log);
   }
+}
+
+// A board across the path too high to pass whose model's top comes down by 2 cm every 0.5 s
+// from 0.50 m to 0.30 m as the robot reaches it (a tracker's refits of a tall obstacle): every
+// change moves SSTA's stop 0.7 cm nearer the board (the legs' lean over a lower top). Once the
+// legs stand within RCA's activation distance of the model, the robot takes no more steps up to
+// it: each such step swung with RCA pushing it away from the model (the perception suite's
+// seeds 54 and 65 inched up to a 0.5 m model until a swing ankle's flexion reached its
+// hardware limit). It stands, and the walk completes. (Before, here: the feet stepped on after
+// the legs had come within 8 cm of the model.)
+TEST(OnlineWalk, LegsNearTheModelOfAnObstacleTooLargeToPassTakeNoMoreStepsUpToIt) {
+  // A board across the path, its front face at x = 1.7 m, `top` high: two triangle-SSVs of
+  // radius 2 cm.
+  const auto board = [](double top) {
+    const double r = 0.02, c = 1.7 + r;
+    return Obstacle{1,
+                    {Ssv::triangle({c, -0.8, r}, {c, 0.8, r}, {c, 0.8, top - r}, r),
+                     Ssv::triangle({c, -0.8, r}, {c, 0.8, top - r}, {c, -0.8, top - r}, r)}};
+  };
+  OnlineWalkOptions online;
+  online.wait_steps = 4;  // as the closed loop
+  OnlineWalk walk(test::lola(), test::lola_collision(), 3.0, 0.3, options(), online);
+  double top = 0.50;
+  walk.set_obstacles({board(top)});
+  double next_change = 6.0, near_since = -1.0;
+  std::array<double, 2> feet_then{0.0, 0.0};
+  while (walk.time() < 40.0) {
+    if (walk.time() >= next_change && top > 0.30) {
+      top -= 0.02;
+      walk.set_obstacles({board(top)});
+      next_change += 0.5;
+    }
+    if (!walk.step()) break;
+  }
+  const WalkLog log = walk.finish();
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_FALSE(log.report.reached_goal);
+  EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
+  const double d_a = options().controller.rca.obstacle.activation_distance;
+  for (const WalkSample& w : log.samples) {
+    const double x0 = w.achieved.X_WF[0].translation().x(),
+                 x1 = w.achieved.X_WF[1].translation().x();
+    if (near_since < 0.0 && w.double_support && w.min_obstacle_distance < d_a &&
+        std::abs(x0 - x1) < 1e-3) {
+      near_since = w.t;
+      feet_then = {x0, x1};
+    }
+    if (near_since >= 0.0) {
+      EXPECT_LT(x0, feet_then[0] + 0.005) << "left foot on at t = " << w.t;
+      EXPECT_LT(x1, feet_then[1] + 0.005) << "right foot on at t = " << w.t;
+    }
+  }
+  EXPECT_GT(near_since, 0.0) << "the legs never came within d_a of the model";
+  std::printf("legs within %.2f m of the model from t = %.2f s, feet at x = %.3f / %.3f m\n", d_a,
+              near_since, feet_then[0], feet_then[1]);
+  expect_finite(log);
 }
 
 // A 0.5 m wall, too large to cross, appearing just in front of the farthest committed foothold
