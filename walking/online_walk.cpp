@@ -16,7 +16,7 @@ namespace {
 WalkOptions prepared(const RobotModel& model, const WalkOptions& input) {
   WalkOptions o = input;
   o.obstacle_events.clear();
-  set_three_mass_model(model, o.pattern);
+  if (o.three_mass_from_model) set_three_mass_model(model, o.pattern);
   o.validate();
   return o;
 }
@@ -96,8 +96,8 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
   // com_height over the feet's midpoint. The robot settles on it before anything is planned, so
   // that obstacles set before the first cycle are planned for exactly as run_obstacle_walk does.
   TaskSample first;
-  first.p_WCom = Eigen::Vector3d(0.0, 0.0, options_.pattern.com_height);
-  first.v_WCom.setZero();
+  first.p_WCm = Eigen::Vector3d(0.0, 0.0, options_.pattern.com_height);
+  first.v_WCm.setZero();
   for (int f = 0; f < 2; ++f) {
     const FootPose& p = f == 0 ? left : right;
     first.p_WF[f] = Eigen::Vector3d(p.x, p.y, 0.0);
@@ -105,7 +105,7 @@ OnlineWalk::OnlineWalk(const RobotModel& model, const CollisionModel& collision,
     first.rpy_WF[f] = Eigen::Vector3d(0.0, 0.0, p.yaw);
     first.w_WF[f].setZero();
   }
-  first.p_WCom.head<2>() = 0.5 * (first.p_WF[0].head<2>() + first.p_WF[1].head<2>());
+  first.p_WCm.head<2>() = 0.5 * (first.p_WF[0].head<2>() + first.p_WF[1].head<2>());
   Eigen::VectorXd posture = nominal_posture(model);
   head_rate_ = online.head_tilt_rate;
   for (int j = 0; j < model.joint_count(); ++j) {

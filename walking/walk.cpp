@@ -67,8 +67,8 @@ TaskReference to_task_reference(const TaskSample& s) {
     sin_sum += std::sin(s.rpy_WF[f].z());
     cos_sum += std::cos(s.rpy_WF[f].z());
   }
-  r.p_WCm = s.p_WCom;
-  r.v_WCm = s.v_WCom;
+  r.p_WCm = s.p_WCm;
+  r.v_WCm = s.v_WCm;
   r.R_WT =
       Eigen::AngleAxisd(std::atan2(sin_sum, cos_sum), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   r.w_WT = Eigen::Vector3d(0.0, 0.0, 0.5 * (s.w_WF[0].z() + s.w_WF[1].z()));
@@ -384,7 +384,7 @@ WalkLog walk_footsteps(const RobotModel& model, const CollisionModel& collision,
                        std::vector<Footstep> footsteps, std::vector<SwingEdit> edits,
                        std::vector<Obstacle> obstacles, const WalkOptions& input) {
   WalkOptions options = input;
-  set_three_mass_model(model, options.pattern);
+  if (options.three_mass_from_model) set_three_mass_model(model, options.pattern);
   options.validate();
   WalkLog log;
   log.footsteps = std::move(footsteps);

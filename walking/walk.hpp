@@ -66,6 +66,10 @@ struct WalkOptions {
   Avoidance avoidance = Avoidance::kBoth;
   SstaOptions ssta;
   WalkingOptions pattern;
+  /// true: the three-mass model's leg and torso masses, leg CoM offset and CoM height in
+  /// `pattern` are replaced by those of the robot model's nominal posture
+  /// (set_three_mass_model) when the walk starts; false: `pattern`'s are used as given.
+  bool three_mass_from_model = true;
   ControllerOptions controller;
   /// The walk stops (safely: the robot holds its posture) when the task error exceeds this [m],
   /// e.g. when a reference leaves the legs' reach.

@@ -489,8 +489,8 @@ std::span<const TaskSample> WalkingPatternGenerator::plan_step() {
     feet_at(k, &feet);
     TaskSample s;
     s.t = k * dt;
-    s.p_WCom = Eigen::Vector3d(x(0, 0), x(0, 1), options_.com_height);
-    s.v_WCom = Eigen::Vector3d(x(1, 0), x(1, 1), 0.0);
+    s.p_WCm = Eigen::Vector3d(x(0, 0), x(0, 1), options_.com_height);
+    s.v_WCm = Eigen::Vector3d(x(1, 0), x(1, 1), 0.0);
     for (int f = 0; f < 2; ++f) {
       s.p_WF[f] = feet[f].w.head<3>();
       s.v_WF[f] = feet[f].dw.head<3>();

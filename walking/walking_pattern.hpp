@@ -22,7 +22,7 @@ namespace hurdle::walking {
 /// One 2 ms sample of the ideal task-space reference w0.
 struct TaskSample {
   double t = 0;                               ///< [s]
-  Eigen::Vector3d p_WCom, v_WCom;             ///< whole-robot centre of mass and velocity, W
+  Eigen::Vector3d p_WCm, v_WCm;               ///< whole-robot centre of mass and velocity, W
   std::array<Eigen::Vector3d, 2> p_WF, v_WF;  ///< sole frame origin of each foot (index Side)
   /// Foot orientation roll-pitch-yaw (R_WF = Rz(yaw) Ry(pitch) Rx(roll)) and angular velocity in W.
   std::array<Eigen::Vector3d, 2> rpy_WF, w_WF;

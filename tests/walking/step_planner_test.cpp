@@ -222,7 +222,7 @@ TEST(StepPlanner, PlansFeedTheGenerator) {
       {WalkCommand::side(0.2), WalkCommand::turn(-1.0), WalkCommand::walk(0.5, 0.25)});
   WalkingPatternGenerator g;
   test::plan_all(g, steps);
-  for (const TaskSample& s : g.samples()) ASSERT_TRUE(s.p_WCom.allFinite() && s.zmp.allFinite());
+  for (const TaskSample& s : g.samples()) ASSERT_TRUE(s.p_WCm.allFinite() && s.zmp.allFinite());
 }
 
 }  // namespace

@@ -46,6 +46,27 @@ TEST(Walk, TenStepsStayBalancedTrackedAndInsideTheLimits) {
   for (const RobotState& s : log.states) ASSERT_TRUE(s.q.allFinite());
 }
 
+// The three-mass model comes from the robot model unless the caller says otherwise: with
+// WalkOptions::three_mass_from_model off, the walk keeps the caller's CoM height (2 cm lower
+// here) instead of overwriting it.
+TEST(Walk, TheCallersThreeMassModelIsKeptWhenAskedFor) {
+  WalkingOptions from_model;
+  set_three_mass_model(test::lola(), from_model);
+  WalkOptions own;
+  own.pattern = from_model;
+  own.pattern.com_height = from_model.com_height - 0.02;
+  WalkOptions overwritten = own;
+  own.three_mass_from_model = false;
+  const auto ideal_com_z = [](const WalkOptions& o) {
+    const WalkLog log =
+        run_walk(test::lola(), test::lola_collision(), {WalkCommand::walk_steps(2 * 0.3, 0.3)}, o);
+    EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+    return log.samples.empty() ? 0.0 : log.samples[log.samples.size() / 2].ideal.p_WCm.z();
+  };
+  EXPECT_NEAR(ideal_com_z(own), from_model.com_height - 0.02, 2e-3);
+  EXPECT_NEAR(ideal_com_z(overwritten), from_model.com_height, 2e-3);
+}
+
 TEST(Walk, WritesTheTrajectoryFilesAndReport) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / "hurdle_walk_test_output";

@@ -59,7 +59,7 @@ TEST_F(TenStepWalk, SamplesEvery2msWithoutNaN) {
   ASSERT_GT(S.size(), 5000u);
   for (std::size_t k = 0; k < S.size(); ++k) {
     EXPECT_NEAR(S[k].t, 0.002 * k, 1e-12);
-    bool finite = S[k].p_WCom.allFinite() && S[k].v_WCom.allFinite() && S[k].zmp.allFinite() &&
+    bool finite = S[k].p_WCm.allFinite() && S[k].v_WCm.allFinite() && S[k].zmp.allFinite() &&
                   S[k].zmp_ref.allFinite();
     for (int f = 0; f < 2; ++f) {
       finite = finite && S[k].p_WF[f].allFinite() && S[k].v_WF[f].allFinite() &&
@@ -106,8 +106,8 @@ TEST_F(TenStepWalk, VelocitiesAreTheDerivativesOfThePositions) {
   const double dt = 0.002;
   double worst_com = 0, worst_foot = 0, worst_w = 0;
   for (std::size_t k = 1; k + 1 < S.size(); ++k) {
-    const Eigen::Vector3d v_com = (S[k + 1].p_WCom - S[k - 1].p_WCom) / (2 * dt);
-    worst_com = std::max(worst_com, (v_com - S[k].v_WCom).norm());
+    const Eigen::Vector3d v_com = (S[k + 1].p_WCm - S[k - 1].p_WCm) / (2 * dt);
+    worst_com = std::max(worst_com, (v_com - S[k].v_WCm).norm());
     for (int f = 0; f < 2; ++f) {
       const Eigen::Vector3d v = (S[k + 1].p_WF[f] - S[k - 1].p_WF[f]) / (2 * dt);
       worst_foot = std::max(worst_foot, (v - S[k].v_WF[f]).norm());
@@ -153,16 +153,16 @@ TEST_F(TenStepWalk, FeetRestAtLiftOffAndTouchDownAndNeverGoBelowTheFloor) {
 TEST_F(TenStepWalk, EndsAtRestAboveTheFeetMidpoint) {
   const TaskSample& last = walk_->samples().back();
   const Eigen::Vector3d mid = 0.5 * (last.p_WF[0] + last.p_WF[1]);
-  EXPECT_LT(last.v_WCom.norm(), 2e-4);
-  EXPECT_LT((last.p_WCom.head<2>() - mid.head<2>()).norm(), 1e-3);
-  EXPECT_NEAR(last.p_WCom.z(), 0.90, 1e-12);
+  EXPECT_LT(last.v_WCm.norm(), 2e-4);
+  EXPECT_LT((last.p_WCm.head<2>() - mid.head<2>()).norm(), 1e-3);
+  EXPECT_NEAR(last.p_WCm.z(), 0.90, 1e-12);
   EXPECT_NEAR(last.p_WF[0].x(), 2.7, 1e-12);
   EXPECT_NEAR(last.p_WF[1].x(), 2.7, 1e-12);
   EXPECT_TRUE(last.double_support);
   // The first sample stands at rest too.
   const TaskSample& first = walk_->samples().front();
-  EXPECT_EQ(first.v_WCom.norm(), 0.0);
-  EXPECT_EQ(first.p_WCom.head<2>().norm(), 0.0);
+  EXPECT_EQ(first.v_WCm.norm(), 0.0);
+  EXPECT_EQ(first.p_WCm.head<2>().norm(), 0.0);
 }
 
 TEST_F(TenStepWalk, StanceFollowsTheDocumentedRule) {
@@ -226,7 +226,7 @@ TEST(WalkingPattern, IncrementalPlanningEqualsBatch) {
   EXPECT_EQ(phases, 12);  // start, 10 steps, end
   ASSERT_EQ(g.samples().size(), batch.samples().size());
   for (std::size_t k = 0; k < g.samples().size(); ++k) {
-    ASSERT_EQ(g.samples()[k].p_WCom, batch.samples()[k].p_WCom) << k;
+    ASSERT_EQ(g.samples()[k].p_WCm, batch.samples()[k].p_WCm) << k;
     ASSERT_EQ(g.samples()[k].zmp, batch.samples()[k].zmp) << k;
   }
 }
@@ -289,7 +289,7 @@ TEST(WalkingPattern, RewindingAndAddingTheSameFootstepsChangesNothing) {
     plan_rest(g, steps, first);
     ASSERT_EQ(g.samples().size(), B.size());
     for (std::size_t k = 0; k < B.size(); ++k) {
-      ASSERT_EQ(g.samples()[k].p_WCom, B[k].p_WCom) << k;
+      ASSERT_EQ(g.samples()[k].p_WCm, B[k].p_WCm) << k;
       ASSERT_EQ(g.samples()[k].zmp, B[k].zmp) << k;
       ASSERT_EQ(g.samples()[k].zmp_ref, B[k].zmp_ref) << k;
       ASSERT_EQ(g.samples()[k].p_WF[1], B[k].p_WF[1]) << k;
@@ -333,19 +333,19 @@ TEST(WalkingPattern, ARewindToAnEarlierStopKeepsTheMotionContinuousAndBalanced) 
   while (!g.done()) ASSERT_FALSE(g.plan_step().empty());
   const auto& S = g.samples();
   ASSERT_GT(S.size(), static_cast<std::size_t>(sample) + 100);
-  for (int k = 0; k < sample; ++k) ASSERT_EQ(S[k].p_WCom, B[k].p_WCom) << k;
+  for (int k = 0; k < sample; ++k) ASSERT_EQ(S[k].p_WCm, B[k].p_WCm) << k;
   // Continuity at the rewind: the second difference of the CoM (its acceleration) does not jump.
   const double dt = 0.002;
   double worst_jump = 0.0;
   for (int k = sample - 50; k < sample + 50; ++k) {
-    const Eigen::Vector3d a0 = (S[k + 1].p_WCom - 2.0 * S[k].p_WCom + S[k - 1].p_WCom) / (dt * dt);
-    const Eigen::Vector3d a1 = (S[k + 2].p_WCom - 2.0 * S[k + 1].p_WCom + S[k].p_WCom) / (dt * dt);
+    const Eigen::Vector3d a0 = (S[k + 1].p_WCm - 2.0 * S[k].p_WCm + S[k - 1].p_WCm) / (dt * dt);
+    const Eigen::Vector3d a1 = (S[k + 2].p_WCm - 2.0 * S[k + 1].p_WCm + S[k].p_WCm) / (dt * dt);
     worst_jump = std::max(worst_jump, (a1 - a0).norm());
   }
   double margin = std::numeric_limits<double>::infinity();
   for (const TaskSample& s : S) {
     margin = std::min(margin, signed_distance(g.support_polygon(s), s.zmp));
-    ASSERT_TRUE(s.p_WCom.allFinite());
+    ASSERT_TRUE(s.p_WCm.allFinite());
   }
   std::printf("rewound at %.3f s: CoM acceleration changes by at most %.3f m/s^2 per cycle, "
               "min ZMP margin %.1f mm\n",
@@ -353,10 +353,10 @@ TEST(WalkingPattern, ARewindToAnEarlierStopKeepsTheMotionContinuousAndBalanced) 
   EXPECT_LT(worst_jump, 0.05);
   EXPECT_GT(margin, 0.02);
   const TaskSample& last = S.back();
-  EXPECT_LT(last.v_WCom.norm(), 1e-3);
+  EXPECT_LT(last.v_WCm.norm(), 1e-3);
   EXPECT_NEAR(last.p_WF[0].x(), steps[4].target.x, 1e-12);
   EXPECT_NEAR(last.p_WF[1].x(), steps[4].target.x, 1e-12);
-  EXPECT_LT((last.p_WCom.head<2>() - 0.5 * (last.p_WF[0] + last.p_WF[1]).head<2>()).norm(), 2e-3);
+  EXPECT_LT((last.p_WCm.head<2>() - 0.5 * (last.p_WF[0] + last.p_WF[1]).head<2>()).norm(), 2e-3);
 }
 
 // A rewind 0.9 s before the first changed foothold (standing, as the ZMP shifts onto the first
@@ -412,7 +412,7 @@ TEST(WalkingPattern, RewindsWithTwoPassesAndRewindsRepeatedAtASampleAreExact) {
     plan_rest(g, steps, first);
     ASSERT_EQ(g.samples().size(), batch.samples().size());
     for (std::size_t k = 0; k < g.samples().size(); ++k) {
-      ASSERT_EQ(g.samples()[k].p_WCom, batch.samples()[k].p_WCom) << k;
+      ASSERT_EQ(g.samples()[k].p_WCm, batch.samples()[k].p_WCm) << k;
     }
   }
 }
@@ -559,7 +559,7 @@ TEST(WalkingPattern, StandingStillStaysAtRest) {
   WalkingPatternGenerator g;
   test::plan_all(g, {});
   for (const TaskSample& s : g.samples()) {
-    ASSERT_EQ(s.p_WCom.head<2>().norm(), 0.0);
+    ASSERT_EQ(s.p_WCm.head<2>().norm(), 0.0);
     ASSERT_EQ(s.zmp.norm(), 0.0);
   }
 }
@@ -593,8 +593,8 @@ TEST(WalkingPattern, ALongStepMovesTheZmpReferenceAlongTheStanceSole) {
     last[s.step] = std::max(last[s.step], s.zmp_ref.x() - centre);
     EXPECT_NEAR(s.zmp_ref.y(), s.step == 0 ? 0.09 : -0.09, 1e-12);
     if (s.step == 0) {
-      com_at_touch_down = s.p_WCom.x();
-      plain_com_at_touch_down = plain.samples()[k].p_WCom.x();
+      com_at_touch_down = s.p_WCm.x();
+      plain_com_at_touch_down = plain.samples()[k].p_WCm.x();
     }
   }
   EXPECT_NEAR(first[0], 0.0, 1e-3);
@@ -631,7 +631,7 @@ TEST(WalkingPattern, TurnsAndSideStepsKeepTheZmpInside) {
   std::printf("walk-turn-side-walk (%zu footsteps): min ZMP margin %.1f mm, max error %.2f mm\n",
               steps.size(), margin * 1e3, zmp_errors(g).corrected * 1e3);
   EXPECT_GT(margin, 0.03);
-  EXPECT_LT(last.v_WCom.norm(), 2e-4);
+  EXPECT_LT(last.v_WCm.norm(), 2e-4);
   EXPECT_NEAR(last.rpy_WF[0].z(), M_PI / 2, 1e-9);
 }
 

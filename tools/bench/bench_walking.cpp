@@ -49,7 +49,7 @@ void plan_step_with(benchmark::State& state, int passes) {
     std::span<const TaskSample> out;
     while ((out = g.plan_step()).empty()) g.add_footstep(*planner.next());
     samples += out.size();
-    benchmark::DoNotOptimize(out.back().p_WCom.data());
+    benchmark::DoNotOptimize(out.back().p_WCm.data());
     ++planned;
   }
   state.counters["samples_per_step"] =
@@ -72,7 +72,7 @@ void plan_ten_steps(benchmark::State& state) {
     for (const Footstep& s : steps) g.add_footstep(s);
     g.finish();
     while (!g.done()) g.plan_step();
-    benchmark::DoNotOptimize(g.samples().back().p_WCom.data());
+    benchmark::DoNotOptimize(g.samples().back().p_WCm.data());
   }
 }
 BENCHMARK(plan_ten_steps)->Unit(benchmark::kMillisecond);
