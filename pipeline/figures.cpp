@@ -185,7 +185,8 @@ void write_walk_figures(const WalkLog& log, const std::string& dir) {
       p.pls.adv(0);
       p.pls.col0(kBlack);
       p.pls.vsta();
-      p.pls.wind(t0, t1, lo - pad, hi + pad);
+      // Headroom above the curves for the key.
+      p.pls.wind(t0, t1, lo - pad, hi + pad + 0.35 * (hi - lo + 2.0 * pad));
       p.pls.box("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
       p.pls.lab("t [s]", panel == 0 ? "z_F [m]" : "y_F [m]",
                 panel == 0 ? "Fig. 4: vertical motion of the feet's TCP (ideal dashed, with RCA "
@@ -196,10 +197,10 @@ void write_walk_figures(const WalkLog& log, const std::string& dir) {
         p.line(t, ideal[f], col, 2);
         p.line(t, tracked[f], col, 1);
       }
-      p.key(0.62, 0.90, "right, with RCA", kBlack, 1);
-      p.key(0.62, 0.80, "right, ideal", kBlack, 2);
-      p.key(0.80, 0.90, "left, with RCA", kGreen, 1);
-      p.key(0.80, 0.80, "left, ideal", kGreen, 2);
+      p.key(0.50, 0.93, "right, with RCA", kBlack, 1);
+      p.key(0.50, 0.85, "right, ideal", kBlack, 2);
+      p.key(0.76, 0.93, "left, with RCA", kGreen, 1);
+      p.key(0.76, 0.85, "left, ideal", kGreen, 2);
     }
   }
   check_written((std::filesystem::path(dir) / "fig4.png").string());
