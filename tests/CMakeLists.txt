@@ -69,7 +69,8 @@ hurdle_add_tests(walking
     walking/swing_trajectory_test.cpp
     walking/walking_pattern_test.cpp
     walking/avoidance_test.cpp
-    walking/online_walk_test.cpp)
+    walking/online_walk_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
 
 hurdle_add_tests(pipeline
   SOURCES

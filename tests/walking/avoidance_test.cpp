@@ -9,9 +9,13 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "geometry/bounding_box.hpp"
 #include "tests/walking/walk_util.hpp"
@@ -284,6 +288,37 @@ TEST(Avoidance, Exp1RightFootOverLeftFootAroundWithoutContact) {
   // Both feet end beyond the obstacle.
   for (int f = 0; f < 2; ++f) EXPECT_GT(log.samples.back().achieved.X_WF[f].translation().x(), 1.4);
   expect_sane(log);
+}
+
+// report.json of the exp1 walk: per obstacle the decision and each foot's swing, per foot the
+// swing height and sideways shift, and the clearance keys, as the walk measured them.
+TEST(Avoidance, Exp1ReportNamesTheDecisionsTheFeetAndTheClearance) {
+  const WalkLog& log = exp1_walk();
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "hurdle_avoidance_report_test";
+  std::filesystem::remove_all(dir);
+  write_walk(log, test::lola(), dir.string());
+  std::ifstream in(dir / "report.json");
+  const nlohmann::json r = nlohmann::json::parse(in);
+  ASSERT_EQ(r.at("obstacles").size(), 1u);
+  const nlohmann::json& o = r.at("obstacles")[0];
+  EXPECT_EQ(o.at("id").get<int>(), 1);
+  EXPECT_EQ(o.at("decision").get<std::string>(), "overcome");
+  EXPECT_EQ(o.at("feet").at("right").at("swing").get<std::string>(), "over");
+  EXPECT_EQ(o.at("feet").at("left").at("swing").get<std::string>(), "around");
+  const WalkReport& w = log.report;
+  const nlohmann::json& feet = r.at("feet");
+  EXPECT_DOUBLE_EQ(feet.at("right").at("max_swing_height_m").get<double>(),
+                   w.max_swing_height_m[index(Side::kRight)]);
+  EXPECT_DOUBLE_EQ(feet.at("left").at("max_lateral_shift_m").get<double>(),
+                   w.max_lateral_shift_m[index(Side::kLeft)]);
+  EXPECT_DOUBLE_EQ(r.at("min_clearance_m").get<double>(), w.min_clearance_m);
+  EXPECT_EQ(r.at("contact_cycles").get<int>(), 0);
+  EXPECT_EQ(r.at("collisions").get<int>(), 0);
+  EXPECT_GT(r.at("rca_cycle_time_us").get<double>(), 0.0);
+  EXPECT_EQ(r.at("closest").at("link").get<std::string>(), w.closest_link);
+  EXPECT_EQ(r.at("closest").at("p_W").size(), 3u);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Avoidance, Exp2BothFeetAroundWithoutContact) {
