@@ -100,6 +100,29 @@ TEST(GroundTruth, Exp1WithSstaAndRcaHasNoContactAndAPositiveClearance) {
   EXPECT_EQ(r.closest_floor.obstacle, "floor");
 }
 
+// The floor: the avoiding walk lowered by 2 cm as a whole (pelvis and feet alike) has its
+// swing solids scrape the floor near every lift-off and touch-down, a contact with "floor";
+// its stance soles, 2 cm under the floor too, are not contacts.
+TEST(GroundTruth, ASwingFootBelowTheFloorIsAContactAndAStanceSoleIsNot) {
+  walking::WalkLog log = avoiding_walk();
+  for (walking::RobotState& s : log.states) s.X_WB.translation().z() -= 0.02;
+  const GroundTruthReport r = check_ground_truth(exp1(), lola(), lola_collision(), log);
+  EXPECT_GT(r.contact_cycles, 0);
+  EXPECT_GE(r.collisions, 1);
+  EXPECT_LT(r.min_floor_clearance_m, -0.01);
+  EXPECT_EQ(r.closest_floor.obstacle, "floor");
+  std::size_t k = 0;
+  while (k + 1 < log.samples.size() && log.samples[k].t < r.closest_floor.t - 1e-9) ++k;
+  EXPECT_FALSE(log.samples[k].double_support) << "t = " << r.closest_floor.t;
+  std::printf("lowered 2 cm: %d contact cycles in %d events; deepest %s, %.4f m, t = %.3f s\n",
+              r.contact_cycles, r.collisions, r.closest_floor.link.c_str(), r.min_floor_clearance_m,
+              r.closest_floor.t);
+  // As walked: no floor contact.
+  const GroundTruthReport as_walked =
+      check_ground_truth(exp1(), lola(), lola_collision(), avoiding_walk());
+  EXPECT_EQ(as_walked.contact_cycles, 0);
+}
+
 TEST(GroundTruth, PerCycleClearanceMatchesTheBruteForcePeer) {
   const walking::WalkLog& log = pushed_walk();
   const GroundTruthReport r = check_ground_truth(exp1(), lola(), lola_collision(), log);
