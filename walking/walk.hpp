@@ -33,12 +33,14 @@ void set_three_mass_model(const RobotModel& model, WalkingOptions& pattern);
 /// upright, facing the mean yaw of the feet.
 TaskReference to_task_reference(const TaskSample& sample);
 
-/// The step limits of the Lola model as built here (flat swing feet, CoM 0.88 m above the
-/// soles), tighter than StepLimits' generic defaults where the model cannot follow them:
-/// measured with `hurdle walk`, steps of 0.40 m make the multi-body ZMP leave the support
-/// polygon at touch-down (front knee nearly straight) and 0.45 m pass the knee's software limit;
-/// swing heights of 0.12 m pass the ankle's software flexion limit (-44 degrees). So: steps up
-/// to 0.35 m, swing heights up to 0.10 m.
+/// The step limits of the Lola model's plain steps, tighter than StepLimits' generic defaults
+/// where the model cannot follow them: steps up to 0.35 m, swing heights up to 0.10 m. Measured
+/// with `hurdle walk` when the CoM stood 0.88 m above the soles and the swing feet were held
+/// flat: steps of 0.40 m made the multi-body ZMP leave the support polygon at touch-down (front
+/// knee nearly straight) and 0.45 m passed the knee's software limit; swing heights of 0.12 m
+/// passed the ankle's software flexion limit (-44 degrees). Steps over or around an obstacle
+/// (lower CoM, pitched swing foot) have SSTA's own limits (SstaOptions::max_overcome_step,
+/// max_over_height).
 StepLimits lola_step_limits();
 
 /// Which of the paper's two avoidance methods a walk among obstacles uses.
