@@ -45,8 +45,10 @@ double overlap_by(double a0, double a1, double b0, double b1) {
 constexpr double kLandingSlack = 0.02;
 
 // [m] a footstep that moves its foot no farther than kInPlace is a step in place; one that moves
-// it less than kCreep creeps (see OnlineWalk::replan).
-constexpr double kInPlace = 0.005, kCreep = 0.03;
+// it less than kCreep creeps (see OnlineWalk::replan): more than the closed loop's stop margin
+// (SstaOptions::stop_margin, 3 cm), so that a stop moved by that margin (a model's top
+// wavering about stop_margin_height) counts as creeping too.
+constexpr double kInPlace = 0.005, kCreep = 0.05;
 
 std::string metres(double v) {
   char b[32];
@@ -403,14 +405,14 @@ void OnlineWalk::replan(double t) {
     }
   }
   // Legs already within RCA's activation distance of the model of the obstacle they stop before
-  // take no more creeping steps up to it (steps moving a foot less than kCreep): a model that
+  // take no more creeping steps up to it (steps moving a foot 0.5-5 cm, kCreep): a model that
   // keeps changing moves the stop by a centimetre or so every few frames, and each such step,
   // committed while the model stood farther, swung when it had come nearer, RCA pushing the
   // swing away from it as far as the joints go (perception suite seeds 54 and 65: feet inching
   // up to a 0.5 m model, a swing ankle's flexion at its hardware limit). The committed ones not
   // yet begun are taken back (from where the feet they leave stand side by side) and the plan's
   // are dropped (below); the robot marks time there or stands.
-  const bool creep_stop = conflict.empty() && plan.stops_early && near_stop(plan);
+  bool creep_stop = conflict.empty() && plan.stops_early && near_stop(plan);
   const auto creeps = [&](const std::array<FootPose, 2>& feet, const Footstep& f) {
     const FootPose& was = feet[index(f.swing)];
     const double d = std::hypot(f.target.x - was.x, f.target.y - was.y);
@@ -432,8 +434,12 @@ void OnlineWalk::replan(double t) {
       rec.withdrawn = static_cast<int>(committed_.size() - first);
       withdraw(first);
       refreshed.resize(first);
+      // The plan on from where the feet now stop (it stops before the same obstacle).
+      plan = SstaPlan{};
+      conflict = plan_after(first, &plan);
     }
   }
+  creep_stop = creep_stop && conflict.empty() && plan.stops_early;
   if (conflict.empty()) {
     apply_edits(committed_.size());
     committed_edits_ = std::move(refreshed);

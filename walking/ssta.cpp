@@ -485,8 +485,8 @@ SstaPlan plan_ssta(const SstaStart& start, double goal, double step_length,
       approach(std::min(x_before, goal));
       plan.stops_early = true;
       plan.stop_reason = "obstacle " + std::to_string(g.ids.front()) +
-                         " is too large: " + op.reason + "; the robot stops " + metres(m + back) +
-                         " in front of it";
+                         " is too large: " + op.reason + "; the robot stops " +
+                         metres(m + leans[i][0] + back) + " in front of it";
       break;
     }
     if (x_before > goal) break;  // the walk ends before it

@@ -102,7 +102,7 @@ TEST(GroundTruth, Exp1WithSstaAndRcaHasNoContactAndAPositiveClearance) {
 
 // The floor: the avoiding walk lowered by 2 cm as a whole (pelvis and feet alike) has its
 // swing solids scrape the floor near every lift-off and touch-down, a contact with "floor";
-// its stance soles, 2 cm under the floor too, are not contacts.
+// lowered in its double supports only, its standing soles under the floor are no contact.
 TEST(GroundTruth, ASwingFootBelowTheFloorIsAContactAndAStanceSoleIsNot) {
   walking::WalkLog log = avoiding_walk();
   for (walking::RobotState& s : log.states) s.X_WB.translation().z() -= 0.02;
@@ -117,10 +117,22 @@ TEST(GroundTruth, ASwingFootBelowTheFloorIsAContactAndAStanceSoleIsNot) {
   std::printf("lowered 2 cm: %d contact cycles in %d events; deepest %s, %.4f m, t = %.3f s\n",
               r.contact_cycles, r.collisions, r.closest_floor.link.c_str(), r.min_floor_clearance_m,
               r.closest_floor.t);
-  // As walked: no floor contact.
+  // As walked: no floor contact; lowered by 2 cm in the double supports only (both soles
+  // standing 2 cm under the floor, nothing else near it): none either.
   const GroundTruthReport as_walked =
       check_ground_truth(exp1(), lola(), lola_collision(), avoiding_walk());
   EXPECT_EQ(as_walked.contact_cycles, 0);
+  walking::WalkLog standing = avoiding_walk();
+  int lowered = 0;
+  for (std::size_t i = 0; i < standing.states.size(); ++i) {
+    if (!standing.samples[i].double_support) continue;
+    standing.states[i].X_WB.translation().z() -= 0.02;
+    ++lowered;
+  }
+  ASSERT_GT(lowered, 1000);
+  const GroundTruthReport stance = check_ground_truth(exp1(), lola(), lola_collision(), standing);
+  EXPECT_EQ(stance.contact_cycles, 0)
+      << stance.closest_floor.link << " at t = " << stance.closest_floor.t;
 }
 
 TEST(GroundTruth, PerCycleClearanceMatchesTheBruteForcePeer) {

@@ -471,15 +471,30 @@ TEST(Ssta, TooLargeObstacleStopsTheRobotInFrontOfItAndSaysWhy) {
   EXPECT_THAT(plan.stop_reason, HasSubstr("obstacle 3"));
   const double front = plan.obstacles[0].box.center.x() - 0.5 * plan.obstacles[0].box.size.x();
   for (const Footstep& s : plan.footsteps) EXPECT_LE(s.target.x + 0.11, front - 0.03 + 1e-9);
-  // With a stop margin (the closed loop's) the feet stand that much farther back, and say so.
+  // The reason names how far in front of it the toes stand (the margin and the legs' lean).
+  const auto stated = [](const SstaPlan& p) {
+    const std::size_t at = p.stop_reason.find("stops ");
+    return at == std::string::npos ? -1.0 : std::stod(p.stop_reason.substr(at + 6));
+  };
+  ASSERT_FALSE(plan.footsteps.empty());
+  EXPECT_NEAR(stated(plan), front - (plan.footsteps.back().target.x + 0.11), 1e-3)
+      << plan.stop_reason;
+  // With a stop margin (the closed loop's) the feet stand that much farther back in front of
+  // an obstacle reaching the knees (stop_margin_height), and say so; in front of a lower one
+  // (a 0.3 m wall, too high to step over and too wide to go around) they do not.
   SstaOptions back;
   back.stop_margin = 0.03;
   const SstaPlan farther = plan_ssta(0.0, 3.0, 0.3, std::span(&wall, 1), limits(), back);
-  ASSERT_FALSE(plan.footsteps.empty());
   ASSERT_FALSE(farther.footsteps.empty());
   EXPECT_NEAR(farther.footsteps.back().target.x, plan.footsteps.back().target.x - 0.03, 1e-9);
-  EXPECT_THAT(plan.stop_reason, HasSubstr("stops 0.03 m in front of it"));
-  EXPECT_THAT(farther.stop_reason, HasSubstr("stops 0.06 m in front of it"));
+  EXPECT_NEAR(stated(farther), stated(plan) + 0.03, 1e-3) << farther.stop_reason;
+  const Obstacle low{4, {Ssv::line({1.5, -0.6, 0.15}, {1.5, 0.6, 0.15}, 0.15)}};
+  const SstaPlan low_plan = plan_ssta(0.0, 3.0, 0.3, std::span(&low, 1), limits());
+  const SstaPlan low_back = plan_ssta(0.0, 3.0, 0.3, std::span(&low, 1), limits(), back);
+  ASSERT_TRUE(low_plan.stops_early);
+  ASSERT_FALSE(low_plan.footsteps.empty());
+  ASSERT_FALSE(low_back.footsteps.empty());
+  EXPECT_DOUBLE_EQ(low_back.footsteps.back().target.x, low_plan.footsteps.back().target.x);
   back.stop_margin = -0.01;
   EXPECT_THROW(back.validate(), std::invalid_argument);
   // And walked: the robot stands in front of it, no contact.

@@ -256,10 +256,14 @@ TEST(OnlineWalk, LegsNearTheModelOfAnObstacleTooLargeToPassTakeNoMoreStepsUpToIt
     }
     if (!walk.step()) break;
   }
+  int withdrawals = 0;
+  for (const ReplanRecord& r : walk.replans()) withdrawals += r.withdrawn > 0;
   const WalkLog log = walk.finish();
   EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
   EXPECT_FALSE(log.report.reached_goal);
   EXPECT_EQ(log.report.ssv_contact_cycles, 0) << "min " << log.report.ssv_min_clearance_m;
+  std::printf("re-plans that took committed footsteps back: %d\n", withdrawals);
+  EXPECT_GE(withdrawals, 1);  // creeping footsteps committed before the legs came near
   const double d_a = options().controller.rca.obstacle.activation_distance;
   for (const WalkSample& w : log.samples) {
     const double x0 = w.achieved.X_WF[0].translation().x(),
