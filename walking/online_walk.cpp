@@ -50,6 +50,19 @@ constexpr double kLandingSlack = 0.02;
 // wavering about stop_margin_height) counts as creeping too.
 constexpr double kInPlace = 0.005, kCreep = 0.05;
 
+// How far footstep `f` moves its foot from where `feet` (index Side) have it [m], and whether it
+// turns it (by more than 0.01 rad).
+double moved(const std::array<FootPose, 2>& feet, const Footstep& f) {
+  const FootPose& was = feet[index(f.swing)];
+  return std::hypot(f.target.x - was.x, f.target.y - was.y);
+}
+bool turned(const std::array<FootPose, 2>& feet, const Footstep& f) {
+  return std::abs(f.target.yaw - feet[index(f.swing)].yaw) > 0.01;
+}
+bool side_by_side(const std::array<FootPose, 2>& feet) {
+  return std::abs(feet[0].x - feet[1].x) < 1e-9;
+}
+
 std::string metres(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.3f m", v);
@@ -413,10 +426,9 @@ void OnlineWalk::replan(double t) {
   // yet begun are taken back (from where the feet they leave stand side by side) and the plan's
   // are dropped (below); the robot marks time there or stands.
   bool creep_stop = conflict.empty() && plan.stops_early && near_stop(plan);
-  const auto creeps = [&](const std::array<FootPose, 2>& feet, const Footstep& f) {
-    const FootPose& was = feet[index(f.swing)];
-    const double d = std::hypot(f.target.x - was.x, f.target.y - was.y);
-    return d > kInPlace && d < kCreep && std::abs(f.target.yaw - was.yaw) <= 0.01;
+  const auto creeps = [](const std::array<FootPose, 2>& feet, const Footstep& f) {
+    const double d = moved(feet, f);
+    return d > kInPlace && d < kCreep && !turned(feet, f);
   };
   if (creep_stop && rec.withdrawn == 0) {
     std::size_t first = committed_.size();
@@ -424,11 +436,7 @@ void OnlineWalk::replan(double t) {
            creeps(start_feet(first - 1), committed_[first - 1])) {
       --first;
     }
-    while (first < committed_.size()) {
-      const std::array<FootPose, 2> f = start_feet(first);
-      if (std::abs(f[0].x - f[1].x) < 1e-6) break;
-      ++first;
-    }
+    while (first < committed_.size() && !side_by_side(start_feet(first))) ++first;
     if (first < committed_.size()) {
       apply_edits(first);
       rec.withdrawn = static_cast<int>(committed_.size() - first);
@@ -451,10 +459,8 @@ void OnlineWalk::replan(double t) {
       std::vector<bool> moves(plan.footsteps.size());
       for (std::size_t i = 0; i < plan.footsteps.size(); ++i) {
         const Footstep& f = plan.footsteps[i];
-        const FootPose& was = feet[index(f.swing)];
-        moves[i] = std::hypot(f.target.x - was.x, f.target.y - was.y) > kInPlace ||
-                   std::abs(f.target.yaw - was.yaw) > 0.01;
-        if (creep_stop && creeps(feet, f)) moves[i] = false;
+        moves[i] =
+            (moved(feet, f) > kInPlace || turned(feet, f)) && !(creep_stop && creeps(feet, f));
         feet[index(f.swing)] = f.target;
       }
       while (!plan.footsteps.empty() && !moves[plan.footsteps.size() - 1]) {
@@ -526,7 +532,7 @@ void OnlineWalk::stop(const std::string& reason) {
   // margin clear of every obstacle.
   const double half_w = 0.5 * options_.limits.nominal_step_width;
   const std::array<FootPose, 2> feet = start_feet();
-  if (std::abs(feet[0].x - feet[1].x) < 1e-9 || committed_.empty()) return;
+  if (side_by_side(feet) || committed_.empty()) return;
   const Side trailing = feet[0].x < feet[1].x ? Side::kLeft : Side::kRight;
   const Side lead = other(trailing);
   Footstep close;

@@ -138,6 +138,9 @@ class OnlineWalk {
   void queue(std::size_t pending_index);
   bool step_planned(int i) const { return planned_phases_ > i + 1; }
   void stop(const std::string& reason);
+  // The last cycle's least robot-obstacle distance lies within RCA's activation distance, and
+  // its obstacle is the one `plan` stops before.
+  bool near_stop(const SstaPlan& plan) const;
   // Left and right foot after the first n committed footsteps (all by default).
   std::array<FootPose, 2> start_feet(std::size_t n = static_cast<std::size_t>(-1)) const;
   // The first committed footstep in conflict with the obstacles (set to its index; -1 if none)
@@ -175,9 +178,6 @@ class OnlineWalk {
   bool plan_stops_early_ = false;  // the adopted plan ends before a too-large obstacle
   int waits_left_ = 0;
   double stop_overrun_ = 0.0;  // SstaPlan::stop_overrun of the adopted plan
-  // The last cycle's least robot-obstacle distance lies within RCA's activation distance, and
-  // its obstacle is the one `plan` stops before.
-  bool near_stop(const SstaPlan& plan) const;
   double wait_overrun_ = 0.05;
   int head_joint_ = -1;  // the head_tilt joint, if the model has one
   double head_target_ = 0.0, head_held_ = 0.0, head_rate_ = 1.0;

@@ -270,6 +270,14 @@ void expect_sane(const WalkLog& log) {
   for (const RobotState& s : log.states) ASSERT_TRUE(s.q.allFinite());
 }
 
+// The walk reached its goal without touching an obstacle's SSVs, and is sane.
+void expect_crossed(const WalkLog& log) {
+  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
+  EXPECT_TRUE(log.report.reached_goal);
+  EXPECT_GT(log.report.min_clearance_m, 0.0);
+  expect_sane(log);
+}
+
 TEST(Avoidance, Exp1RightFootOverLeftFootAroundWithoutContact) {
   const WalkLog& log = exp1_walk();
   const WalkReport& r = log.report;
@@ -548,10 +556,7 @@ TEST(Ssta, ADeepObstacleBetweenTheFeetIsPassedInStepsWhenStraddlingIsAllowed) {
   w.avoidance = Avoidance::kSsta;
   w.ssta = o;
   const WalkLog log = run_obstacle_walk(test::lola(), test::lola_collision(), 3.0, 0.3, {rail}, w);
-  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
-  EXPECT_TRUE(log.report.reached_goal);
-  EXPECT_GT(log.report.min_clearance_m, 0.0);
-  expect_sane(log);
+  expect_crossed(log);
 }
 
 // A box covering the right foot's path (exp1's place), `depth` deep along the walk and `top`
@@ -630,10 +635,7 @@ TEST(Ssta, AStanceLegLeaningTowardsATallObstacleBesideThePathStandsBesideIt) {
   EXPECT_NEAR(left_y_at(t, 1.8), 0.09, 1e-9);  // behind it, beyond the lean
   // Walked with RCA: no contact with the column's SSV.
   const WalkLog log = walk_with_rca(3.0, {tall});
-  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
-  EXPECT_TRUE(log.report.reached_goal);
-  EXPECT_GT(log.report.min_clearance_m, 0.0);
-  expect_sane(log);
+  expect_crossed(log);
   // Without the lean the foothold at x = 1.2 stays on the path and the left shank runs into
   // the column while the right foot swings past it.
   SstaOptions no_lean;
@@ -793,10 +795,7 @@ TEST(Ssta, AFootGoingAroundAnObstacleInItsLaneAloneSwingsFirst) {
   }
   const Obstacle column{25, {Ssv::line({1.5, -0.09, 0.04}, {1.5, -0.09, 0.26}, 0.04)}};
   const WalkLog log = walk_with_rca(3.0, {column});
-  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
-  EXPECT_TRUE(log.report.reached_goal);
-  EXPECT_GT(log.report.min_clearance_m, 0.0);
-  expect_sane(log);
+  expect_crossed(log);
 }
 
 // A column 0.28 m high between the feet, off-centre (y from -0.13 to 0.04 m): both feet go
@@ -826,10 +825,7 @@ TEST(Ssta, OfTwoFeetStraddlingAnObstacleTheOneSwingingWiderGoesSecond) {
     EXPECT_EQ(first_past(plan), Side::kLeft) << "column at x = " << x;
   }
   const WalkLog log = walk_with_rca(3.0, {column(1.5)});
-  EXPECT_TRUE(log.report.completed) << log.report.stop_reason;
-  EXPECT_TRUE(log.report.reached_goal);
-  EXPECT_GT(log.report.min_clearance_m, 0.0);
-  expect_sane(log);
+  expect_crossed(log);
 }
 
 // Feet that stand a fraction of a millimetre behind where SSTA would stop them before a box
