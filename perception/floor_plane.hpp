@@ -11,7 +11,7 @@ namespace hurdle::perception {
 struct FloorPlane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double offset = 0.0;  ///< [m]
-  int inliers = 0;      ///< RANSAC inliers among the sampled points
+  int inliers = 0;      ///< inliers among every 2nd (valid) grid point
   bool found = false;   ///< false: no floor seen (then z = 0 of the frame is assumed)
   double height(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
 };

@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include <Eigen/Eigenvalues>
+
 #include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -372,17 +374,33 @@ struct ObstacleDetector::Impl {
   }
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};
 
-  // RANSAC over every 2nd valid grid point; a known pose constrains the normal near +z.
+  // RANSAC over every 2nd valid grid point; a known pose constrains the normal near +z. With
+  // DetectorOptions::refine_floor, RANSAC's hypotheses are scored on at most kRansacPoints of
+  // the valid grid points (every k-th) and the plane it finds is then refined on every 2nd
+  // valid grid point: least squares (the points' principal plane) on those within the inlier
+  // distance, again on the new plane's inliers, until the plane settles. PCL's one refinement on
+  // the best hypothesis' inliers leaves the plane where that hypothesis' band cut the noise (on
+  // the Kinect model's exp1 frames up to 5 mm off and 0.23 degrees tilted, rising with
+  // distance); the refinement run to its fixed point does not depend on which hypothesis won.
+  static constexpr std::size_t kRansacPoints = 8192;
   FloorPlane find_floor(bool constrain_to_z, const Vector3d& camera) {
-    sample->clear();
-    for (std::size_t i = 0; i < points.size(); i += 2) {
-      if (valid[i])
-        sample->push_back(pcl::PointXYZ(static_cast<float>(points[i].x()),
-                                        static_cast<float>(points[i].y()),
-                                        static_cast<float>(points[i].z())));
-    }
+    const bool refine = options.refine_floor;
+    std::size_t valid_count = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) valid_count += valid[i] != 0;
     FloorPlane floor;
-    if (static_cast<int>(sample->size()) < options.floor_min_inliers) return floor;
+    const std::size_t step =
+        refine ? std::max<std::size_t>(1, valid_count / kRansacPoints) : std::size_t{1};
+    sample->clear();
+    for (std::size_t i = 0, k = 0; i < points.size(); ++i) {
+      if (!refine && i % 2 != 0) continue;
+      if (!valid[i] || k++ % step != 0) continue;
+      sample->push_back(pcl::PointXYZ(static_cast<float>(points[i].x()),
+                                      static_cast<float>(points[i].y()),
+                                      static_cast<float>(points[i].z())));
+    }
+    if (static_cast<int>(refine ? valid_count / 2 : sample->size()) < options.floor_min_inliers) {
+      return floor;
+    }
     pcl::SACSegmentation<pcl::PointXYZ> seg;
     seg.setOptimizeCoefficients(true);
     seg.setMethodType(pcl::SAC_RANSAC);
@@ -399,8 +417,13 @@ struct ObstacleDetector::Impl {
     pcl::PointIndices inliers;
     pcl::ModelCoefficients coefficients;
     seg.segment(inliers, coefficients);
+    // Scored on every step-th valid point: the least inliers scale alike.
+    const int min_sample_inliers =
+        refine ? static_cast<int>(
+                     std::ceil(2.0 * options.floor_min_inliers / static_cast<double>(step)))
+               : options.floor_min_inliers;
     if (coefficients.values.size() != 4 ||
-        static_cast<int>(inliers.indices.size()) < options.floor_min_inliers) {
+        static_cast<int>(inliers.indices.size()) < min_sample_inliers) {
       return floor;
     }
     Vector3d n(coefficients.values[0], coefficients.values[1], coefficients.values[2]);
@@ -413,11 +436,60 @@ struct ObstacleDetector::Impl {
       n = -n;
       d = -d;
     }
+    int count = static_cast<int>(inliers.indices.size());
+    if (refine) {
+      count = refine_floor(n, d, constrain_to_z);  // keeps n's side
+      if (count < options.floor_min_inliers) return floor;
+    }
     floor.normal = n;
     floor.offset = d;
-    floor.inliers = static_cast<int>(inliers.indices.size());
+    floor.inliers = count;
     floor.found = true;
     return floor;
+  }
+
+  // The fixed point of least squares on the inliers (see find_floor), on every 2nd valid grid
+  // point; n, d in and out. Ends when the plane moves less than kRefineTolerance (its offset,
+  // and its normal in radians) or after kRefineRounds fits; a refined normal that leaves the
+  // known pose's tilt bound, or a degenerate inlier set, ends it at the last plane. Returns the
+  // last plane's inliers among the valid grid points used.
+  static constexpr int kRefineRounds = 8;
+  static constexpr double kRefineTolerance = 1e-4;
+  int refine_floor(Vector3d& n, double& d, bool constrain_to_z) const {
+    const double threshold = options.floor_threshold;
+    const double max_tilt = options.floor_max_tilt_deg * M_PI / 180.0;
+    int count = 0;
+    for (int round = 0; round < kRefineRounds; ++round) {
+      // Centred on the first inlier, to keep the sums' cancellation small far from the origin.
+      Vector3d origin = Vector3d::Zero(), sum = Vector3d::Zero();
+      Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+      std::size_t m = 0, k = 0;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        if (!valid[i] || k++ % 2 != 0 || std::abs(n.dot(points[i]) + d) > threshold) continue;
+        if (m == 0) origin = points[i];
+        const Vector3d q = points[i] - origin;
+        sum += q;
+        second.noalias() += q * q.transpose();
+        ++m;
+      }
+      count = static_cast<int>(m);
+      if (m < 3) break;
+      const Vector3d mean = sum / static_cast<double>(m);
+      const Eigen::Matrix3d cov = second / static_cast<double>(m) - mean * mean.transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+      if (eig.info() != Eigen::Success || !(eig.eigenvalues()(1) > 0.0)) break;
+      Vector3d normal = eig.eigenvectors().col(0);  // the least eigenvalue's
+      if (!normal.allFinite()) break;
+      if (normal.dot(n) < 0.0) normal = -normal;
+      if (constrain_to_z && std::acos(std::min(1.0, std::abs(normal.z()))) > max_tilt) break;
+      const double offset = -normal.dot(origin + mean);
+      const bool settled =
+          (normal - n).norm() < kRefineTolerance && std::abs(offset - d) < kRefineTolerance;
+      n = normal;
+      d = offset;
+      if (settled) break;
+    }
+    return count;
   }
 };
 

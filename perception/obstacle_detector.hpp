@@ -90,10 +90,16 @@ struct FrameObstacles {
 struct DetectorOptions {
   int stride = 2;                 ///< use every stride-th pixel in u and v
   double max_range = 6.0;         ///< [m] farther points are ignored
-  double floor_threshold = 0.02;  ///< [m] RANSAC inlier distance
-  int floor_iterations = 200;
+  double floor_threshold = 0.02;  ///< [m] inlier distance of RANSAC and the refinement
+  int floor_iterations = 200;     ///< RANSAC's most hypotheses
   double floor_max_tilt_deg = 15.0;  ///< with a known pose: floor normal within this of +z
-  int floor_min_inliers = 300;
+  int floor_min_inliers = 300;       ///< fewer inliers among the sampled grid points: no floor
+  /// RANSAC on at most 8192 grid points, then least squares on every 2nd valid grid point's
+  /// inliers repeated until the plane settles: on the Kinect model's frames within 0.3 mm and
+  /// 0.02 degrees of the true floor where RANSAC's own refinement is up to 5 mm and 0.23
+  /// degrees off, and about 1 ms faster per VGA frame. Off by default: the closed loop's dropout
+  /// fill and carving were tuned on the biased floor and lose scenes with it (docs/perception.md).
+  bool refine_floor = false;
   double min_height = 0.02;         ///< [m] points lower above the floor are floor (carpet, noise)
   double cluster_tolerance = 0.03;  ///< [m] neighbours closer join, plus 2 % of their depth
   /// Mixed ("flying") pixels at depth jumps are dropped: grid points whose opposite neighbours

@@ -325,6 +325,49 @@ TEST(ObstacleDetector, WithoutAPoseTheFloorDefinesTheFrame) {
   EXPECT_NEAR(r.X_WC.translation().z(), 1.75, 5e-3);  // camera height recovered
 }
 
+// The floor under Kinect noise against the true plane z = 0, with the pose known (the camera
+// 1.75 m up) and without it (the floor then defines W: the camera's height above it and the
+// tilt of its optical axis against the true one), over seeded renders along the head-camera
+// path; RANSAC's own refinement (the default) and the refinement to its fixed point
+// (DetectorOptions::refine_floor).
+TEST(ObstacleDetector, FloorUnderKinectNoiseAgainstTheTruePlane) {
+  for (const bool refine : {false, true}) {
+    DetectorOptions o;
+    o.refine_floor = refine;
+    ObstacleDetector det(o);
+    for (const char* name : {"exp1", "course"}) {
+      const datasets::EmbreeScene es(datasets::builtin_scene(name));
+      double offset = 0.0, tilt = 0.0, height = 0.0, axis = 0.0;  // the worst
+      for (unsigned seed = 1; seed <= 12; ++seed) {
+        const Eigen::Isometry3d X_WC = kPath.pose_at(0.1 * (seed - 1));
+        datasets::Frame f = render(es, X_WC, true, seed);
+        const FrameObstacles r = det.detect(f);
+        ASSERT_TRUE(r.floor.found) << name << " seed " << seed;
+        offset = std::max(offset, std::abs(r.floor.offset));
+        tilt = std::max(tilt, std::acos(std::min(1.0, r.floor.normal.z())));
+        f.X_WC.reset();
+        const FrameObstacles u = det.detect(f);
+        ASSERT_TRUE(u.floor.found) << name << " seed " << seed;
+        height = std::max(height, std::abs(u.X_WC.translation().z() - X_WC.translation().z()));
+        const double true_down = std::asin(-X_WC.linear().col(2).z());
+        const double seen_down = std::asin(-u.X_WC.linear().col(2).z());
+        axis = std::max(axis, std::abs(seen_down - true_down));
+      }
+      std::printf(
+          "%s, %s, 12 Kinect frames, worst: pose known: offset %.4f m, tilt %.3f deg; "
+          "no pose: camera height %.4f m off, axis %.3f deg off\n",
+          refine ? "refined to its fixed point" : "RANSAC's refinement", name, offset,
+          tilt * 180.0 / M_PI, height, axis * 180.0 / M_PI);
+      const double max_offset = refine ? 1e-3 : 8e-3;
+      const double max_angle = (refine ? 0.05 : 0.4) * M_PI / 180.0;
+      EXPECT_LT(offset, max_offset) << name;
+      EXPECT_LT(tilt, max_angle) << name;
+      EXPECT_LT(height, max_offset) << name;
+      EXPECT_LT(axis, max_angle) << name;
+    }
+  }
+}
+
 TEST(ObstacleDetector, RealFramesLaptopAndBoxOnTheCarpet) {
   const fs::path dir = test::real_fixtures();
   HURDLE_REAL_FIXTURES_OR_SKIP(dir);

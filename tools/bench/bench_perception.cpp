@@ -67,6 +67,14 @@ void hurdle_exp1_single_ssv(benchmark::State& state) {
 }
 BENCHMARK(hurdle_exp1_single_ssv)->Unit(benchmark::kMillisecond);
 
+// The same with the floor refined to its fixed point (DetectorOptions::refine_floor).
+void hurdle_exp1_refined_floor(benchmark::State& state) {
+  hurdle::perception::DetectorOptions options;
+  options.refine_floor = true;
+  run_exp1(state, options);
+}
+BENCHMARK(hurdle_exp1_refined_floor)->Unit(benchmark::kMillisecond);
+
 // The plain PCL pipeline: world-frame cloud, VoxelGrid 1 cm, RANSAC plane (200 iterations,
 // 4 cm), floor removed, EuclideanClusterExtraction (3 cm, 100..25000 points).
 void pcl_exp1(benchmark::State& state) {
@@ -120,7 +128,7 @@ void pcl_exp1(benchmark::State& state) {
 }
 BENCHMARK(pcl_exp1)->Unit(benchmark::kMillisecond);
 
-void hurdle_real(benchmark::State& state, int max_ssvs) {
+void hurdle_real(benchmark::State& state, int max_ssvs, bool refine_floor = false) {
   const std::filesystem::path dir =
       std::filesystem::path(HURDLE_SOURCE_DIR) / ".." / "shared" / "fixtures" / "real";
   const std::filesystem::path pcd = dir / "frame_20121214T142255.814212.pcd";
@@ -131,6 +139,7 @@ void hurdle_real(benchmark::State& state, int max_ssvs) {
   const Frame f = hurdle::datasets::read_pcd(pcd);
   hurdle::perception::DetectorOptions options;
   options.max_ssvs = max_ssvs;
+  options.refine_floor = refine_floor;
   hurdle::perception::ObstacleDetector detector(options);
   std::size_t obstacles = 0;
   for (auto _ : state) {
@@ -142,6 +151,9 @@ void hurdle_real(benchmark::State& state, int max_ssvs) {
 }
 BENCHMARK_CAPTURE(hurdle_real, sets, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(hurdle_real, single_ssv, 1)->Unit(benchmark::kMillisecond);
+// With the floor refined to its fixed point (DetectorOptions::refine_floor; RANSAC on fewer
+// points).
+BENCHMARK_CAPTURE(hurdle_real, sets_refined_floor, 3, true)->Unit(benchmark::kMillisecond);
 
 void adversarial(benchmark::State& state, hurdle::datasets::Adversarial kind) {
   const Frame f = hurdle::datasets::adversarial_frame(kind);
@@ -207,6 +219,12 @@ int main(int argc, char** argv) {
   if (real > 0) {
     std::printf("recorded frame to obstacles: hurdle %.2f ms (target < 10 ms: %s)\n", real,
                 real < 10.0 ? "met" : "MISSED");
+  }
+  const double refined = reporter.ns("hurdle_real/sets_refined_floor") / 1e6;
+  const double exp1_refined = reporter.ns("hurdle_exp1_refined_floor") / 1e6;
+  if (refined > 0 && exp1_refined > 0) {
+    std::printf("with the floor refined to its fixed point: exp1 %.2f ms, recorded frame %.2f ms\n",
+                exp1_refined, refined);
   }
   // The accuracy beside the speed: the exp1 box is 0.161 m high, 0.08 x 0.35 m.
   print_fits("exp1 Kinect frame (true box 0.161 high, 0.080 x 0.350 m)",
