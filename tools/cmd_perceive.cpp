@@ -26,12 +26,14 @@ namespace {
 struct PerceiveArgs {
   std::string input, out, ply, overlay, intrinsics;
   std::vector<double> shadows = perception::DetectorOptions::kinect_shadows();
+  bool refine_floor = false;
 };
 
 int run(const PerceiveArgs& a) {
   const datasets::FrameReader frames(a.input, a.intrinsics);
   perception::DetectorOptions options;
   options.keep_clouds = true;  // the tracker merges views
+  options.refine_floor = a.refine_floor;
   options.shadow_baselines.clear();
   for (const double b : a.shadows) {
     if (b != 0.0) options.shadow_baselines.push_back(b);
@@ -119,6 +121,9 @@ void add_perceive_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--intrinsics", args->intrinsics,
                   "PCL grabber intrinsics XML (for a depth image)");
+  cmd->add_flag("--refine-floor", args->refine_floor,
+                "Refine the floor plane to its least-squares fixed point (sub-millimetre on "
+                "Kinect-like noise, faster; off: RANSAC's own refinement, as in the closed loop)");
   cmd->callback([args] { run_command([&] { return run(*args); }); });
 }
 

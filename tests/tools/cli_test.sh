@@ -51,6 +51,7 @@ case "$case_name" in
       "$hurdle" synth --scene eval:44 --frames 2 --out "$work/eval44"
     grep -q '"triangles"' "$work/eval44/scene.json" || { echo "FAIL: no inline mesh"; exit 1; }
     expect 0 "environment: " -- "$hurdle" perceive "$work/eval44"
+    expect 0 "environment: " -- "$hurdle" perceive "$work/eval44" --refine-floor
     expect 1 "^hurdle: scene 'eval:x': expected eval:SEED" -- \
       "$hurdle" synth --scene eval:x --out "$work/bad"
     ;;
