@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -305,15 +307,18 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
   }
   constexpr std::size_t kSearch = 2048;
   const std::size_t stride = (q.size() + kSearch - 1) / kSearch;
-  // The largest distance of the points (every step-th) from the rectangle perpendicular to
-  // axis k at the middle, its edges pulled in from the box's: e = {i low, i high, j low, j high}.
+  // The search's points (every stride-th) and all points, each cut to its octant maxima about
+  // the box's centre (exact for the radius).
+  const Vector3d centre = 0.5 * (lo + hi);
+  const std::vector<Vector3d> searched = octant_maxima(q, centre, stride);
+  // The largest distance of `pts` from the rectangle perpendicular to axis k at the middle, its
+  // edges pulled in from the box's: e = {i low, i high, j low, j high}.
   using Insets = std::array<double, 4>;
-  auto reach = [&](int k, const Insets& e, std::size_t step) {
+  auto reach = [&](int k, const Insets& e, const std::vector<Vector3d>& pts) {
     const int i = (k + 1) % 3, j = (k + 2) % 3;
     const double mid = 0.5 * (lo[k] + hi[k]);
     double r2 = 0.0;
-    for (std::size_t n = 0; n < q.size(); n += step) {
-      const Vector3d& p = q[n];
+    for (const Vector3d& p : pts) {
       const double di = std::max({0.0, lo[i] + e[0] - p[i], p[i] - (hi[i] - e[1])});
       const double dj = std::max({0.0, lo[j] + e[2] - p[j], p[j] - (hi[j] - e[3])});
       const double dk = p[k] - mid;
@@ -340,7 +345,7 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
     // No edge pulled in past the middle of its side.
     const double ci = 0.5 * (hi[i] - lo[i]), cj = 0.5 * (hi[j] - lo[j]);
     e = {std::min(e[0], ci), std::min(e[1], ci), std::min(e[2], cj), std::min(e[3], cj)};
-    const double v = volume(k, e, reach(k, e, stride) + margin);
+    const double v = volume(k, e, reach(k, e, searched) + margin);
     if (v < best_volume) {
       best_volume = v;
       best_k = k;
@@ -365,7 +370,7 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
   }
   const int k = best_k, i = (k + 1) % 3, j = (k + 2) % 3;
   const Insets& e = best_e;
-  const double r = reach(k, e, 1) + margin;
+  const double r = reach(k, e, q) + margin;
   auto corner = [&](double ci, double cj) {
     Vector3d c;
     c[i] = ci;
@@ -480,6 +485,44 @@ SsvCandidate set_of(const char* kind, std::initializer_list<const SsvCandidate*>
 }
 
 }  // namespace
+
+// The slab's radius search runs on these (see the header).
+std::vector<Vector3d> octant_maxima(std::span<const Vector3d> q, const Vector3d& c,
+                                    std::size_t step) {
+  struct Far {
+    double x, y, z;  // |q - c|
+    std::size_t n;
+  };
+  std::array<std::vector<Far>, 8> octants;
+  for (std::size_t n = 0; n < q.size(); n += step) {
+    const Vector3d d = q[n] - c;
+    const int o = (d.x() < 0.0) | (d.y() < 0.0) << 1 | (d.z() < 0.0) << 2;
+    octants[static_cast<std::size_t>(o)].push_back(
+        {std::abs(d.x()), std::abs(d.y()), std::abs(d.z()), n});
+  }
+  std::vector<Vector3d> out;
+  std::map<double, double> stair;  // of the points so far: y -> z, z falling as y rises
+  for (auto& points : octants) {
+    // Farthest along x first: each point meets only points at least as far along x (of ties,
+    // one that a later tie dominates may be kept: a superset of the maxima is as exact).
+    std::sort(points.begin(), points.end(), [](const Far& a, const Far& b) { return a.x > b.x; });
+    stair.clear();
+    for (const Far& a : points) {
+      const auto at = stair.lower_bound(a.y);
+      if (at != stair.end() && at->second >= a.z) continue;  // dominated
+      out.push_back(q[a.n]);
+      // Drop the steps it dominates: y up to a.y with z up to a.z (just below `at`).
+      auto it = stair.upper_bound(a.y);
+      while (it != stair.begin()) {
+        auto before = std::prev(it);
+        if (before->second > a.z) break;
+        it = stair.erase(before);
+      }
+      stair[a.y] = a.z;
+    }
+  }
+  return out;
+}
 
 double ssv_volume(const geometry::Ssv& s) {
   const double r = s.radius();

@@ -75,6 +75,14 @@ SsvFit fit_ssvs(std::span<const Eigen::Vector3d> points, double margin, int max_
                 double overlap = 0.0, const Eigen::Vector3d& up = Eigen::Vector3d::Zero(),
                 bool prune_sets = true);
 
+/// The points of q (every step-th) that no other of them dominates: in the same octant about c
+/// and at least as far from c along each axis. Any function of a point that grows with each of
+/// its three distances from c within an octant (the distance from a rectangle through c, its
+/// edges at most half its sides in from the points' box) has its largest value over q on
+/// these; the slab fit searches its insets on them alone.
+std::vector<Eigen::Vector3d> octant_maxima(std::span<const Eigen::Vector3d> q,
+                                           const Eigen::Vector3d& c, std::size_t step = 1);
+
 /// Volume of one SSV [m^3] (Steiner: 2 A r + (pi/2) P r^2 + 4/3 pi r^3 for a flat core of area A
 /// and perimeter P; a segment's perimeter counts twice its length).
 double ssv_volume(const geometry::Ssv& ssv);

@@ -303,6 +303,65 @@ namespace {
 // half the box's height, encloses every point with the margin, wins against every single SSV,
 // and its volume (Steiner's formula of the rectangle) matches a Monte Carlo estimate of the
 // union of its two SSVs.
+// The slab's search set against all points: on random clouds (inside boxes, on their
+// surfaces as a depth sensor sees them, in blobs) and random rectangles through the box's
+// centre with each edge pulled in by at most half its side, the farthest point's distance from
+// the rectangle is the same over the octant maxima as over every point; and no maximum is
+// dominated by another point.
+TEST(SsvFit, OctantMaximaKeepTheFarthestPointFromAnyCentredRectangle) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::size_t kept = 0, total = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Vector3d size(0.05 + u(rng), 0.05 + u(rng), 0.05 + u(rng));
+    std::vector<Vector3d> q = sample_box(rng, size, 50 + trial * 10);
+    if (trial % 3 == 1) {  // on the faces a camera sees: top and front, with noise
+      for (Vector3d& p : q) {
+        (u(rng) < 0.5 ? p.z() : p.x()) = 0.5 * size[u(rng) < 0.5 ? 2 : 0];
+        p += 0.003 * Vector3d(g(rng), g(rng), g(rng));
+      }
+    } else if (trial % 3 == 2) {
+      for (Vector3d& p : q) p = 0.3 * Vector3d(g(rng), g(rng), g(rng)).cwiseProduct(size);
+    }
+    Vector3d lo = q.front(), hi = q.front();
+    for (const Vector3d& p : q) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const Vector3d c = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+    const std::size_t step = 1 + trial % 4;
+    const std::vector<Vector3d> m = octant_maxima(q, c, step);
+    kept += m.size();
+    total += (q.size() + step - 1) / step;
+    for (int r = 0; r < 20; ++r) {
+      const int k = r % 3, i = (k + 1) % 3, j = (k + 2) % 3;
+      const double e[4] = {half[i] * u(rng), half[i] * u(rng), half[j] * u(rng), half[j] * u(rng)};
+      auto dist2 = [&](const Vector3d& p) {
+        const double di = std::max({0.0, lo[i] + e[0] - p[i], p[i] - (hi[i] - e[1])});
+        const double dj = std::max({0.0, lo[j] + e[2] - p[j], p[j] - (hi[j] - e[3])});
+        return di * di + dj * dj + (p[k] - c[k]) * (p[k] - c[k]);
+      };
+      double all = 0.0, front = 0.0;
+      for (std::size_t n = 0; n < q.size(); n += step) all = std::max(all, dist2(q[n]));
+      for (const Vector3d& p : m) front = std::max(front, dist2(p));
+      ASSERT_EQ(front, all) << "trial " << trial << " rectangle " << r;
+    }
+    for (const Vector3d& a : m) {
+      const Vector3d da = a - c;
+      for (std::size_t n = 0; n < q.size(); n += step) {
+        const Vector3d db = q[n] - c;
+        const bool same_octant = (da.array() < 0.0).matrix() == (db.array() < 0.0).matrix();
+        const bool dominates = (db.cwiseAbs().array() >= da.cwiseAbs().array()).all() &&
+                               (db.cwiseAbs().array() > da.cwiseAbs().array()).any();
+        ASSERT_FALSE(same_octant && dominates) << "trial " << trial;
+      }
+    }
+  }
+  std::printf("octant maxima: %zu of %zu points kept\n", kept, total);
+  EXPECT_LT(kept, total / 2);
+}
+
 TEST(SsvFit, SlabEnclosesAFlatBoxWithAboutHalfItsHeight) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
