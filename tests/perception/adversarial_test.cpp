@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "datasets/synth.hpp"
 #include "geometry/distance.hpp"
@@ -16,23 +17,32 @@ namespace {
 using datasets::Adversarial;
 
 TEST(AdversarialFrames, EachGivesAResultWithFiniteSsvs) {
-  ObstacleDetector detector;
-  for (const Adversarial kind : datasets::all_adversarial()) {
-    SCOPED_TRACE(datasets::to_string(kind));
-    const datasets::Frame frame = datasets::adversarial_frame(kind);
-    FrameObstacles r;
-    ASSERT_NO_THROW(r = detector.detect(frame));
-    for (const DetectedObstacle& ob : r.obstacles) {
-      ASSERT_FALSE(ob.ssvs.empty());
-      for (const geometry::Ssv& s : ob.ssvs) {
-        EXPECT_TRUE(std::isfinite(s.radius()));
-        for (int i = 0; i < s.vertex_count(); ++i) EXPECT_TRUE(s.vertex(i).allFinite());
+  DetectorOptions refined;
+  refined.refine_floor = true;
+  for (const bool refine : {false, true}) {
+    ObstacleDetector detector(refine ? refined : DetectorOptions{});
+    for (const Adversarial kind : datasets::all_adversarial()) {
+      SCOPED_TRACE(std::string(datasets::to_string(kind)) + (refine ? ", floor refined" : ""));
+      const datasets::Frame frame = datasets::adversarial_frame(kind);
+      FrameObstacles r;
+      ASSERT_NO_THROW(r = detector.detect(frame));
+      for (const DetectedObstacle& ob : r.obstacles) {
+        ASSERT_FALSE(ob.ssvs.empty());
+        for (const geometry::Ssv& s : ob.ssvs) {
+          EXPECT_TRUE(std::isfinite(s.radius()));
+          for (int i = 0; i < s.vertex_count(); ++i) EXPECT_TRUE(s.vertex(i).allFinite());
+        }
+        EXPECT_TRUE(std::isfinite(ob.box.top()));
       }
-      EXPECT_TRUE(std::isfinite(ob.box.top()));
-    }
-    if (kind == Adversarial::kEmpty) {
-      EXPECT_TRUE(r.obstacles.empty());
-      EXPECT_EQ(r.note, "no valid depth in the frame");
+      if (kind == Adversarial::kEmpty) {
+        EXPECT_TRUE(r.obstacles.empty());
+        EXPECT_EQ(r.note, "no valid depth in the frame");
+      }
+      if (r.floor.found) {
+        EXPECT_TRUE(r.floor.normal.allFinite());
+        EXPECT_NEAR(r.floor.normal.norm(), 1.0, 1e-9);
+        EXPECT_TRUE(std::isfinite(r.floor.offset));
+      }
     }
   }
 }
