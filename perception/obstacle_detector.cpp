@@ -385,8 +385,10 @@ struct ObstacleDetector::Impl {
   static constexpr std::size_t kRansacPoints = 8192;
   FloorPlane find_floor(bool constrain_to_z, const Vector3d& camera) {
     const bool refine = options.refine_floor;
-    std::size_t valid_count = 0;
-    for (std::size_t i = 0; i < points.size(); ++i) valid_count += valid[i] != 0;
+    std::size_t valid_count = 0;  // only the refinement's sample needs it
+    if (refine) {
+      for (std::size_t i = 0; i < points.size(); ++i) valid_count += valid[i] != 0;
+    }
     FloorPlane floor;
     const std::size_t step =
         refine ? std::max<std::size_t>(1, valid_count / kRansacPoints) : std::size_t{1};
@@ -452,7 +454,7 @@ struct ObstacleDetector::Impl {
   // point; n, d in and out. Ends when the plane moves less than kRefineTolerance (its offset,
   // and its normal in radians) or after kRefineRounds fits; a refined normal that leaves the
   // known pose's tilt bound, or a degenerate inlier set, ends it at the last plane. Returns the
-  // last plane's inliers among the valid grid points used.
+  // inliers (among the valid grid points used) of the plane the last fit was made on.
   static constexpr int kRefineRounds = 8;
   static constexpr double kRefineTolerance = 1e-4;
   int refine_floor(Vector3d& n, double& d, bool constrain_to_z) const {

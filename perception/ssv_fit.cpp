@@ -307,8 +307,8 @@ SsvCandidate fit_slab(std::span<const Vector3d> points, double margin, const Vec
   }
   constexpr std::size_t kSearch = 2048;
   const std::size_t stride = (q.size() + kSearch - 1) / kSearch;
-  // The search's points (every stride-th) and all points, each cut to its octant maxima about
-  // the box's centre (exact for the radius).
+  // The search's points (every stride-th) cut to their octant maxima about the box's centre
+  // (exact for the radius, see octant_maxima); the final radius is taken over all points.
   const Vector3d centre = 0.5 * (lo + hi);
   const std::vector<Vector3d> searched = octant_maxima(q, centre, stride);
   // The largest distance of `pts` from the rectangle perpendicular to axis k at the middle, its
